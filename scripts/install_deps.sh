@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every package bftsmpc needs on Debian 12, from Debian's archive only. Idempotent:
+# re-running it on a machine that has everything does nothing but check.
+set -euo pipefail
+PKGS=(
+  build-essential cmake pkg-config git
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
+  cyclonedds-dev cyclonedds-tools
+  libeigen3-dev coinor-libipopt-dev libspdlog-dev libfmt-dev
+  libgtest-dev libgmock-dev
+  nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
+  python3 python3-matplotlib python3-yaml
+  docker-compose iproute2
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+echo "install_deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO=sudo
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install_deps: done"
