@@ -34,8 +34,8 @@ include(GoogleTest)
 # DDS-free core libraries first, then the wire contract and transport, then services and tools.
 foreach(dir
     libs/common libs/belief libs/planner libs/scenario
-    idl libs/transport
-    services/scenario services/perception_fusion services/belief services/planner
+    idl libs/transport libs/service
+    services/scenario services/perception_fusion services/belief services/planner services/launcher
     tools bench tests)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

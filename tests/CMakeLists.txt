@@ -1,0 +1,27 @@
+# Project-level tests: build-system guards, deployment files. Service and end-to-end tests live in
+# tests/services/ and tests/e2e/ when present.
+
+foreach(kind bad good)
+  add_test(NAME cmake_guard.${kind}
+           COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/cmake_guard/${kind}
+                   -B ${CMAKE_CURRENT_BINARY_DIR}/cmake_guard_${kind}
+                   -DBFTSMPC_CMAKE_DIR=${CMAKE_SOURCE_DIR}/cmake)
+  set_tests_properties(cmake_guard.${kind} PROPERTIES TIMEOUT 60)
+endforeach()
+set_tests_properties(cmake_guard.bad PROPERTIES
+  PASS_REGULAR_EXPRESSION "core library 'core' links the DDS package 'fastrtps'")
+set_tests_properties(cmake_guard.good PROPERTIES
+  PASS_REGULAR_EXPRESSION "1 core libraries checked DDS-free: core")
+
+find_program(DOCKER_COMPOSE docker-compose)
+if(DOCKER_COMPOSE)
+  add_test(NAME deploy.compose_config_valid
+           COMMAND ${DOCKER_COMPOSE} -f ${CMAKE_SOURCE_DIR}/deploy/docker-compose.yml config -q)
+  set_tests_properties(deploy.compose_config_valid PROPERTIES TIMEOUT 60)
+endif()
+
+foreach(sub services e2e)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

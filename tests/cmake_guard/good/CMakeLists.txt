@@ -1,0 +1,10 @@
+# A core library without DDS: configuring this project must succeed (the guard is not trigger-happy).
+cmake_minimum_required(VERSION 3.20)
+project(guard_good CXX)
+list(APPEND CMAKE_MODULE_PATH ${BFTSMPC_CMAKE_DIR})
+include(BftsmpcTargets)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+file(WRITE ${CMAKE_BINARY_DIR}/core.cpp "int core() { return 1; }\n")
+bftsmpc_core_library(core ${CMAKE_BINARY_DIR}/core.cpp)
+target_link_libraries(core PUBLIC Eigen3::Eigen)
+bftsmpc_check_core_libraries_are_dds_free()
