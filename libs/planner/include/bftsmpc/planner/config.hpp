@@ -1,0 +1,105 @@
+#pragma once
+// Configuration of the SMPC planner (paper eq. (6), cost (10), MATH.md §5). Defaults are the
+// paper's numbers where it gives them; the others are marked "not in the paper".
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "bftsmpc/common/result.hpp"
+#include "bftsmpc/planner/types.hpp"
+
+namespace bftsmpc::planner {
+
+/// How the chance constraint Pr[collision-free w.r.t. candidate i] >= beta_i sizes the keep-out
+/// region (MATH.md §5):
+///  - confidence_region: semi-axes a = a0 + sqrt(kappa(beta) Sigma_xx), b = b0 + sqrt(kappa Sigma_yy),
+///    kappa(beta) = -2 ln(1 - beta); constraint (p - mu)^T (scale * diag(1/a^2, 1/b^2)) (p - mu) >= 1.
+///  - linearized_gaussian: g(p) = (p - mu)^T (scale * A0) (p - mu) - 1 with A0 = diag(1/a0^2, 1/b0^2),
+///    constraint g(p) >= Phi^-1(beta) * sqrt(grad g^T Sigma grad g).
+enum class SizeLaw { confidence_region, linearized_gaussian };
+const char* to_string(SizeLaw law);
+
+/// Decision variables handed to Ipopt. Both give the same optimum; see docs/planner.md for the
+/// measurement that chose the default.
+///  - single_shooting: the 2N inputs (states eliminated through the linear dynamics), as the paper.
+///  - multiple_shooting: inputs and states, dynamics as equality constraints.
+enum class Formulation { single_shooting, multiple_shooting };
+const char* to_string(Formulation formulation);
+
+struct PlannerConfig {
+  // --- model and horizon (paper §IV) ---
+  double sample_time_s = 0.2;  ///< T, > 0
+  int horizon_steps = 8;       ///< N, in [1, 100]
+
+  // --- cost (10): J = |dxi_N|_P^2 + sum_k |dxi_k|_Q^2 + |u_k|_R^2 + |u_k - u_{k-1}|_S^2 ---
+  std::array<double, 4> q_diag = {0.0, 1.0, 1.0, 1.0};  ///< Q on [x, v_x, y, v_y], each >= 0
+  std::array<double, 4> p_diag = {0.0, 1.0, 1.0, 1.0};  ///< P (terminal), each >= 0
+  std::array<double, 2> r_diag = {0.1, 0.1};            ///< R on [a_x, a_y], each > 0
+  std::array<double, 2> s_diag = {0.1, 10.0};           ///< S on input changes, each >= 0
+
+  // --- reference (default PlanReference; not in the paper: highway defaults of MATH.md §6) ---
+  double v_ref_mps = 30.0;                                 ///< reference longitudinal speed
+  double lane_centre_y_m = 1.75;                           ///< y_lane of the reference lane
+  std::vector<double> lane_centres_m = {1.75, 5.25, 8.75}; ///< lanes of the road (3.5 m lanes)
+
+  // --- state bounds on the EV centre, k = 1..N (not in the paper) ---
+  double y_min_m = 1.0;    ///< road edge + half EV width
+  double y_max_m = 9.5;
+  double vx_min_mps = 0.0;
+  double vx_max_mps = 40.0;
+  double vy_min_mps = -3.0;
+  double vy_max_mps = 3.0;
+
+  // --- input bounds (a_x from the group's code; a_y not in the paper) ---
+  double ax_min_mps2 = -9.0;
+  double ax_max_mps2 = 5.0;
+  double ay_min_mps2 = -4.0;
+  double ay_max_mps2 = 4.0;
+
+  // --- collision avoidance (MATH.md §5) ---
+  double ev_length_m = 5.0;
+  double ev_width_m = 2.0;
+  SizeLaw size_law = SizeLaw::confidence_region;
+  /// Footprint semi-axes a0 = f (l_EV + l_TP)/2, b0 = f (w_EV + w_TP)/2; f = sqrt(2) makes the
+  /// ellipse enclose the collision rectangle. >= 1.
+  double footprint_enclosing_factor = std::sqrt(2.0);
+  /// beta is capped to this value, in (0, 1).
+  double beta_cap = 0.99;
+  /// linearized_gaussian only: a candidate with beta below this is dropped (Phi^-1(0) = -inf,
+  /// the candidate stops constraining). In (0, 0.5).
+  double beta_min_linearized = 1e-3;
+  /// Penalty rho of the L1 slack s >= 0 of every soft collision row h(p) + s >= 0 (exact penalty:
+  /// s = 0 whenever the hard problem is feasible and rho exceeds its multipliers). > 0.
+  double slack_penalty = 1e4;
+  /// A plan counts as meeting the collision constraints if every slack is <= this. > 0.
+  double violation_tolerance = 1e-3;
+  /// Drop collision rows whose keep-out region the EV cannot reach at step k (reachable box
+  /// from the input bounds, intersected with the lateral bounds). Exact: a dropped row can
+  /// never be violated. See docs/planner.md.
+  bool prune_unreachable = true;
+
+  // --- multistart (MATH.md §5) ---
+  /// Guesses solved each step (duplicates rejected); the best plan meeting the constraints wins.
+  std::vector<InitialGuess> initial_guesses = {InitialGuess::shifted, InitialGuess::lane_keeping,
+                                               InitialGuess::braking, InitialGuess::swing_left,
+                                               InitialGuess::swing_right};
+  /// braking guess: deceleration [m/s^2] (negative), >= ax_min_mps2. Also the fallback's.
+  double braking_guess_ax_mps2 = -6.0;
+
+  // --- solver ---
+  Formulation formulation = Formulation::single_shooting;
+  int max_iterations = 60;          ///< Ipopt max_iter per guess, >= 1
+  double max_cpu_time_s = 0.05;     ///< Ipopt max_cpu_time per guess, > 0
+  double tolerance = 1e-6;          ///< Ipopt tol, > 0
+};
+
+/// Checks every field; the error message names each offending key and value, all at once
+/// (e.g. "planner config: horizon_steps=0 must be in [1, 100]; beta_cap=1 must be in (0, 1)").
+Status validate(const PlannerConfig& config);
+
+/// The default reference of a config: {v_ref_mps, lane_centre_y_m, lane_centres_m}.
+PlanReference default_reference(const PlannerConfig& config);
+
+}  // namespace bftsmpc::planner
