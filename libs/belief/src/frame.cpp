@@ -59,7 +59,11 @@ Result<int> Frame::index_of(std::string_view name) const {
   for (size_t i = 0; i < names_.size(); ++i) {
     if (names_[i] == name) return static_cast<int>(i);
   }
-  return make_error("'" + std::string(name) + "' is not a candidate of the frame " + list_names(names_));
+  std::string msg = "candidate '";
+  msg += name;
+  msg += "' is not in the frame ";
+  msg += list_names(names_);
+  return make_error(msg);
 }
 
 Result<FocalSet> Frame::set_of(const std::vector<std::string>& names) const {
