@@ -1,0 +1,39 @@
+# bftsmpc_scenario: scenario model (strict YAML loader), world stepper, metrics, recording, the
+# in-process decision pipeline and the bftsmpc-sim runner. DDS-free core.
+if(NOT (TARGET bftsmpc_belief AND TARGET bftsmpc_planner))
+  message(STATUS "bftsmpc_scenario: skipped until bftsmpc_belief and bftsmpc_planner exist")
+  return()
+endif()
+
+bftsmpc_core_library(bftsmpc_scenario
+  src/geometry.cpp
+  src/scenario_loader.cpp
+  src/metrics.cpp
+  src/world.cpp
+  src/pipeline.cpp
+  src/runner.cpp
+  src/claims.cpp)
+target_link_libraries(bftsmpc_scenario
+  PUBLIC bftsmpc_common bftsmpc_belief bftsmpc_planner Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp)
+
+add_executable(bftsmpc-sim app/main.cpp)
+target_compile_options(bftsmpc-sim PRIVATE ${BFTSMPC_WARNINGS})
+target_link_libraries(bftsmpc-sim PRIVATE bftsmpc_scenario CLI11::CLI11)
+set_target_properties(bftsmpc-sim PROPERTIES OUTPUT_NAME bftsmpc-sim)
+target_compile_definitions(bftsmpc-sim PRIVATE
+  BFTSMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+bftsmpc_gtest(test_scenario_unit
+  SOURCES tests/test_geometry.cpp tests/test_loader.cpp tests/test_world.cpp
+  LIBS bftsmpc_scenario)
+target_compile_definitions(test_scenario_unit PRIVATE
+  BFTSMPC_SCENARIO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+
+bftsmpc_gtest(test_scenario_e2e
+  SOURCES tests/test_e2e.cpp
+  LIBS bftsmpc_scenario
+  TIMEOUT 900)
+target_compile_definitions(test_scenario_e2e PRIVATE
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")

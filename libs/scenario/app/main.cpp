@@ -1,0 +1,233 @@
+// bftsmpc-sim: runs a scenario in-process (World + fusion + risk + SMPC in one process).
+//
+//   bftsmpc-sim SCENARIO --method M [--seed N] [--size-law L] [--out DIR] [--no-plots]
+//   bftsmpc-sim SCENARIO --method all-methods ...      (same as `compare`)
+//   bftsmpc-sim compare SCENARIO [--seed N] [--size-law L] [--out DIR] [--no-plots]
+//   bftsmpc-sim robustness SCENARIO --seeds 1,2,3,4 [--out DIR]   (both size laws, all methods)
+//
+// SCENARIO is a file path or the name of a built-in scenario (scenarios/NAME.yaml).
+
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "bftsmpc/scenario/claims.hpp"
+#include "bftsmpc/scenario/runner.hpp"
+
+namespace fs = std::filesystem;
+using namespace bftsmpc;
+using namespace bftsmpc::scenario;
+
+namespace {
+
+std::string resolve_scenario(const std::string& arg) {
+  if (fs::exists(arg)) return arg;
+  for (const std::string& dir : {std::string(BFTSMPC_SOURCE_DIR) + "/scenarios", std::string("scenarios")}) {
+    fs::path p = fs::path(dir) / (arg + ".yaml");
+    if (fs::exists(p)) return p.string();
+  }
+  return arg;  // the loader reports it
+}
+
+void make_plots(const std::vector<std::string>& run_dirs, const std::string& out_dir) {
+  std::string script = std::string(BFTSMPC_SOURCE_DIR) + "/plots/plot_run.py";
+  if (!fs::exists(script)) {
+    std::cerr << "plots skipped: " << script << " not found\n";
+    return;
+  }
+  std::string cmd = "/usr/bin/python3 '" + script + "' --out '" + out_dir + "'";
+  for (const auto& d : run_dirs) cmd += " '" + d + "'";
+  if (std::system(cmd.c_str()) != 0) std::cerr << "plotting failed: " << cmd << "\n";
+}
+
+Result<RunSummary> run_one(const Scenario& sc, const RunOptions& opt, const std::string& dir) {
+  fs::create_directories(dir);
+  std::ofstream rec(dir + "/record.jsonl");
+  auto r = run_in_process(sc, opt, &rec);
+  if (!r) return r;
+  std::ofstream(dir + "/summary.json") << to_json(r.value()).dump(2) << "\n";
+  return r;
+}
+
+struct Common {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+  std::string size_law;
+  std::string out;
+  bool no_plots = false;
+};
+
+int compare(const Scenario& sc, const Common& c, SizeLaw law) {
+  std::uint64_t seed = c.seed_given ? c.seed : sc.seed;
+  std::string out = c.out.empty() ? "out/" + sc.name + "-compare" : c.out;
+  std::vector<RunSummary> runs;
+  std::vector<std::string> dirs;
+  nlohmann::json all = {{"scenario", sc.name}, {"runs", nlohmann::json::array()}};
+  std::map<std::string, RunSummary> by_method;
+  for (belief::RiskMethod m : belief::all_risk_methods()) {
+    RunOptions opt{m, seed, law};
+    std::string dir = out + "/" + std::string(belief::to_string(m));
+    std::cerr << "running " << sc.name << " / " << belief::to_string(m) << " ...\n";
+    auto r = run_one(sc, opt, dir);
+    if (!r) {
+      std::cerr << "error: " << r.error().message << "\n";
+      return 1;
+    }
+    runs.push_back(r.value());
+    by_method[r->method] = r.value();
+    dirs.push_back(dir);
+    all["runs"].push_back(to_json(r.value()));
+  }
+  std::ofstream(out + "/comparison.json") << all.dump(2) << "\n";
+  std::cout << "scenario " << sc.name << ", seed " << seed << ", size law " << to_string(law) << "\n"
+            << comparison_table(runs);
+  for (const auto& cl : evaluate_claims(sc.name, by_method))
+    std::cout << (cl.holds ? "  holds  " : "  FAILS  ") << (cl.asserted_by_issue ? "* " : "  ") << cl.name << "  ("
+              << cl.detail << ")\n";
+  if (!c.no_plots) make_plots(dirs, out);
+  return 0;
+}
+
+int robustness(const Scenario& sc, const std::vector<std::uint64_t>& seeds, const std::string& out_arg) {
+  std::string out = out_arg.empty() ? "out/" + sc.name + "-robustness" : out_arg;
+  fs::create_directories(out);
+  std::map<std::string, std::pair<int, int>> tally;  // claim -> (holds, runs)
+  std::vector<std::string> order;
+  std::map<std::string, bool> asserted;
+  nlohmann::json rows = nlohmann::json::array();
+  std::ostringstream md;
+  for (SizeLaw law : {SizeLaw::confidence_region, SizeLaw::linearized_gaussian}) {
+    for (std::uint64_t seed : seeds) {
+      std::map<std::string, RunSummary> by_method;
+      std::vector<RunSummary> runs;
+      for (belief::RiskMethod m : belief::all_risk_methods()) {
+        auto r = run_in_process(sc, RunOptions{m, seed, law}, nullptr);
+        if (!r) {
+          std::cerr << "error: " << r.error().message << "\n";
+          return 1;
+        }
+        by_method[r->method] = r.value();
+        runs.push_back(r.value());
+        rows.push_back(to_json(r.value()));
+      }
+      std::cout << "--- seed " << seed << ", " << to_string(law) << "\n" << comparison_table(runs);
+      md << "\nseed " << seed << ", " << to_string(law) << ":\n\n```\n" << comparison_table(runs);
+      for (const auto& cl : evaluate_claims(sc.name, by_method)) {
+        if (!tally.count(cl.name)) order.push_back(cl.name);
+        auto& t = tally[cl.name];
+        t.first += cl.holds ? 1 : 0;
+        t.second += 1;
+        asserted[cl.name] = cl.asserted_by_issue;
+        std::cout << (cl.holds ? "  holds  " : "  FAILS  ") << cl.name << "  (" << cl.detail << ")\n";
+        md << (cl.holds ? "  holds  " : "  FAILS  ") << cl.name << "  (" << cl.detail << ")\n";
+      }
+      md << "```\n";
+    }
+  }
+  std::ostringstream table;
+  table << "| claim | asserted by the issue | holds in |\n|---|---|---|\n";
+  for (const auto& n : order)
+    table << "| " << n << " | " << (asserted[n] ? "yes" : "no") << " | " << tally[n].first << "/" << tally[n].second
+          << " |\n";
+  std::cout << "\n" << table.str();
+  std::ofstream(out + "/robustness.md") << "# " << sc.name << " robustness\n\n" << table.str() << md.str();
+  std::ofstream(out + "/robustness.json") << rows.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bftsmpc-sim: run a scenario in-process (world, fusion, risk, SMPC) and score it"};
+  app.require_subcommand(0, 1);
+  Common c;
+  std::string method = "inverse_plausibility";
+  app.add_option("scenario", c.scenario, "scenario file or built-in name (highway, intersection)");
+  app.add_option("--method", method, "most_likely | all | probability | inverse_plausibility | tightening | all-methods");
+  auto* seed_opt = app.add_option("--seed", c.seed, "random seed (default: the scenario's)");
+  app.add_option("--size-law", c.size_law, "confidence_region | linearized_gaussian (default: the scenario's)");
+  app.add_option("--out", c.out, "output directory (default: out/SCENARIO-METHOD)");
+  app.add_flag("--no-plots", c.no_plots, "do not call plots/plot_run.py");
+
+  auto* cmp = app.add_subcommand("compare", "run all five methods and print the paper-style table");
+  Common cc;
+  cmp->add_option("scenario", cc.scenario, "scenario file or built-in name")->required();
+  auto* cseed = cmp->add_option("--seed", cc.seed, "random seed");
+  cmp->add_option("--size-law", cc.size_law, "confidence_region | linearized_gaussian");
+  cmp->add_option("--out", cc.out, "output directory (default: out/SCENARIO-compare)");
+  cmp->add_flag("--no-plots", cc.no_plots, "no plots");
+
+  auto* rob = app.add_subcommand("robustness", "all methods x seeds x both size laws; tallies the paper's claims");
+  std::string rscenario, rout;
+  std::vector<std::uint64_t> seeds{1, 2, 3, 4};
+  rob->add_option("scenario", rscenario, "scenario file or built-in name")->required();
+  rob->add_option("--seeds", seeds, "seeds")->delimiter(',');
+  rob->add_option("--out", rout, "output directory (default: out/SCENARIO-robustness)");
+
+  CLI11_PARSE(app, argc, argv);
+
+  auto load = [](const std::string& arg) -> Result<Scenario> { return load_scenario(resolve_scenario(arg)); };
+  auto law_of = [](const Scenario& sc, const std::string& s) -> Result<SizeLaw> {
+    if (s.empty()) return sc.planner.size_law;
+    return parse_size_law(s);
+  };
+
+  if (*rob) {
+    auto sc = load(rscenario);
+    if (!sc) {
+      std::cerr << sc.error().message << "\n";
+      return 2;
+    }
+    return robustness(sc.value(), seeds, rout);
+  }
+  if (*cmp) {
+    cc.seed_given = cseed->count() > 0;
+    auto sc = load(cc.scenario);
+    if (!sc) {
+      std::cerr << sc.error().message << "\n";
+      return 2;
+    }
+    auto law = law_of(sc.value(), cc.size_law);
+    if (!law) {
+      std::cerr << law.error().message << "\n";
+      return 2;
+    }
+    return compare(sc.value(), cc, law.value());
+  }
+  if (c.scenario.empty()) {
+    std::cerr << app.help();
+    return 2;
+  }
+  c.seed_given = seed_opt->count() > 0;
+  auto sc = load(c.scenario);
+  if (!sc) {
+    std::cerr << sc.error().message << "\n";
+    return 2;
+  }
+  auto law = law_of(sc.value(), c.size_law);
+  if (!law) {
+    std::cerr << law.error().message << "\n";
+    return 2;
+  }
+  if (method == "all-methods") return compare(sc.value(), c, law.value());
+  auto m = belief::parse_risk_method(method);
+  if (!m) {
+    std::cerr << m.error().message << "\n";
+    return 2;
+  }
+  RunOptions opt{m.value(), c.seed_given ? c.seed : sc->seed, law.value()};
+  std::string out = c.out.empty() ? "out/" + sc->name + "-" + method : c.out;
+  auto r = run_one(sc.value(), opt, out);
+  if (!r) {
+    std::cerr << "error: " << r.error().message << "\n";
+    return 1;
+  }
+  std::cout << to_json(r.value()).dump(2) << "\n";
+  if (!c.no_plots) make_plots({out}, out);
+  return 0;
+}

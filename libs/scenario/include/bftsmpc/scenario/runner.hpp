@@ -1,0 +1,72 @@
+#pragma once
+// Closed-loop runs: World + DecisionPipeline, step by step, with the recording of every step
+// (JSON Lines, format in docs/scenarios.md "Recording") and the run summary.
+//
+// Thread-safety: run_scenario is reentrant for distinct worlds/pipelines (planner solves are
+// serialised process-wide by libs/planner).
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "bftsmpc/belief/risk.hpp"
+#include "bftsmpc/common/clock.hpp"
+#include "bftsmpc/common/result.hpp"
+#include "bftsmpc/common/stats.hpp"
+#include "bftsmpc/scenario/pipeline.hpp"
+#include "bftsmpc/scenario/world.hpp"
+
+namespace bftsmpc::scenario {
+
+struct RunOptions {
+  belief::RiskMethod method = belief::RiskMethod::inverse_plausibility;
+  std::uint64_t seed = 1;
+  SizeLaw size_law = SizeLaw::confidence_region;
+};
+
+struct RunSummary {
+  std::string scenario;
+  std::string method;
+  std::string size_law;
+  std::uint64_t seed = 0;
+  MetricsSummary metrics;
+  /// Steps whose plan did not meet every constraint (planner status degraded_soft or
+  /// fallback_brake).
+  int degraded_steps = 0;
+  /// Count per planner status name.
+  std::map<std::string, int> status_counts;
+  Summary solve_ms;
+  double wall_s = 0.0;
+  /// Step (time) at which the EV's x first exceeds each TP's x (overtaken), −1 if never.
+  std::vector<double> overtake_time_s;
+};
+
+/// The cost weights of a scenario's J_sim: the planner config's Q, R, S and reference.
+CostWeights cost_weights(const Scenario& scenario);
+
+/// Writes the header line of a recording: the scenario's static data (road, ego, TPs with their
+/// candidate paths, evidence sources) and the run's method, seed, size law.
+void write_record_header(std::ostream& out, const Scenario& scenario, const RunOptions& options);
+/// One step line: observation, decision, metrics after the step, true TP states after the step.
+void write_record_step(std::ostream& out, const Observation& observation, const Decision& decision,
+                       const StepMetrics& metrics, const World& world_after);
+
+/// Runs the scenario to its end. `record` may be null (no recording). `wall_clock` measures wall_s
+/// (null: steady clock). Errors: the pipeline's errors, with the step index.
+Result<RunSummary> run_scenario(const Scenario& scenario, const RunOptions& options, DecisionPipeline& pipeline,
+                                std::ostream* record, const Clock* wall_clock = nullptr);
+
+/// run_scenario with an InProcessPipeline.
+Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& options, std::ostream* record);
+
+/// summary.json: scenario, method, seed, size_law, steps, j_sim, collisions, safety_violations,
+/// min_safety_value, min_distance_m, mean_speed_mps, progress_m, degraded_steps,
+/// solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s. Non-finite numbers → null.
+nlohmann::json to_json(const RunSummary& summary);
+
+/// The paper-style comparison table (one row per summary).
+std::string comparison_table(const std::vector<RunSummary>& runs);
+
+}  // namespace bftsmpc::scenario

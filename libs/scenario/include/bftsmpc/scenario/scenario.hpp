@@ -1,0 +1,232 @@
+#pragma once
+// The scenario model: road, ego vehicle, traffic participants (TPs) with candidate trajectories and
+// the behaviour they actually follow, evidence sources, simulation length, seed and the method's
+// parameters. `load_scenario` reads the YAML format of docs/scenarios.md strictly: every key is
+// required, unknown keys are errors, and ALL problems are reported at once, each as
+// "FILE:LINE: key.path: what is wrong".
+//
+// Units: metres, seconds, m/s, m/s². Coordinates: x longitudinal, y lateral (left positive).
+// Thread-safety: plain value types; the loader is a pure function.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bftsmpc/common/result.hpp"
+#include "bftsmpc/scenario/geometry.hpp"
+
+namespace bftsmpc::scenario {
+
+struct SimulationSpec {
+  /// Control / simulation period T (s), > 0. The paper: 0.2 s.
+  double step_s = 0.2;
+  /// Number of closed-loop steps N_sim, >= 1.
+  int steps = 100;
+};
+
+struct Lane {
+  std::string name;
+  double centre_y_m = 0.0;
+};
+
+/// A drawn line of the road (plots only): "solid" edges, "dashed" lane separators.
+struct Marking {
+  std::string style;
+  std::vector<Vec2> points;
+};
+
+struct RoadSpec {
+  std::vector<Lane> lanes;
+  std::vector<Marking> markings;
+  /// Index into `lanes`, or an error naming the lane.
+  std::optional<std::size_t> lane_index(const std::string& name) const;
+};
+
+/// Interval [lo, hi], lo <= hi.
+struct Bounds {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+/// EV state ξ = [x, v_x, y, v_y] (MATH.md §5).
+struct EgoState {
+  double x_m = 0.0;
+  double vx_mps = 0.0;
+  double y_m = 0.0;
+  double vy_mps = 0.0;
+};
+
+/// EV input u = [a_x, a_y].
+struct Command {
+  double ax_mps2 = 0.0;
+  double ay_mps2 = 0.0;
+};
+
+struct EgoLimits {
+  Bounds y_m;      ///< lateral position of the EV's centre (road edges minus half its width)
+  Bounds vx_mps;   ///< longitudinal velocity
+  Bounds vy_mps;   ///< lateral velocity
+  Bounds ax_mps2;  ///< longitudinal acceleration
+  Bounds ay_mps2;  ///< lateral acceleration
+};
+
+struct EgoSpec {
+  double length_m = 5.0;
+  double width_m = 2.0;
+  EgoState initial;
+  /// Reference longitudinal speed v_ref of the cost (10).
+  double v_ref_mps = 30.0;
+  /// Lane whose centre is y_lane of the cost (10); index into RoadSpec::lanes.
+  std::size_t reference_lane = 0;
+  EgoLimits limits;
+};
+
+enum class TpType { vehicle, cyclist, pedestrian };
+const char* to_string(TpType type);
+
+/// How a candidate's nominal prediction starts (docs/scenarios.md, "Anchoring"):
+///  - path: on the path (offset 0), at the projection of the measured position, moving along the
+///    path at the measured speed — a keep-lane candidate along the lane centre;
+///  - measured: from the measured state in the path's Frenet frame (offset and lateral velocity
+///    kept), converging to the path with the TP tracking feedback — a lane change from where the
+///    TP is now.
+enum class Anchor { path, measured };
+const char* to_string(Anchor anchor);
+
+struct CandidateSpec {
+  std::string name;
+  Anchor anchor = Anchor::path;
+  /// Speed the TP tracks along this candidate (m/s, >= 0).
+  double speed_mps = 0.0;
+  std::vector<Vec2> path;  ///< >= 2 distinct points
+};
+
+/// From time `from_s` on, the TP follows candidate `candidate` (index into TpSpec::candidates).
+struct BehaviourSegment {
+  double from_s = 0.0;
+  std::size_t candidate = 0;
+};
+
+/// How every TP tracks the candidate it follows: a_s = −k_v (v_s − v_cand),
+/// a_d = −k_d d − k_dd v_d in the candidate path's Frenet frame (MATH.md §5's K).
+struct TpModelSpec {
+  double speed_gain_per_s = 0.55;
+  double lateral_gain_per_s2 = 0.63;
+  double lateral_damping_per_s = 1.15;
+};
+
+struct TpSpec {
+  std::string id;
+  TpType type = TpType::vehicle;
+  double length_m = 5.0;
+  double width_m = 2.0;
+  /// Initial position; the TP starts on the path of its first behaviour segment's candidate,
+  /// moving along it at `initial_speed_mps` (the position is projected onto that path).
+  Vec2 initial_position;
+  double initial_speed_mps = 0.0;
+  std::vector<CandidateSpec> candidates;  ///< 1..16, unique names
+  std::vector<BehaviourSegment> behaviour;  ///< first at from_s = 0, strictly increasing times
+  /// Std of the white acceleration noise (m/s²) along / across the followed path, per step.
+  double noise_along_mps2 = 0.0;
+  double noise_across_mps2 = 0.0;
+};
+
+/// Noise of the observation of a TP's state that the planner sees (the truth is kept for metrics).
+struct ObservationSpec {
+  double position_std_m = 0.0;
+  double velocity_std_mps = 0.0;
+};
+
+/// One keyframe of a scripted belief profile: masses of the singleton candidates and the
+/// uncertainty μ = m(Θ); Σ masses + μ = 1 (within 1e-6). Between keyframes the profile is
+/// interpolated linearly; after the last one it is held.
+struct Keyframe {
+  double t_s = 0.0;
+  std::vector<double> masses;  ///< candidate order of the TP
+  double uncertainty = 0.0;
+};
+
+struct BeliefProfile {
+  std::size_t tp = 0;  ///< index into Scenario::tps
+  std::vector<Keyframe> keyframes;  ///< first at t_s = 0, strictly increasing
+};
+
+enum class EvidenceKind { scripted, measurement };
+const char* to_string(EvidenceKind kind);
+
+struct EvidenceSource {
+  std::string name;
+  EvidenceKind kind = EvidenceKind::scripted;
+  // scripted: the profile per TP, corrupted by N(0, mass_noise_std²) on every mass, then clipped
+  // at 0 and renormalised.
+  double mass_noise_std = 0.0;
+  std::vector<BeliefProfile> profiles;
+  // measurement: each TP in `tps` is measured with N(0, position_noise_std_m²) per axis; the
+  // likelihood of candidate j uses the measured position's offset from candidate j's path.
+  std::vector<std::size_t> tps;
+  double position_noise_std_m = 0.0;
+  double likelihood_std_m = 1.0;
+  /// Shafer discount rate (1 − reliability) applied to this source's opinions, in [0, 1].
+  double discount_rate = 0.0;
+  double perturbation_gain = 0.02;
+  int perturbation_window_steps = 10;
+};
+
+struct FusionSpec {
+  /// Weighted-belief-fusion time update of the previous estimate with the fused evidence
+  /// (MATH.md §2 step 5). Off for scripted profiles, which already are the estimate over time.
+  bool time_update = false;
+};
+
+/// Method tuning (paper §IV; γ, α not given there).
+struct MethodSpec {
+  double beta_most_likely = 0.85;
+  double beta_all = 0.85;
+  double gamma = 0.5;
+  double alpha = 0.2;
+};
+
+enum class SizeLaw { confidence_region, linearized_gaussian };
+const char* to_string(SizeLaw law);
+Result<SizeLaw> parse_size_law(const std::string& name);
+
+struct PlannerSpec {
+  SizeLaw size_law = SizeLaw::confidence_region;
+  /// Factor on the footprint ellipse's semi-axes (√2 encloses the collision rectangle).
+  double footprint_factor = 1.41421356;
+  /// β cap below 1 (β → 1 is infeasible).
+  double beta_cap = 0.99;
+  /// Horizon N (steps of SimulationSpec::step_s).
+  int horizon_steps = 8;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source_file;
+  std::uint64_t seed = 1;
+  SimulationSpec simulation;
+  RoadSpec road;
+  EgoSpec ego;
+  TpModelSpec tp_model;
+  ObservationSpec observation;
+  std::vector<TpSpec> tps;
+  std::vector<EvidenceSource> evidence;
+  FusionSpec fusion;
+  MethodSpec method;
+  PlannerSpec planner;
+};
+
+/// Reads and validates a scenario file. Errors (all collected, one per line, each
+/// "FILE:LINE: key.path: message"): file unreadable; malformed YAML (with the parser's line);
+/// a missing key; an unknown key; a duplicate key; a wrong type (e.g. a string where a number
+/// is expected); an out-of-range value (names the value and the range); cross-references
+/// (unknown lane, candidate, TP), unsorted keyframes / behaviour segments, masses not summing to 1,
+/// a TP without any evidence source.
+Result<Scenario> load_scenario(const std::string& path);
+
+/// As load_scenario, from text; `file_name` is used in the messages.
+Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string& file_name);
+
+}  // namespace bftsmpc::scenario

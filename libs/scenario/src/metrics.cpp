@@ -1,0 +1,50 @@
+#include "bftsmpc/scenario/metrics.hpp"
+
+#include <algorithm>
+
+namespace bftsmpc::scenario {
+
+double stage_cost(const CostWeights& w, const EgoState& next, const Command& u, const Command& u_prev) {
+  // Paper eq. (11): ||Δξ||²_Q + ||u||²_R + ||u − u_prev||²_S with diagonal weights.
+  const double dxi[4] = {0.0 /* x has no reference; Q(0,0) = 0 in the paper */, next.vx_mps - w.v_ref_mps,
+                         next.y_m - w.y_lane_m, next.vy_mps};
+  double c = w.q[0] * 0.0 + w.q[1] * dxi[1] * dxi[1] + w.q[2] * dxi[2] * dxi[2] + w.q[3] * dxi[3] * dxi[3];
+  c += w.r[0] * u.ax_mps2 * u.ax_mps2 + w.r[1] * u.ay_mps2 * u.ay_mps2;
+  double dax = u.ax_mps2 - u_prev.ax_mps2, day = u.ay_mps2 - u_prev.ay_mps2;
+  c += w.s[0] * dax * dax + w.s[1] * day * day;
+  return c;
+}
+
+double safety_value(Vec2 ego, Vec2 tp, double a0_m, double b0_m) {
+  double dx = (ego.x - tp.x) / a0_m, dy = (ego.y - tp.y) / b0_m;
+  return dx * dx + dy * dy;
+}
+
+void MetricsAccumulator::add(const StepMetrics& m, const EgoState& ego_after) {
+  s_.steps += 1;
+  s_.j_sim += m.stage_cost;
+  s_.collisions += m.collision ? 1 : 0;
+  s_.safety_violations += m.safety_violation ? 1 : 0;
+  s_.min_safety_value = std::min(s_.min_safety_value, m.min_safety_value);
+  s_.min_distance_m = std::min(s_.min_distance_m, m.min_distance_m);
+  speed_sum_ += ego_after.vx_mps;
+  s_.min_speed_mps = std::min(s_.min_speed_mps, ego_after.vx_mps);
+  if (s_.tp_collisions.size() < m.tps.size()) {
+    s_.tp_collisions.resize(m.tps.size(), 0);
+    s_.tp_safety_violations.resize(m.tps.size(), 0);
+  }
+  for (std::size_t i = 0; i < m.tps.size(); ++i) {
+    s_.tp_collisions[i] += m.tps[i].collision ? 1 : 0;
+    s_.tp_safety_violations[i] += m.tps[i].safety_value < 1.0 ? 1 : 0;
+  }
+  last_x_m_ = ego_after.x_m;
+}
+
+MetricsSummary MetricsAccumulator::summary() const {
+  MetricsSummary out = s_;
+  out.mean_speed_mps = s_.steps > 0 ? speed_sum_ / s_.steps : 0.0;
+  out.progress_m = last_x_m_ - initial_x_m_;
+  return out;
+}
+
+}  // namespace bftsmpc::scenario

@@ -1,0 +1,194 @@
+#include "bftsmpc/scenario/pipeline.hpp"
+
+#include <cmath>
+
+#include "bftsmpc/belief/combination.hpp"
+#include "bftsmpc/common/check.hpp"
+
+namespace bftsmpc::scenario {
+
+Result<FusionStage> FusionStage::create(const Scenario& scenario) {
+  FusionStage f;
+  f.scenario_ = &scenario;
+  for (const auto& tp : scenario.tps) f.frame_sizes_.push_back(static_cast<int>(tp.candidates.size()));
+  f.estimate_.resize(scenario.tps.size());
+  f.estimators_.resize(scenario.evidence.size());
+  for (std::size_t s = 0; s < scenario.evidence.size(); ++s) {
+    const auto& src = scenario.evidence[s];
+    if (src.kind != EvidenceKind::measurement) continue;
+    belief::PerturbationConfig cfg;
+    cfg.gain = src.perturbation_gain;
+    cfg.window = src.perturbation_window_steps;
+    for (std::size_t t = 0; t < scenario.tps.size(); ++t) {
+      auto est = belief::PerturbationEstimator::create(f.frame_sizes_[t], cfg);
+      if (!est) return make_error("evidence source '" + src.name + "': " + est.error().message);
+      f.estimators_[s].push_back(std::move(est.value()));
+    }
+  }
+  return f;
+}
+
+Result<std::vector<belief::Opinion>> FusionStage::fuse(const std::vector<EvidenceSample>& evidence) {
+  const Scenario& sc = *scenario_;
+  std::vector<std::vector<belief::Opinion>> per_tp(sc.tps.size());
+  for (const auto& e : evidence) {
+    BFTSMPC_CHECK(e.tp < sc.tps.size() && e.source < sc.evidence.size(), "tp=" << e.tp << " source=" << e.source);
+    const auto& src = sc.evidence[e.source];
+    const std::string where = "TP '" + sc.tps[e.tp].id + "', source '" + src.name + "': ";
+    if (e.kind == EvidenceKind::scripted) {
+      auto op = belief::MassFunction::from_singletons(e.masses, e.uncertainty, 1e-9);
+      if (!op) return make_error(where + op.error().message);
+      per_tp[e.tp].push_back(std::move(op.value()));
+    } else {
+      std::vector<double> zeros(e.candidate_offsets_m.size(), 0.0);
+      const double sigma = src.likelihood_std_m;
+      // b_j ∝ N(z; ŷ_j, σ²) with z − ŷ_j = the offset of the measurement from candidate j's path.
+      auto b = belief::likelihood_beliefs(0.0, e.candidate_offsets_m, std::span<const double>(&sigma, 1));
+      if (!b) return make_error(where + b.error().message);
+      auto op = estimators_[e.source][e.tp].update_opinion(b.value());
+      if (!op) return make_error(where + op.error().message);
+      auto disc = belief::discount(op.value(), src.discount_rate);
+      if (!disc) return make_error(where + disc.error().message);
+      per_tp[e.tp].push_back(std::move(disc.value()));
+    }
+  }
+  std::vector<belief::Opinion> out;
+  for (std::size_t t = 0; t < sc.tps.size(); ++t) {
+    const auto& ops = per_tp[t];
+    if (ops.empty()) return make_error("TP '" + sc.tps[t].id + "': no evidence this step");
+    belief::Opinion fused = ops.front();
+    if (ops.size() > 1) {
+      auto cbf = belief::cumulative_fusion(ops);
+      if (!cbf) return make_error("TP '" + sc.tps[t].id + "': " + cbf.error().message);
+      auto c2u = belief::conflict_to_uncertainty(cbf.value(), ops);
+      if (!c2u) return make_error("TP '" + sc.tps[t].id + "': " + c2u.error().message);
+      fused = c2u.value();
+    }
+    if (sc.fusion.time_update) {
+      if (!estimate_[t]) {
+        auto init = belief::initial_opinion(frame_sizes_[t]);
+        if (!init) return make_error(init.error().message);
+        estimate_[t] = init.value();
+      }
+      auto upd = belief::time_update(*estimate_[t], fused);
+      if (!upd) return make_error("TP '" + sc.tps[t].id + "': " + upd.error().message);
+      fused = upd.value();
+    }
+    estimate_[t] = fused;
+    out.push_back(fused);
+  }
+  return out;
+}
+
+planner::PlannerConfig planner_config(const Scenario& sc, SizeLaw size_law) {
+  planner::PlannerConfig c;
+  c.sample_time_s = sc.simulation.step_s;
+  c.horizon_steps = sc.planner.horizon_steps;
+  c.v_ref_mps = sc.ego.v_ref_mps;
+  c.lane_centre_y_m = sc.road.lanes[sc.ego.reference_lane].centre_y_m;
+  c.lane_centres_m.clear();
+  for (const auto& l : sc.road.lanes) c.lane_centres_m.push_back(l.centre_y_m);
+  const auto& lim = sc.ego.limits;
+  c.y_min_m = lim.y_m.lo;
+  c.y_max_m = lim.y_m.hi;
+  c.vx_min_mps = lim.vx_mps.lo;
+  c.vx_max_mps = lim.vx_mps.hi;
+  c.vy_min_mps = lim.vy_mps.lo;
+  c.vy_max_mps = lim.vy_mps.hi;
+  c.ax_min_mps2 = lim.ax_mps2.lo;
+  c.ax_max_mps2 = lim.ax_mps2.hi;
+  c.ay_min_mps2 = lim.ay_mps2.lo;
+  c.ay_max_mps2 = lim.ay_mps2.hi;
+  c.ev_length_m = sc.ego.length_m;
+  c.ev_width_m = sc.ego.width_m;
+  c.size_law = size_law == SizeLaw::confidence_region ? planner::SizeLaw::confidence_region
+                                                      : planner::SizeLaw::linearized_gaussian;
+  c.footprint_enclosing_factor = sc.planner.footprint_factor;
+  c.beta_cap = sc.planner.beta_cap;
+  return c;
+}
+
+belief::RiskParams risk_params(const Scenario& sc) {
+  belief::RiskParams p;
+  p.beta_all = sc.method.beta_all;
+  p.beta_most_likely = sc.method.beta_most_likely;
+  p.gamma = sc.method.gamma;
+  p.alpha = sc.method.alpha;
+  return p;
+}
+
+Result<PlanningStage> PlanningStage::create(const Scenario& scenario, SizeLaw size_law) {
+  auto p = planner::Planner::create(planner_config(scenario, size_law));
+  if (!p) return make_error(p.error().message);
+  PlanningStage s(std::move(p.value()));
+  s.scenario_ = &scenario;
+  return s;
+}
+
+planner::PlanResult PlanningStage::plan(const Observation& obs, const std::vector<std::vector<belief::CandidateRisk>>& risk) {
+  BFTSMPC_CHECK(risk.size() == obs.tps.size(), "risk for " << risk.size() << " TPs, " << obs.tps.size() << " observed");
+  std::vector<planner::TrafficParticipant> tps;
+  for (std::size_t i = 0; i < obs.tps.size(); ++i) {
+    const auto& o = obs.tps[i];
+    const auto& spec = scenario_->tps[o.tp];
+    BFTSMPC_CHECK(risk[i].size() == o.candidates.size(), "TP " << spec.id << ": " << risk[i].size() << " risks, "
+                                                                << o.candidates.size() << " candidates");
+    planner::TrafficParticipant tp;
+    tp.id = static_cast<int>(o.tp);
+    tp.type = spec.type == TpType::vehicle   ? planner::TpType::vehicle
+              : spec.type == TpType::cyclist ? planner::TpType::cyclist
+                                             : planner::TpType::pedestrian;
+    tp.length_m = o.extent_x_m;
+    tp.width_m = o.extent_y_m;
+    for (std::size_t c = 0; c < o.candidates.size(); ++c) {
+      planner::TpCandidate cand;
+      cand.prediction = o.candidates[c];
+      cand.risk = {risk[i][c].beta, risk[i][c].scale, risk[i][c].active};
+      tp.candidates.push_back(std::move(cand));
+    }
+    tps.push_back(std::move(tp));
+  }
+  planner::EgoState ego{obs.ego.x_m, obs.ego.vx_mps, obs.ego.y_m, obs.ego.vy_mps};
+  return planner_.plan(ego, tps);
+}
+
+Result<std::unique_ptr<InProcessPipeline>> InProcessPipeline::create(const Scenario& scenario, belief::RiskMethod method,
+                                                                     SizeLaw size_law) {
+  auto params = risk_params(scenario);
+  if (auto st = params.validate(); !st) return make_error(st.error().message);
+  auto f = FusionStage::create(scenario);
+  if (!f) return make_error(f.error().message);
+  auto p = PlanningStage::create(scenario, size_law);
+  if (!p) return make_error(p.error().message);
+  std::unique_ptr<InProcessPipeline> out(new InProcessPipeline(std::move(f.value()), std::move(p.value())));
+  out->method_ = method;
+  out->params_ = params;
+  return out;
+}
+
+Result<Decision> InProcessPipeline::decide(const Observation& obs) {
+  auto opinions = fusion_.fuse(obs.evidence);
+  if (!opinions) return make_error(opinions.error().message);
+  Decision d;
+  std::vector<std::vector<belief::CandidateRisk>> risk;
+  for (const auto& op : opinions.value()) {
+    auto r = belief::compute_risk(op, method_, params_);
+    if (!r) return make_error(r.error().message);
+    TpDecision td;
+    td.masses = op.singleton_masses();
+    td.uncertainty = op.uncertainty();
+    td.risk = r.value();
+    risk.push_back(r.value());
+    d.tps.push_back(std::move(td));
+  }
+  planner::PlanResult pr = planning_.plan(obs, risk);
+  d.command = {pr.u0(0), pr.u0(1)};
+  d.status = pr.status;
+  d.reason = pr.reason;
+  d.solve_ms = pr.solve_ms;
+  d.iterations = pr.iterations_total;
+  d.plan = pr.states;
+  return d;
+}
+
+}  // namespace bftsmpc::scenario

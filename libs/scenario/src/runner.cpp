@@ -1,0 +1,227 @@
+#include "bftsmpc/scenario/runner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace bftsmpc::scenario {
+
+namespace {
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json points(const std::vector<Vec2>& pts) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& p : pts) a.push_back({p.x, p.y});
+  return a;
+}
+
+}  // namespace
+
+CostWeights cost_weights(const Scenario& sc) {
+  planner::PlannerConfig c = planner_config(sc, sc.planner.size_law);
+  CostWeights w;
+  w.q = c.q_diag;
+  w.r = c.r_diag;
+  w.s = c.s_diag;
+  w.v_ref_mps = c.v_ref_mps;
+  w.y_lane_m = c.lane_centre_y_m;
+  return w;
+}
+
+void write_record_header(std::ostream& out, const Scenario& sc, const RunOptions& opt) {
+  nlohmann::json h;
+  h["type"] = "header";
+  h["format"] = "bftsmpc-record/1";
+  h["scenario"] = sc.name;
+  h["description"] = sc.description;
+  h["method"] = std::string(belief::to_string(opt.method));
+  h["seed"] = opt.seed;
+  h["size_law"] = to_string(opt.size_law);
+  h["step_s"] = sc.simulation.step_s;
+  h["steps"] = sc.simulation.steps;
+  h["horizon_steps"] = sc.planner.horizon_steps;
+  nlohmann::json lanes = nlohmann::json::array();
+  for (const auto& l : sc.road.lanes) lanes.push_back({{"name", l.name}, {"centre_y_m", l.centre_y_m}});
+  nlohmann::json markings = nlohmann::json::array();
+  for (const auto& m : sc.road.markings) markings.push_back({{"style", m.style}, {"points", points(m.points)}});
+  h["road"] = {{"lanes", lanes}, {"markings", markings}};
+  h["ego"] = {{"length_m", sc.ego.length_m},
+              {"width_m", sc.ego.width_m},
+              {"v_ref_mps", sc.ego.v_ref_mps},
+              {"reference_lane_y_m", sc.road.lanes[sc.ego.reference_lane].centre_y_m}};
+  nlohmann::json tps = nlohmann::json::array();
+  for (const auto& tp : sc.tps) {
+    nlohmann::json cands = nlohmann::json::array();
+    for (const auto& c : tp.candidates)
+      cands.push_back({{"name", c.name}, {"anchor", to_string(c.anchor)}, {"speed_mps", c.speed_mps}, {"path", points(c.path)}});
+    tps.push_back({{"id", tp.id}, {"type", to_string(tp.type)}, {"length_m", tp.length_m}, {"width_m", tp.width_m},
+                   {"candidates", cands}});
+  }
+  h["tps"] = tps;
+  nlohmann::json sources = nlohmann::json::array();
+  for (const auto& s : sc.evidence) sources.push_back({{"name", s.name}, {"kind", to_string(s.kind)}});
+  h["evidence_sources"] = sources;
+  out << h.dump() << "\n";
+}
+
+void write_record_step(std::ostream& out, const Observation& obs, const Decision& d, const StepMetrics& m,
+                       const World& world_after) {
+  nlohmann::json j;
+  j["type"] = "step";
+  j["k"] = obs.step;
+  j["t_s"] = obs.time_s;
+  j["ego"] = {{"x_m", obs.ego.x_m}, {"vx_mps", obs.ego.vx_mps}, {"y_m", obs.ego.y_m}, {"vy_mps", obs.ego.vy_mps}};
+  j["command"] = {{"ax_mps2", d.command.ax_mps2}, {"ay_mps2", d.command.ay_mps2}};
+  j["status"] = planner::to_string(d.status);
+  j["reason"] = d.reason;
+  j["solve_ms"] = d.solve_ms;
+  j["iterations"] = d.iterations;
+  nlohmann::json plan = nlohmann::json::array();
+  for (const auto& s : d.plan) plan.push_back({s.x_m, s.y_m});
+  j["plan"] = plan;
+  nlohmann::json tps = nlohmann::json::array();
+  const auto& truth = world_after.tps();
+  for (std::size_t i = 0; i < obs.tps.size(); ++i) {
+    const auto& o = obs.tps[i];
+    nlohmann::json t;
+    t["id"] = world_after.scenario().tps[o.tp].id;
+    t["measured"] = {{"x_m", o.position_m.x}, {"y_m", o.position_m.y}, {"vx_mps", o.velocity_mps.x}, {"vy_mps", o.velocity_mps.y}};
+    const auto& tr = truth[o.tp];
+    t["true_next"] = {{"x_m", tr.position_m.x}, {"y_m", tr.position_m.y}, {"vx_mps", tr.velocity_mps.x},
+                      {"vy_mps", tr.velocity_mps.y}, {"heading_rad", tr.heading_rad},
+                      {"followed", world_after.scenario().tps[o.tp].candidates[tr.followed_candidate].name}};
+    nlohmann::json preds = nlohmann::json::array();
+    for (const auto& c : o.candidates) {
+      nlohmann::json p = nlohmann::json::array();
+      for (std::size_t k = 0; k < c.positions_m.size(); ++k)
+        p.push_back({c.positions_m[k](0), c.positions_m[k](1), c.position_covariance_m2[k](0, 0),
+                     c.position_covariance_m2[k](1, 1)});
+      preds.push_back(p);
+    }
+    t["predictions"] = preds;
+    if (i < d.tps.size()) {
+      t["opinion"] = {{"masses", d.tps[i].masses}, {"uncertainty", d.tps[i].uncertainty}};
+      nlohmann::json risk = nlohmann::json::array();
+      for (const auto& r : d.tps[i].risk) risk.push_back({{"beta", r.beta}, {"scale", r.scale}, {"active", r.active}});
+      t["risk"] = risk;
+    }
+    if (i < m.tps.size())
+      t["metrics"] = {{"collision", m.tps[i].collision}, {"safety_value", num(m.tps[i].safety_value)},
+                      {"distance_m", num(m.tps[i].distance_m)}};
+    tps.push_back(t);
+  }
+  j["tps"] = tps;
+  nlohmann::json ev = nlohmann::json::array();
+  for (const auto& e : obs.evidence) {
+    nlohmann::json x = {{"source", world_after.scenario().evidence[e.source].name},
+                        {"tp", world_after.scenario().tps[e.tp].id},
+                        {"kind", to_string(e.kind)}};
+    if (e.kind == EvidenceKind::scripted) {
+      x["masses"] = e.masses;
+      x["uncertainty"] = e.uncertainty;
+    } else {
+      x["candidate_offsets_m"] = e.candidate_offsets_m;
+    }
+    ev.push_back(x);
+  }
+  j["evidence"] = ev;
+  const EgoState& next = world_after.ego();
+  j["ego_next"] = {{"x_m", next.x_m}, {"vx_mps", next.vx_mps}, {"y_m", next.y_m}, {"vy_mps", next.vy_mps}};
+  j["metrics"] = {{"stage_cost", m.stage_cost},
+                  {"cumulative_cost", m.cumulative_cost},
+                  {"collision", m.collision},
+                  {"safety_violation", m.safety_violation},
+                  {"min_safety_value", num(m.min_safety_value)},
+                  {"min_distance_m", num(m.min_distance_m)}};
+  out << j.dump() << "\n";
+}
+
+Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, DecisionPipeline& pipeline,
+                                std::ostream* record, const Clock* wall_clock) {
+  SteadyClock steady;
+  const Clock& clock = wall_clock ? *wall_clock : steady;
+  const int64_t t0 = clock.now_ns();
+  World world(sc, opt.seed, cost_weights(sc));
+  RunSummary s;
+  s.scenario = sc.name;
+  s.method = std::string(belief::to_string(opt.method));
+  s.size_law = to_string(opt.size_law);
+  s.seed = opt.seed;
+  s.overtake_time_s.assign(sc.tps.size(), -1.0);
+  std::vector<bool> behind(sc.tps.size());
+  for (std::size_t t = 0; t < sc.tps.size(); ++t) behind[t] = world.ego().x_m < world.tps()[t].position_m.x;
+  if (record) write_record_header(*record, sc, opt);
+  std::vector<double> solve;
+  while (!world.done()) {
+    Observation obs = world.observe();
+    auto d = pipeline.decide(obs);
+    if (!d) return make_error("step " + std::to_string(obs.step) + ": " + d.error().message);
+    StepMetrics m = world.step(d->command);
+    solve.push_back(d->solve_ms);
+    s.status_counts[planner::to_string(d->status)] += 1;
+    if (d->status == planner::PlanStatus::degraded_soft || d->status == planner::PlanStatus::fallback_brake)
+      s.degraded_steps += 1;
+    for (std::size_t t = 0; t < sc.tps.size(); ++t) {
+      if (behind[t] && s.overtake_time_s[t] < 0 && world.ego().x_m > world.tps()[t].position_m.x)
+        s.overtake_time_s[t] = m.time_s;
+    }
+    if (record) write_record_step(*record, obs, d.value(), m, world);
+  }
+  s.metrics = world.metrics().summary();
+  s.solve_ms = summarize(solve);
+  s.wall_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+  if (record) *record << nlohmann::json{{"type", "summary"}, {"summary", to_json(s)}}.dump() << "\n";
+  return s;
+}
+
+Result<RunSummary> run_in_process(const Scenario& sc, const RunOptions& opt, std::ostream* record) {
+  auto p = InProcessPipeline::create(sc, opt.method, opt.size_law);
+  if (!p) return make_error(p.error().message);
+  return run_scenario(sc, opt, *p.value(), record);
+}
+
+nlohmann::json to_json(const RunSummary& s) {
+  nlohmann::json j;
+  j["scenario"] = s.scenario;
+  j["method"] = s.method;
+  j["seed"] = s.seed;
+  j["size_law"] = s.size_law;
+  j["steps"] = s.metrics.steps;
+  j["j_sim"] = num(s.metrics.j_sim);
+  j["collisions"] = s.metrics.collisions;
+  j["safety_violations"] = s.metrics.safety_violations;
+  j["min_safety_value"] = num(s.metrics.min_safety_value);
+  j["min_distance_m"] = num(s.metrics.min_distance_m);
+  j["mean_speed_mps"] = num(s.metrics.mean_speed_mps);
+  j["progress_m"] = num(s.metrics.progress_m);
+  j["min_speed_mps"] = num(s.metrics.min_speed_mps);
+  j["tp_collisions"] = s.metrics.tp_collisions;
+  j["tp_safety_violations"] = s.metrics.tp_safety_violations;
+  j["degraded_steps"] = s.degraded_steps;
+  j["solve_ms"] = {{"median", s.solve_ms.median}, {"p99", s.solve_ms.p99}, {"max", s.solve_ms.max}};
+  j["wall_s"] = s.wall_s;
+  j["status_counts"] = s.status_counts;
+  nlohmann::json ot = nlohmann::json::array();
+  for (double t : s.overtake_time_s) ot.push_back(t < 0 ? nlohmann::json(nullptr) : nlohmann::json(t));
+  j["overtake_time_s"] = ot;
+  return j;
+}
+
+std::string comparison_table(const std::vector<RunSummary>& runs) {
+  std::ostringstream os;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-22s %10s %6s %6s %8s %8s %8s %9s %5s %8s %8s\n", "method", "J_sim", "coll",
+                "viol", "min_h", "min_d_m", "v_mean", "progress", "degr", "solve_md", "solve_mx");
+  os << line;
+  for (const auto& r : runs) {
+    const auto& m = r.metrics;
+    std::snprintf(line, sizeof line, "%-22s %10.1f %6d %6d %8.3f %8.2f %8.2f %9.1f %5d %8.2f %8.2f\n", r.method.c_str(),
+                  m.j_sim, m.collisions, m.safety_violations, m.min_safety_value, m.min_distance_m, m.mean_speed_mps,
+                  m.progress_m, r.degraded_steps, r.solve_ms.median, r.solve_ms.max);
+    os << line;
+  }
+  return os.str();
+}
+
+}  // namespace bftsmpc::scenario
