@@ -44,7 +44,7 @@ traffic_participants:
     type: vehicle
     length_m: 5.0
     width_m: 2.0
-    initial_state: {x_m: 25.0, y_m: 1.75, speed_mps: 20.0}
+    initial_state: {x_m: 40.0, y_m: 1.75, speed_mps: 20.0}
     candidates:
       - {name: keep, anchor: path, speed_mps: 20.0, path: [[-100, 1.75], [1000, 1.75]]}
       - {name: change, anchor: measured, speed_mps: 20.0, path: [[-100, 5.25], [1000, 5.25]]}
