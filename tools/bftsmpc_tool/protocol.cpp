@@ -214,7 +214,7 @@ std::string handle_request(std::string_view line, int line_number, const Protoco
     json req;
     try {
       req = json::parse(line);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, or out_of_range for e.g. 1e400
       throw RequestError("line " + std::to_string(line_number) + ": malformed JSON (" + e.what() + ")");
     }
     if (!req.is_object()) throw RequestError("a request must be a JSON object, got " + short_dump(req));

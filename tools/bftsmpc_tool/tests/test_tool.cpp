@@ -106,7 +106,8 @@ TEST(Tool, CombineDiscountRisk) {
 TEST(Tool, GoesOnAfterBadLinesInOrder) {
   const std::string good = R"({"op":"transform","method":"inverse_plausibility",)" + kPaperMasses + "}";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"{not json", "malformed JSON"},
+      {"{not json", "line 1: malformed JSON"},
+      {R"({"op":"transform","method":"pignistic","frame":["a","b"],"masses":[{"set":["a"],"m":1e400}]})", "line 3: malformed JSON"},
       {"[1,2]", "a request must be a JSON object"},
       {R"({"method":"pignistic"})", "missing key 'op'"},
       {R"({"op":"explode"})", "unknown op 'explode' (valid: transform, bel, pl, q, combine, discount, tightening, risk)"},
