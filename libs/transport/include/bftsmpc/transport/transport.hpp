@@ -172,7 +172,7 @@ struct EndpointState {
   mutable std::mutex mutex;
   std::condition_variable changed;  ///< notified on data arrival and match changes
   EndpointStatus status;            ///< guarded by mutex
-  uint64_t data_events = 0;         ///< guarded by mutex; bumped on every data-available event
+  uint64_t data_events = 0;         ///< guarded by mutex; bumped on data arrival and match changes
 
   void bump_data();
   void set_matched(int32_t current);
@@ -227,7 +227,9 @@ class Publisher {
  public:
   explicit Publisher(std::unique_ptr<detail::WriterImpl> impl) : impl_(std::move(impl)) {}
 
-  /// Publishes one sample. Error: the backend refused it (e.g. a reliable write timed out with a
+  /// Publishes one sample. A reader only receives samples written after it has matched (unless
+  /// the QoS is transient_local): wait_for_matched() first where that matters (start-up).
+  /// Error: the backend refused it (e.g. a reliable write timed out with a
   /// full history); the message names topic and cause. Never throws for DDS failures.
   Status write(const T& sample) { return impl_->write(&sample); }
 
@@ -254,7 +256,10 @@ class Publisher {
 /// Two modes, fixed at creation:
 /// - polling (no callback): call take()/read(), or the wait_* helpers;
 /// - callback: the callback runs on a backend (middleware) thread for every sample, in arrival
-///   order per writer; the samples are taken for it, so take()/read() return nothing new. Keep the
+///   order per writer; the samples are taken for it, so take()/read() return nothing new. When
+///   writer and reader are in the same process and backend, the middleware may deliver
+///   synchronously: the callback then runs inside Publisher::write() on the writer's thread
+///   (so never hold a lock in the writer that the callback takes). Keep the
 ///   callback short (enqueue and return, Autoware style): it blocks the middleware's receive
 ///   thread. An exception thrown by it is caught, counted in status().callback_errors and never
 ///   reaches the vendor's thread. The callback may call write() on any publisher. It is never
@@ -357,6 +362,7 @@ class Subscriber {
 /// defines the system's topics).
 template <typename T>
 struct Topic {
+  using value_type = T;
   std::string_view name;
   QosProfile profile;
 };

@@ -1,0 +1,260 @@
+// Cyclone DDS 0.10 backend, C API (Debian ships no C++ binding). Types and descriptors come from
+// idlc (-x final); gen_msg.py's converters map them to and from the msg structs. Cyclone return
+// codes are negative; they are turned into messages with dds_strretcode() and never returned.
+
+#include <dds/dds.h>
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <vector>
+
+#include "backend.hpp"
+#include "bftsmpc_wire_cyclone_ops.hpp"
+
+namespace bftsmpc::transport::detail {
+namespace {
+
+Error fail(std::string_view topic, const std::string& what, dds_return_t rc) {
+  return make_error("cyclonedds: topic '" + std::string(topic) + "': " + what + ": " + dds_strretcode(rc));
+}
+
+struct Core {
+  int domain_id = 0;
+  dds_entity_t participant = 0;
+  std::mutex mutex;
+  std::map<std::string, dds_entity_t> topics;
+  EndpointRegistry registry;
+
+  ~Core() {
+    if (participant > 0) dds_delete(participant);
+  }
+
+  Result<dds_entity_t> topic(msg::TypeId type, std::string_view name) {
+    std::lock_guard<std::mutex> lk(mutex);
+    auto it = topics.find(std::string(name));
+    if (it != topics.end()) return it->second;
+    const auto& ops = wire_cyclone::type_ops(type);
+    dds_entity_t t = dds_create_topic(participant, ops.descriptor, std::string(name).c_str(), nullptr, nullptr);
+    if (t < 0) return fail(name, "dds_create_topic", t);
+    topics.emplace(std::string(name), t);
+    return t;
+  }
+};
+
+struct QosHolder {
+  dds_qos_t* q;
+  explicit QosHolder(const Qos& qos) : q(dds_create_qos()) {
+    dds_qset_reliability(q, qos.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                         DDS_MSECS(100));
+    dds_qset_durability(q, qos.durability == Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
+                                                                         : DDS_DURABILITY_VOLATILE);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos.history_depth);
+    if (qos.durability == Durability::transient_local)  // what a transient-local writer keeps for late joiners
+      dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, qos.history_depth, DDS_LENGTH_UNLIMITED,
+                                  DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
+  ~QosHolder() { dds_delete_qos(q); }
+  QosHolder(const QosHolder&) = delete;
+  QosHolder& operator=(const QosHolder&) = delete;
+};
+
+struct ListenerHolder {
+  dds_listener_t* l;
+  explicit ListenerHolder(void* arg) : l(dds_create_listener(arg)) {}
+  ~ListenerHolder() { dds_delete_listener(l); }
+  ListenerHolder(const ListenerHolder&) = delete;
+  ListenerHolder& operator=(const ListenerHolder&) = delete;
+};
+
+class CycWriter final : public WriterImpl {
+ public:
+  CycWriter(std::shared_ptr<Core> core, msg::TypeId type, std::string topic, std::shared_ptr<EndpointState> st)
+      : core_(std::move(core)), type_(type), topic_(std::move(topic)), state_(std::move(st)) {}
+  ~CycWriter() override {
+    if (writer_ > 0) dds_delete(writer_);  // waits for a running listener call
+  }
+
+  Status create(dds_entity_t topic, const Qos& qos) {
+    QosHolder q(qos);
+    ListenerHolder l(this);
+    dds_lset_publication_matched(l.l, [](dds_entity_t, const dds_publication_matched_status_t st, void* arg) {
+      static_cast<CycWriter*>(arg)->state_->set_matched(static_cast<int32_t>(st.current_count));
+    });
+    dds_entity_t w = dds_create_writer(core_->participant, topic, q.q, l.l);
+    if (w < 0) return fail(topic_, "dds_create_writer", w);
+    writer_ = w;
+    return Ok{};
+  }
+
+  Status write(const void* sample) override {
+    dds_return_t rc = wire_cyclone::type_ops(type_).write(writer_, sample);
+    std::lock_guard<std::mutex> lk(state_->mutex);
+    if (rc != DDS_RETCODE_OK) {
+      ++state_->status.lost_or_failed;
+      return fail(topic_, "dds_write", rc);
+    }
+    ++state_->status.samples;
+    return Ok{};
+  }
+
+  std::shared_ptr<EndpointState> state() const override { return state_; }
+
+ private:
+  std::shared_ptr<Core> core_;
+  msg::TypeId type_;
+  std::string topic_;
+  std::shared_ptr<EndpointState> state_;
+  dds_entity_t writer_ = 0;
+};
+
+class CycReader final : public ReaderImpl {
+ public:
+  CycReader(std::shared_ptr<Core> core, msg::TypeId type, std::string topic, std::shared_ptr<EndpointState> st,
+            DataCallback cb)
+      : core_(std::move(core)), type_(type), topic_(std::move(topic)), state_(std::move(st)), gate_(std::move(cb)) {}
+  ~CycReader() override {
+    gate_.close();
+    if (reader_ > 0) dds_delete(reader_);  // waits for a running listener call
+    std::lock_guard<std::mutex> lk(fetch_mutex_);
+    free_buffers();
+  }
+
+  Status create(dds_entity_t topic, const Qos& qos) {
+    QosHolder q(qos);
+    ListenerHolder l(this);
+    dds_lset_data_available(l.l, [](dds_entity_t, void* arg) {
+      auto* self = static_cast<CycReader*>(arg);
+      self->state_->bump_data();
+      if (self->reader_ > 0) self->gate_.notify(*self);
+    });
+    dds_lset_subscription_matched(l.l, [](dds_entity_t, const dds_subscription_matched_status_t st, void* arg) {
+      static_cast<CycReader*>(arg)->state_->set_matched(static_cast<int32_t>(st.current_count));
+    });
+    dds_lset_sample_lost(l.l, [](dds_entity_t, const dds_sample_lost_status_t st, void* arg) {
+      if (st.total_count_change > 0) static_cast<CycReader*>(arg)->state_->add_lost(st.total_count_change);
+    });
+    dds_entity_t r = dds_create_reader(core_->participant, topic, q.q, l.l);
+    if (r < 0) return fail(topic_, "dds_create_reader", r);
+    reader_ = r;
+    gate_.open(*this);
+    return Ok{};
+  }
+
+  Result<size_t> fetch(size_t max_samples, bool take, SampleSink& sink) override {
+    // Own sample buffers instead of loans: Cyclone 0.10 crashed in dds_take after a loaned
+    // dds_read of a different batch size on the same reader. The buffers are reused (Cyclone
+    // reallocates their strings/sequences as needed) and freed with the reader.
+    // read() returns every sample in the cache (any state), so it is one batch, grown until it
+    // holds everything (up to kMaxRead); take() loops in batches.
+    constexpr size_t kTakeBatch = 256, kMaxRead = 4096;
+    const auto& ops = wire_cyclone::type_ops(type_);
+    std::lock_guard<std::mutex> lk(fetch_mutex_);
+    const int64_t now = system_now_ns();
+    size_t delivered = 0;
+    while (delivered < max_samples) {
+      size_t want = take ? std::min(kTakeBatch, max_samples - delivered) : std::min<size_t>(max_samples, 64);
+      dds_return_t n = 0;
+      for (;;) {
+        ensure_buffers(want);
+        n = take ? dds_take(reader_, buffers_.data(), infos_.data(), want, static_cast<uint32_t>(want))
+                 : dds_read(reader_, buffers_.data(), infos_.data(), want, static_cast<uint32_t>(want));
+        if (n < 0) return fail(topic_, take ? "dds_take" : "dds_read", n);
+        if (take || static_cast<size_t>(n) < want || want >= std::min(max_samples, kMaxRead)) break;
+        want = std::min({want * 4, max_samples, kMaxRead});  // read again, non-destructive
+      }
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos_[i].valid_data) continue;
+        SampleInfo si;
+        si.dds_source_timestamp_ns = infos_[i].source_timestamp;
+        si.reception_timestamp_ns = now;
+        ops.from_c(buffers_[i], sink.next(si));
+        ++delivered;
+      }
+      if (!take || static_cast<size_t>(n) < want) break;
+    }
+    if (take && delivered > 0) {
+      std::lock_guard<std::mutex> lk2(state_->mutex);
+      state_->status.samples += delivered;
+    }
+    return delivered;
+  }
+
+  std::shared_ptr<EndpointState> state() const override { return state_; }
+
+ private:
+  std::shared_ptr<Core> core_;
+  msg::TypeId type_;
+  std::string topic_;
+  std::shared_ptr<EndpointState> state_;
+  CallbackGate gate_;
+  std::atomic<dds_entity_t> reader_{0};
+  std::mutex fetch_mutex_;
+  std::vector<void*> buffers_;  // dds_alloc'ed C samples of the reader's type
+  std::vector<dds_sample_info_t> infos_;
+
+  void ensure_buffers(size_t n) {
+    const dds_topic_descriptor_t* desc = wire_cyclone::type_ops(type_).descriptor;
+    while (buffers_.size() < n) buffers_.push_back(dds_alloc(desc->m_size));  // zeroed
+    infos_.resize(std::max(infos_.size(), n));
+  }
+  void free_buffers() {
+    const dds_topic_descriptor_t* desc = wire_cyclone::type_ops(type_).descriptor;
+    for (void* b : buffers_) dds_sample_free(b, desc, DDS_FREE_ALL);
+    buffers_.clear();
+  }
+};
+
+class CycParticipant final : public Participant {
+ public:
+  explicit CycParticipant(std::shared_ptr<Core> core) : core_(std::move(core)) {}
+  Backend backend() const override { return Backend::cyclonedds; }
+  int domain_id() const override { return core_->domain_id; }
+  std::vector<EndpointStatus> endpoints() const override { return core_->registry.snapshot(); }
+
+  Result<std::unique_ptr<WriterImpl>> create_writer(msg::TypeId type, std::string_view topic,
+                                                    const Qos& qos) override {
+    if (auto v = validate_endpoint(Backend::cyclonedds, topic, qos); !v.ok()) return v.error();
+    if (auto c = core_->registry.claim_topic(Backend::cyclonedds, topic, type); !c.ok()) return c.error();
+    auto t = core_->topic(type, topic);
+    if (!t.ok()) return t.error();
+    auto st = make_state(EndpointKind::publisher, topic, type, qos);
+    auto w = std::make_unique<CycWriter>(core_, type, std::string(topic), st);
+    if (auto s = w->create(t.value(), qos); !s.ok()) return s.error();
+    core_->registry.add(st);
+    return std::unique_ptr<WriterImpl>(std::move(w));
+  }
+
+  Result<std::unique_ptr<ReaderImpl>> create_reader(msg::TypeId type, std::string_view topic, const Qos& qos,
+                                                    DataCallback on_data) override {
+    if (auto v = validate_endpoint(Backend::cyclonedds, topic, qos); !v.ok()) return v.error();
+    if (auto c = core_->registry.claim_topic(Backend::cyclonedds, topic, type); !c.ok()) return c.error();
+    auto t = core_->topic(type, topic);
+    if (!t.ok()) return t.error();
+    auto st = make_state(EndpointKind::subscriber, topic, type, qos);
+    auto r = std::make_unique<CycReader>(core_, type, std::string(topic), st, std::move(on_data));
+    if (auto s = r->create(t.value(), qos); !s.ok()) return s.error();
+    core_->registry.add(st);
+    return std::unique_ptr<ReaderImpl>(std::move(r));
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Participant>> make_cyclone_participant(int domain_id, const ParticipantOptions&) {
+  auto core = std::make_shared<Core>();
+  core->domain_id = domain_id;
+  core->participant = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+  if (core->participant < 0) {
+    const dds_return_t rc = core->participant;
+    core->participant = 0;
+    return make_error("cyclonedds: dds_create_participant failed for domain " + std::to_string(domain_id) + ": " +
+                      dds_strretcode(rc));
+  }
+  return std::unique_ptr<Participant>(std::make_unique<CycParticipant>(std::move(core)));
+}
+
+}  // namespace bftsmpc::transport::detail

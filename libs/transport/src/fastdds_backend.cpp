@@ -1,0 +1,300 @@
+// Fast DDS 2.9 backend. Types come from fastddsgen (no -typeobject, no -typeros2) and the type
+// support never announces TypeInformation/TypeObject: Cyclone DDS 0.10 rejects Fast DDS 2.9's
+// TYPE_INFORMATION parameter and would never match (platform-check REPORT.md §4).
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+
+#include <climits>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "backend.hpp"
+#include "bftsmpc_wire_fastdds_ops.hpp"
+
+namespace bftsmpc::transport::detail {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+std::string rc_text(const ReturnCode& rc) {
+  switch (rc()) {
+    case ReturnCode::RETCODE_OK: return "ok";
+    case ReturnCode::RETCODE_ERROR: return "generic error";
+    case ReturnCode::RETCODE_UNSUPPORTED: return "unsupported";
+    case ReturnCode::RETCODE_BAD_PARAMETER: return "bad parameter";
+    case ReturnCode::RETCODE_PRECONDITION_NOT_MET: return "precondition not met";
+    case ReturnCode::RETCODE_OUT_OF_RESOURCES: return "out of resources";
+    case ReturnCode::RETCODE_NOT_ENABLED: return "not enabled";
+    case ReturnCode::RETCODE_IMMUTABLE_POLICY: return "immutable policy";
+    case ReturnCode::RETCODE_INCONSISTENT_POLICY: return "inconsistent policy";
+    case ReturnCode::RETCODE_ALREADY_DELETED: return "already deleted";
+    case ReturnCode::RETCODE_TIMEOUT: return "timeout";
+    case ReturnCode::RETCODE_NO_DATA: return "no data";
+    case ReturnCode::RETCODE_ILLEGAL_OPERATION: return "illegal operation";
+    case ReturnCode::RETCODE_NOT_ALLOWED_BY_SECURITY: return "not allowed by security";
+  }
+  return "return code " + std::to_string(rc());
+}
+
+Error fail(std::string_view topic, const std::string& what) {
+  return make_error("fastdds: topic '" + std::string(topic) + "': " + what);
+}
+
+/// Owns the DomainParticipant; shared by the Participant object and all its endpoints, so the
+/// participant is deleted after the last endpoint whatever the destruction order.
+struct Core {
+  int domain_id = 0;
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;  // guards entity creation/deletion and the maps
+  std::map<std::string, fdds::Topic*> topics;
+  std::set<std::string> types;
+  EndpointRegistry registry;
+
+  ~Core() {
+    if (participant) {
+      participant->delete_contained_entities();
+      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    }
+  }
+
+  Result<fdds::Topic*> topic(msg::TypeId type, std::string_view name) {
+    std::lock_guard<std::mutex> lk(mutex);
+    const auto& ops = wire_fastdds::type_ops(type);
+    if (!types.count(ops.type_name)) {
+      fdds::TypeSupport ts(ops.make_type());
+      ts->auto_fill_type_information(false);
+      ts->auto_fill_type_object(false);
+      ReturnCode rc = ts.register_type(participant);
+      if (rc != ReturnCode::RETCODE_OK)
+        return fail(name, std::string("register_type(") + ops.type_name + ") failed: " + rc_text(rc));
+      types.insert(ops.type_name);
+    }
+    auto it = topics.find(std::string(name));
+    if (it != topics.end()) return it->second;
+    fdds::Topic* t = participant->create_topic(std::string(name), ops.type_name, fdds::TOPIC_QOS_DEFAULT);
+    if (!t) return fail(name, "create_topic failed");
+    topics.emplace(std::string(name), t);
+    return t;
+  }
+};
+
+constexpr int32_t kMaxInstances = 4096;
+
+template <typename Q>
+void apply_qos(Q& q, const Qos& qos) {
+  q.reliability().kind = qos.reliability == Reliability::reliable ? fdds::RELIABLE_RELIABILITY_QOS
+                                                                   : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = qos.durability == Durability::transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                                      : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = qos.history_depth;
+  // The default limits (10 instances) would make writes of the 11th key time out (20 TPs!).
+  // LENGTH_UNLIMITED is not honoured by the keyed writer history of 2.9 (writes time out), so
+  // give explicit limits that no topic of the system reaches.
+  q.resource_limits().max_instances = kMaxInstances;
+  q.resource_limits().max_samples_per_instance = qos.history_depth;
+  q.resource_limits().max_samples = kMaxInstances * qos.history_depth;
+  q.resource_limits().allocated_samples = std::min(qos.history_depth, 100);
+}
+
+class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
+ public:
+  FastWriter(std::shared_ptr<Core> core, msg::TypeId type, std::string topic, std::shared_ptr<EndpointState> st)
+      : core_(std::move(core)), type_(type), topic_(std::move(topic)), state_(std::move(st)) {}
+
+  ~FastWriter() override {
+    if (writer_) {
+      std::lock_guard<std::mutex> lk(core_->mutex);
+      writer_->set_listener(nullptr);
+      core_->publisher->delete_datawriter(writer_);
+    }
+  }
+
+  Status create(fdds::Topic* t, const Qos& qos) {
+    fdds::DataWriterQos q = core_->publisher->get_default_datawriter_qos();
+    apply_qos(q, qos);
+    std::lock_guard<std::mutex> lk(core_->mutex);
+    writer_ = core_->publisher->create_datawriter(t, q, this, fdds::StatusMask::publication_matched());
+    if (!writer_) return fail(topic_, "create_datawriter failed (QoS rejected or out of resources)");
+    return Ok{};
+  }
+
+  Status write(const void* sample) override {
+    ReturnCode rc = wire_fastdds::type_ops(type_).write(writer_, sample);
+    std::lock_guard<std::mutex> lk(state_->mutex);
+    if (rc != ReturnCode::RETCODE_OK) {
+      ++state_->status.lost_or_failed;
+      return fail(topic_, "write failed: " + rc_text(rc));
+    }
+    ++state_->status.samples;
+    return Ok{};
+  }
+
+  std::shared_ptr<EndpointState> state() const override { return state_; }
+
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& info) override {
+    state_->set_matched(info.current_count);
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  msg::TypeId type_;
+  std::string topic_;
+  std::shared_ptr<EndpointState> state_;
+  fdds::DataWriter* writer_ = nullptr;
+};
+
+class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
+ public:
+  FastReader(std::shared_ptr<Core> core, msg::TypeId type, std::string topic, std::shared_ptr<EndpointState> st,
+             DataCallback cb)
+      : core_(std::move(core)), type_(type), topic_(std::move(topic)), state_(std::move(st)), gate_(std::move(cb)) {}
+
+  ~FastReader() override {
+    gate_.close();
+    if (reader_) {
+      std::lock_guard<std::mutex> lk(core_->mutex);
+      reader_->set_listener(nullptr);
+      core_->subscriber->delete_datareader(reader_);
+    }
+  }
+
+  Status create(fdds::Topic* t, const Qos& qos) {
+    fdds::DataReaderQos q = core_->subscriber->get_default_datareader_qos();
+    apply_qos(q, qos);
+    {
+      std::lock_guard<std::mutex> lk(core_->mutex);
+      reader_ = core_->subscriber->create_datareader(
+          t, q, this,
+          fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched() << fdds::StatusMask::sample_lost());
+      if (!reader_) return fail(topic_, "create_datareader failed (QoS rejected or out of resources)");
+    }
+    gate_.open(*this);
+    return Ok{};
+  }
+
+  Result<size_t> fetch(size_t max_samples, bool take, SampleSink& sink) override {
+    if (max_samples == 0) return size_t{0};
+    const int32_t max = max_samples >= static_cast<size_t>(INT32_MAX) ? fdds::LENGTH_UNLIMITED
+                                                                       : static_cast<int32_t>(max_samples);
+    struct Ctx {
+      SampleSink* sink;
+      int64_t now_ns;
+    } ctx{&sink, system_now_ns()};
+    auto fn = [](void* c, const fdds::SampleInfo& info) -> void* {
+      auto* x = static_cast<Ctx*>(c);
+      transport::SampleInfo si;
+      si.dds_source_timestamp_ns =
+          static_cast<int64_t>(info.source_timestamp.seconds()) * 1000000000LL + info.source_timestamp.nanosec();
+      si.reception_timestamp_ns = x->now_ns;
+      return x->sink->next(si);
+    };
+    size_t count = 0;
+    ReturnCode rc = wire_fastdds::type_ops(type_).fetch(reader_, take, max, fn, &ctx, &count);
+    if (rc != ReturnCode::RETCODE_OK) return fail(topic_, std::string(take ? "take" : "read") + " failed: " + rc_text(rc));
+    if (take && count > 0) {
+      std::lock_guard<std::mutex> lk(state_->mutex);
+      state_->status.samples += count;
+    }
+    return count;
+  }
+
+  std::shared_ptr<EndpointState> state() const override { return state_; }
+
+  void on_data_available(fdds::DataReader*) override {
+    state_->bump_data();
+    gate_.notify(*this);
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& info) override {
+    state_->set_matched(info.current_count);
+  }
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& status) override {
+    if (status.total_count_change > 0) state_->add_lost(static_cast<uint64_t>(status.total_count_change));
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  msg::TypeId type_;
+  std::string topic_;
+  std::shared_ptr<EndpointState> state_;
+  CallbackGate gate_;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+class FastParticipant final : public Participant {
+ public:
+  explicit FastParticipant(std::shared_ptr<Core> core) : core_(std::move(core)) {}
+  Backend backend() const override { return Backend::fastdds; }
+  int domain_id() const override { return core_->domain_id; }
+  std::vector<EndpointStatus> endpoints() const override { return core_->registry.snapshot(); }
+
+  Result<std::unique_ptr<WriterImpl>> create_writer(msg::TypeId type, std::string_view topic,
+                                                    const Qos& qos) override {
+    if (auto v = validate_endpoint(Backend::fastdds, topic, qos); !v.ok()) return v.error();
+    if (auto c = core_->registry.claim_topic(Backend::fastdds, topic, type); !c.ok()) return c.error();
+    auto t = core_->topic(type, topic);
+    if (!t.ok()) return t.error();
+    auto st = make_state(EndpointKind::publisher, topic, type, qos);
+    auto w = std::make_unique<FastWriter>(core_, type, std::string(topic), st);
+    if (auto s = w->create(t.value(), qos); !s.ok()) return s.error();
+    core_->registry.add(st);
+    return std::unique_ptr<WriterImpl>(std::move(w));
+  }
+
+  Result<std::unique_ptr<ReaderImpl>> create_reader(msg::TypeId type, std::string_view topic, const Qos& qos,
+                                                    DataCallback on_data) override {
+    if (auto v = validate_endpoint(Backend::fastdds, topic, qos); !v.ok()) return v.error();
+    if (auto c = core_->registry.claim_topic(Backend::fastdds, topic, type); !c.ok()) return c.error();
+    auto t = core_->topic(type, topic);
+    if (!t.ok()) return t.error();
+    auto st = make_state(EndpointKind::subscriber, topic, type, qos);
+    auto r = std::make_unique<FastReader>(core_, type, std::string(topic), st, std::move(on_data));
+    if (auto s = r->create(t.value(), qos); !s.ok()) return s.error();
+    core_->registry.add(st);
+    return std::unique_ptr<ReaderImpl>(std::move(r));
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, const ParticipantOptions& options) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
+  pqos.name(options.name);
+  if (options.fastdds_transport == FastddsTransport::udp_only) {
+    pqos.transport().use_builtin_transports = false;
+    pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  }
+  auto core = std::make_shared<Core>();
+  core->domain_id = domain_id;
+  core->participant = factory->create_participant(domain_id, pqos);
+  if (!core->participant)
+    return make_error("fastdds: create_participant failed for domain " + std::to_string(domain_id));
+  core->publisher = core->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  core->subscriber = core->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!core->publisher || !core->subscriber)
+    return make_error("fastdds: create_publisher/create_subscriber failed in domain " + std::to_string(domain_id));
+  return std::unique_ptr<Participant>(std::make_unique<FastParticipant>(std::move(core)));
+}
+
+}  // namespace bftsmpc::transport::detail
