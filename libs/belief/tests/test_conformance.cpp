@@ -95,7 +95,10 @@ void expect_masses(const Ctx& c, const MassFunction& got) {
   for (const auto& e : exp.focal()) keys.insert(e.set);
   for (FocalSet k : keys) {
     std::string name = "m({";
-    for (const auto& n : c.frame.names_of(k)) name += n + ",";
+    for (const auto& n : c.frame.names_of(k)) {
+      if (name.size() > 3) name += ",";
+      name += n;
+    }
     name += "})";
     expect_scalar(got.mass(k), exp.mass(k), c.tol, name.c_str());
   }
