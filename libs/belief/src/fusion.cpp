@@ -215,6 +215,10 @@ Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<cons
   return logl;
 }
 
+Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m, double sigma_m) {
+  return likelihood_beliefs(measured_m, predicted_m, std::span<const double>(&sigma_m, 1));
+}
+
 Result<MassFunction> opinion_from_beliefs(std::span<const double> beliefs, double uncertainty) {
   if (auto s = validate_frame_size(static_cast<int>(beliefs.size())); !s) return s.error();
   if (auto s = check_beliefs(beliefs, static_cast<int>(beliefs.size())); !s) return s.error();

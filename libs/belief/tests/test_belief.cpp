@@ -512,6 +512,8 @@ TEST(Evidence, LikelihoodBeliefs) {
   const std::vector<double> y{0.0, 3.5};
   const std::vector<double> sigma{1.0};
   expect_vec(ok(likelihood_beliefs(1.75, y, sigma)), {0.5, 0.5}, 1e-15);
+  expect_vec(ok(likelihood_beliefs(0.3, y, 0.7)), ok(likelihood_beliefs(0.3, y, std::vector<double>{0.7, 0.7})), 1e-15);
+  expect_error_contains(likelihood_beliefs(0.3, y, 0.0), "sigma 0 of candidate 0");
   auto b = ok(likelihood_beliefs(0.5, y, sigma));
   // b0/b1 = exp(-(0.5² - 3²)/2)
   EXPECT_NEAR(b[0] / b[1], std::exp(-(0.25 - 9.0) / 2.0), 1e-9);

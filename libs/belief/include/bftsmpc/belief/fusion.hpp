@@ -66,6 +66,8 @@ Result<MassFunction> time_update(const MassFunction& previous, const MassFunctio
 /// predicted_m.size(), non-finite z / ŷ, σ <= 0 or non-finite (each names the value and index).
 Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m,
                                                std::span<const double> sigma_m);
+/// The same with one σ for every candidate.
+Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m, double sigma_m);
 
 /// ω = [(1−μ) b, μ] from singleton beliefs b (Σ b = 1) and uncertainty μ ∈ [0, 1].
 /// Errors: as MassFunction::from_singletons, b not summing to 1, μ outside [0, 1].
