@@ -22,7 +22,14 @@ const char* to_string(TpType type) {
   }
   return "?";
 }
-const char* to_string(Anchor anchor) { return anchor == Anchor::path ? "path" : "measured"; }
+const char* to_string(Anchor anchor) {
+  switch (anchor) {
+    case Anchor::path: return "path";
+    case Anchor::measured: return "measured";
+    case Anchor::progress: return "progress";
+  }
+  return "?";
+}
 const char* to_string(EvidenceKind kind) { return kind == EvidenceKind::scripted ? "scripted" : "measurement"; }
 const char* to_string(SizeLaw law) {
   return law == SizeLaw::confidence_region ? "confidence_region" : "linearized_gaussian";
@@ -370,12 +377,20 @@ Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string&
           for (const auto& other : tp.candidates)
             if (!cand.name.empty() && other.name == cand.name)
               r.error(c["name"], cp + ".name", "duplicate candidate name '" + cand.name + "'");
-          cand.anchor = r.choice(c, cp, "anchor", {"path", "measured"}) == "path" ? Anchor::path : Anchor::measured;
+          std::string anchor = r.choice(c, cp, "anchor", {"path", "measured", "progress"});
+          cand.anchor = anchor == "path" ? Anchor::path : anchor == "measured" ? Anchor::measured : Anchor::progress;
           cand.speed_mps = r.number(c, cp, "speed_mps", 0.0, 100.0);
           cand.path = read_path(r, c, cp, "path");
         }
         tp.candidates.push_back(cand);
       });
+      for (std::size_t c = 0; c < tp.candidates.size(); ++c) {
+        const auto& cand = tp.candidates[c];
+        if (cand.anchor == Anchor::progress && !cand.path.empty() && !tp.candidates[0].path.empty() &&
+            norm(cand.path.front() - tp.candidates[0].path.front()) > 1e-6)
+          r.error(item["candidates"][c]["path"], p + ".candidates[" + std::to_string(c) + "].path",
+                  "anchor 'progress' needs every candidate path of the TP to start at the same point as the first one");
+      }
       r.sequence(item, p, "behaviour", 1, 1000, [&](const YAML::Node& b, const std::string& bp, std::size_t i) {
         BehaviourSegment seg;
         if (r.map(b, bp, {"from_s", "candidate"})) {

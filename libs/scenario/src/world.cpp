@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "bftsmpc/common/check.hpp"
 #include "bftsmpc/planner/prediction.hpp"
@@ -62,12 +63,17 @@ EgoState ego_dynamics(const EgoState& s, const Command& u, double T) {
   return n;
 }
 
-planner::CandidatePrediction predict_candidate(const CandidateSpec& candidate, const Path& path, TpType type,
-                                               const TpModelSpec& model, Vec2 position_m, Vec2 velocity_mps,
-                                               double T, int steps) {
+namespace {
+
+planner::CandidatePrediction predict_one(const CandidateSpec& candidate, const Path& path, TpType type,
+                                         const TpModelSpec& model, Vec2 position_m, Vec2 velocity_mps,
+                                         double progress_s, double T, int steps) {
   FrenetPoint f = path.project(position_m);
   double s = f.s_m, vs = 0, d = 0, vd = 0;
-  if (candidate.anchor == Anchor::path) {
+  if (candidate.anchor == Anchor::progress) {
+    s = progress_s;
+    vs = norm(velocity_mps);
+  } else if (candidate.anchor == Anchor::path) {
     // On the path, moving along it at the measured speed (a keep-lane candidate stays on the lane
     // centre however the TP drifts).
     vs = norm(velocity_mps);
@@ -95,6 +101,27 @@ planner::CandidatePrediction predict_candidate(const CandidateSpec& candidate, c
     out.positions_m.emplace_back(p.x, p.y);
     out.position_covariance_m2.push_back(R * c * R.transpose());
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<planner::CandidatePrediction> predict_candidates(const TpSpec& tp, const std::vector<Path>& paths,
+                                                             const TpModelSpec& model, Vec2 position_m,
+                                                             Vec2 velocity_mps, double T, int steps) {
+  BFTSMPC_CHECK(paths.size() == tp.candidates.size(), paths.size() << " paths for " << tp.candidates.size() << " candidates");
+  // Progress = arc length along the best-matching candidate path (smallest |offset|).
+  double progress = 0.0, best = std::numeric_limits<double>::infinity();
+  for (const Path& p : paths) {
+    FrenetPoint f = p.project(position_m);
+    if (std::abs(f.d_m) < best) {
+      best = std::abs(f.d_m);
+      progress = f.s_m;
+    }
+  }
+  std::vector<planner::CandidatePrediction> out;
+  for (std::size_t c = 0; c < paths.size(); ++c)
+    out.push_back(predict_one(tp.candidates[c], paths[c], tp.type, model, position_m, velocity_mps, progress, T, steps));
   return out;
 }
 
@@ -159,9 +186,7 @@ Observation World::observe() {
     Vec2 ext = axis_aligned_extent({o.position_m, o.heading_rad, spec.length_m, spec.width_m});
     o.extent_x_m = ext.x;
     o.extent_y_m = ext.y;
-    for (std::size_t c = 0; c < spec.candidates.size(); ++c)
-      o.candidates.push_back(predict_candidate(spec.candidates[c], paths_[t][c], spec.type, scenario_.tp_model,
-                                               o.position_m, o.velocity_mps, T, N));
+    o.candidates = predict_candidates(spec, paths_[t], scenario_.tp_model, o.position_m, o.velocity_mps, T, N);
     obs.tps.push_back(std::move(o));
   }
   for (std::size_t si = 0; si < scenario_.evidence.size(); ++si) {

@@ -90,8 +90,12 @@ const char* to_string(TpType type);
 ///    path at the measured speed — a keep-lane candidate along the lane centre;
 ///  - measured: from the measured state in the path's Frenet frame (offset and lateral velocity
 ///    kept), converging to the path with the TP tracking feedback — a lane change from where the
-///    TP is now.
-enum class Anchor { path, measured };
+///    TP is now;
+///  - progress: on the path (offset 0) at the arc length the TP has covered along the candidate it
+///    matches best (smallest offset), moving at the measured speed — for branching paths that
+///    share their first point (an intersection): before the branch every candidate is where the
+///    TP is; after it, a candidate the TP did not take is where the TP would be had it taken it.
+enum class Anchor { path, measured, progress };
 const char* to_string(Anchor anchor);
 
 struct CandidateSpec {

@@ -70,12 +70,13 @@ struct Observation {
 /// x+ = x + T v_x + T²/2 a_x, v_x+ = v_x + T a_x (same for y).
 EgoState ego_dynamics(const EgoState& s, const Command& u, double step_s);
 
-/// Nominal prediction of one candidate from a measured TP state, with anchoring as in
-/// CandidateSpec::anchor, the TP model's tracking feedback and the planner's covariance
-/// propagation (MATH.md §5) carried out in the path's Frenet frame and rotated into the world.
-planner::CandidatePrediction predict_candidate(const CandidateSpec& candidate, const Path& path, TpType type,
-                                               const TpModelSpec& model, Vec2 position_m, Vec2 velocity_mps,
-                                               double step_s, int steps);
+/// Nominal predictions of every candidate of a TP from its measured state (k = 1..steps), with
+/// anchoring as in CandidateSpec::anchor, the TP model's tracking feedback and the planner's
+/// covariance propagation (MATH.md §5) carried out in each path's Frenet frame and rotated into
+/// the world. `paths[c]` is candidate c's path.
+std::vector<planner::CandidatePrediction> predict_candidates(const TpSpec& tp, const std::vector<Path>& paths,
+                                                             const TpModelSpec& model, Vec2 position_m,
+                                                             Vec2 velocity_mps, double step_s, int steps);
 
 class World {
  public:
