@@ -59,8 +59,9 @@ class MassFunction {
                                               double uncertainty, double sum_tolerance = 1e-9);
 
   /// Construction without validation for results computed by this library (combination rules).
-  /// Drops zero masses and merges duplicates. Preconditions (BFTSMPC_CHECK, a bug otherwise):
-  /// valid frame size, finite non-negative masses, sets inside the frame.
+  /// Merges duplicates, then drops masses <= 0 (rounding residue down to −1e-12 is tolerated).
+  /// Preconditions (BFTSMPC_CHECK, a bug otherwise): valid frame size, finite masses >= −1e-12,
+  /// sets inside the frame. The sum is not checked.
   static MassFunction from_trusted(int frame_size, std::vector<FocalEntry> entries);
 
   int frame_size() const { return frame_size_; }
