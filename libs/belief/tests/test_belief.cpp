@@ -55,7 +55,7 @@ std::vector<double> ok(Result<std::vector<double>> r) {
 
 // ------------------------------------------------------------------ frames and mass functions
 
-TEST(Frame, BitmaskHelpers) {
+TEST(BeliefFrame, BitmaskHelpers) {
   EXPECT_EQ(full_set(1), 1u);
   EXPECT_EQ(full_set(3), 7u);
   EXPECT_EQ(full_set(16), 0xFFFFu);
@@ -66,7 +66,7 @@ TEST(Frame, BitmaskHelpers) {
   EXPECT_FALSE(is_within_frame(A, 0));
 }
 
-TEST(Frame, NamesAndSets) {
+TEST(BeliefFrame, NamesAndSets) {
   auto f = Frame::create({"keep", "change"});
   ASSERT_TRUE(f.ok());
   EXPECT_EQ(f->size(), 2);
@@ -77,7 +77,7 @@ TEST(Frame, NamesAndSets) {
   expect_error_contains(f->set_of({"stop"}), "'stop'");
 }
 
-TEST(Frame, ValidationErrors) {
+TEST(BeliefFrame, ValidationErrors) {
   expect_error_contains(Frame::create({}), "frame is empty");
   expect_error_contains(Frame::create({"a", ""}), "candidate 1 has an empty name");
   expect_error_contains(Frame::create({"a", "b", "a"}), "'a' appears twice");
@@ -90,7 +90,7 @@ TEST(Frame, ValidationErrors) {
   expect_error_contains(validate_frame_size(17), "frame size 17");
 }
 
-TEST(MassFunction, ValidationErrorsNameTheValue) {
+TEST(BeliefMassFunction, ValidationErrorsNameTheValue) {
   expect_error_contains(MassFunction::create(2, {{A, -0.1}, {B, 1.1}}), "mass -0.1 of focal set {0} is negative");
   expect_error_contains(MassFunction::create(2, {{A, kNaN}, {B, 1.0}}), "nan");
   expect_error_contains(MassFunction::create(2, {{A, kInf}}), "inf");
@@ -105,7 +105,7 @@ TEST(MassFunction, ValidationErrorsNameTheValue) {
   expect_error_contains(MassFunction::create(2, {}), "masses sum to 0");
 }
 
-TEST(MassFunction, DuplicateFocalSetsAreMergedBySumming) {
+TEST(BeliefMassFunction, DuplicateFocalSetsAreMergedBySumming) {
   auto m = MassFunction::create(2, {{A, 0.3}, {B, 0.5}, {A, 0.2}});
   ASSERT_TRUE(m.ok()) << m.error().message;
   EXPECT_EQ(m->focal().size(), 2u);
@@ -114,7 +114,7 @@ TEST(MassFunction, DuplicateFocalSetsAreMergedBySumming) {
   expect_error_contains(MassFunction::create(2, {{A, 0.5}, {B, 0.5}, {A, 0.2}}), "masses sum to 1.2");
 }
 
-TEST(MassFunction, ZeroMassesDroppedAndSorted) {
+TEST(BeliefMassFunction, ZeroMassesDroppedAndSorted) {
   auto m = mf(3, {{ABC, 0.5}, {B, 0.0}, {A, 0.5}});
   ASSERT_EQ(m.focal().size(), 2u);
   EXPECT_EQ(m.focal()[0].set, A);
@@ -123,7 +123,7 @@ TEST(MassFunction, ZeroMassesDroppedAndSorted) {
   EXPECT_EQ(m.singleton_masses(), (std::vector<double>{0.5, 0, 0}));
 }
 
-TEST(MassFunction, OpenWorldAndUnnormalisedOnRequest) {
+TEST(BeliefMassFunction, OpenWorldAndUnnormalisedOnRequest) {
   MassOptions o;
   o.allow_empty_set = true;
   o.require_unit_sum = false;
@@ -134,7 +134,7 @@ TEST(MassFunction, OpenWorldAndUnnormalisedOnRequest) {
   expect_error_contains(validate_opinion(*m), "mass 0.4 on the empty set");
 }
 
-TEST(MassFunction, FromSingletonsErrors) {
+TEST(BeliefMassFunction, FromSingletonsErrors) {
   std::vector<double> none;
   expect_error_contains(MassFunction::from_singletons(none, 1.0), "frame size 0");
   expect_error_contains(MassFunction::from_singletons(std::vector<double>{0.5, -0.5}, 1.0), "belief -0.5 of candidate 1");
@@ -166,7 +166,7 @@ struct TransformVector {
   std::vector<double> ip, eq9, betp, plt;
 };
 
-TEST(Transforms, MathMdTable) {
+TEST(BeliefTransforms, MathMdTable) {
   std::vector<TransformVector> vs = {
       {opinion({0.4, 0.1}, 0.5), {0.6, 0.4}, {0.8, 0.2}, {0.65, 0.35}, {0.6, 0.4}},
       {opinion({0.5, 0.2, 0.0}, 0.3), {0.556962, 0.291139, 0.151899}, {}, {0.6, 0.3, 0.1}, {0.5, 0.3125, 0.1875}},
@@ -188,18 +188,18 @@ TEST(Transforms, MathMdTable) {
   }
 }
 
-TEST(Transforms, NormalizedSingletonsUnderTotalIgnoranceIsUniform) {
+TEST(BeliefTransforms, NormalizedSingletonsUnderTotalIgnoranceIsUniform) {
   expect_vec(ok(normalized_singletons(MassFunction::vacuous(4))), {0.25, 0.25, 0.25, 0.25}, 0);
   // Only unions: still no singleton mass.
   expect_vec(ok(normalized_singletons(mf(3, {{AB, 0.5}, {BC, 0.5}}))), {1.0 / 3, 1.0 / 3, 1.0 / 3}, 1e-15);
 }
 
-TEST(Transforms, IpOfVacuousIsUniformAndOfBayesianIsIdentity) {
+TEST(BeliefTransforms, IpOfVacuousIsUniformAndOfBayesianIsIdentity) {
   expect_vec(ok(inverse_plausibility(MassFunction::vacuous(3))), {1.0 / 3, 1.0 / 3, 1.0 / 3}, 1e-15);
   expect_vec(ok(inverse_plausibility(opinion({0.2, 0.3, 0.5}, 0.0))), {0.2, 0.3, 0.5}, 1e-15);
 }
 
-TEST(Transforms, RejectNonOpinions) {
+TEST(BeliefTransforms, RejectNonOpinions) {
   MassOptions o;
   o.allow_empty_set = true;
   auto conflicted = *MassFunction::create(2, {{0, 0.3}, {A, 0.7}}, o);
@@ -215,7 +215,7 @@ TEST(Transforms, RejectNonOpinions) {
   expect_vec(ok(pignistic(conflicted)), {1.0, 0.0}, 1e-15);
 }
 
-TEST(Transforms, ProjectedProbability) {
+TEST(BeliefTransforms, ProjectedProbability) {
   auto m = mf(3, {{A, .3}, {B, .1}, {AB, .2}, {BC, .1}, {ABC, .3}});
   const std::vector<double> uniform{1.0 / 3, 1.0 / 3, 1.0 / 3};
   expect_vec(ok(projected_probability(m, uniform)), ok(pignistic(m)), 1e-15);  // uniform a: BetP
@@ -230,7 +230,7 @@ TEST(Transforms, ProjectedProbability) {
   expect_error_contains(projected_probability(m, std::vector<double>{0.5, 0.6, 0.1}), "base rates sum to 1.2");
 }
 
-TEST(Transforms, MethodNames) {
+TEST(BeliefTransforms, MethodNames) {
   for (auto m : {TransformMethod::inverse_plausibility, TransformMethod::normalized_singletons, TransformMethod::pignistic,
                  TransformMethod::plausibility}) {
     EXPECT_EQ(*parse_transform_method(to_string(m)), m);
@@ -241,7 +241,7 @@ TEST(Transforms, MethodNames) {
 }
 
 // Theorem 1 of the paper: b_θi <= p_θi <= Pl(θi) and Σ p = 1, on random opinions (fixed seed).
-TEST(Transforms, Theorem1OnRandomOpinions) {
+TEST(BeliefTransforms, Theorem1OnRandomOpinions) {
   std::mt19937_64 rng(20240710);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   int checked = 0;
@@ -291,7 +291,7 @@ TEST(Transforms, Theorem1OnRandomOpinions) {
   EXPECT_GT(checked, 4900);
 }
 
-TEST(Transforms, IpEqualsPlausibilityTransformForTwoCandidatesWithThetaTheOnlyUnion) {
+TEST(BeliefTransforms, IpEqualsPlausibilityTransformForTwoCandidatesWithThetaTheOnlyUnion) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int trial = 0; trial < 2000; ++trial) {
@@ -307,7 +307,7 @@ TEST(Transforms, IpEqualsPlausibilityTransformForTwoCandidatesWithThetaTheOnlyUn
 
 // ------------------------------------------------------------------ combination (MATH.md §2)
 
-TEST(Combination, ConjunctiveKeepsConflictOnTheEmptySet) {
+TEST(BeliefCombination, ConjunctiveKeepsConflictOnTheEmptySet) {
   const MassFunction in[] = {opinion({0.5, 0.1}, 0.4), opinion({0.1, 0.5}, 0.4)};
   auto c = conjunctive(in);
   ASSERT_TRUE(c.ok());
@@ -334,7 +334,7 @@ TEST(Combination, ConjunctiveKeepsConflictOnTheEmptySet) {
   EXPECT_NEAR(dj->masses.total(), 1.0, 1e-15);
 }
 
-TEST(Combination, ErrorsAreValues) {
+TEST(BeliefCombination, ErrorsAreValues) {
   std::vector<MassFunction> none;
   expect_error_contains(conjunctive(none), "no input mass functions");
   const MassFunction mixed[] = {MassFunction::vacuous(2), MassFunction::vacuous(3)};
@@ -349,7 +349,7 @@ TEST(Combination, ErrorsAreValues) {
   expect_error_contains(parse_combination_rule("murphy"), "unknown combination rule 'murphy' (valid: conjunctive, dempster");
 }
 
-TEST(Combination, Discount) {
+TEST(BeliefCombination, Discount) {
   auto m = opinion({0.5, 0.1}, 0.4);
   auto d = discount(m, 0.1);
   ASSERT_TRUE(d.ok());
@@ -368,7 +368,7 @@ TEST(Combination, Discount) {
   expect_error_contains(weaken(m, 2), "weakening_rate=2");
 }
 
-TEST(Combination, OtherErrors) {
+TEST(BeliefCombination, OtherErrors) {
   auto m = opinion({0.5, 0.1}, 0.4);
   expect_error_contains(condition(m, 0, true), "conditioning set is empty");
   expect_error_contains(condition(m, C, true), "outside the frame");
@@ -385,7 +385,7 @@ TEST(Combination, OtherErrors) {
 
 // ------------------------------------------------------------------ fusion (MATH.md §2)
 
-TEST(Fusion, MathMdVectors) {
+TEST(BeliefFusion, MathMdVectors) {
   auto b1 = opinion({0.5, 0.1}, 0.4), b2 = opinion({0.1, 0.5}, 0.4);
   auto cbf = cumulative_fusion(b1, b2);
   ASSERT_TRUE(cbf.ok());
@@ -412,7 +412,7 @@ TEST(Fusion, MathMdVectors) {
   EXPECT_NEAR(via_combine->conflict, 0.26, 1e-15);
 }
 
-TEST(Fusion, UnionFocalSetsElementWise) {
+TEST(BeliefFusion, UnionFocalSetsElementWise) {
   auto a = mf(3, {{AB, 0.5}, {ABC, 0.5}}), b = mf(3, {{A, 0.5}, {ABC, 0.5}});
   auto c = cumulative_fusion(a, b);
   ASSERT_TRUE(c.ok());
@@ -430,7 +430,7 @@ TEST(Fusion, UnionFocalSetsElementWise) {
   EXPECT_NEAR(av->uncertainty(), 0.5, 1e-15);
 }
 
-TEST(Fusion, DogmaticAndVacuousCases) {
+TEST(BeliefFusion, DogmaticAndVacuousCases) {
   auto d1 = opinion({1, 0}, 0), d2 = opinion({0, 1}, 0);
   auto c = cumulative_fusion(d1, d2);
   ASSERT_TRUE(c.ok());
@@ -458,7 +458,7 @@ TEST(Fusion, DogmaticAndVacuousCases) {
   EXPECT_NEAR(conflict_to_uncertainty(x, one)->mass(A), 0.6, 0);
 }
 
-TEST(Fusion, InputsMustBeOpinions) {
+TEST(BeliefFusion, InputsMustBeOpinions) {
   MassOptions o;
   o.allow_empty_set = true;
   auto bad = *MassFunction::create(2, {{0, 0.5}, {A, 0.5}}, o);
@@ -473,7 +473,7 @@ TEST(Fusion, InputsMustBeOpinions) {
   expect_error_contains(conflict_to_uncertainty(good, srcs), "source 1 has a frame of 3");
 }
 
-TEST(Fusion, InitialOpinionAndTimeUpdate) {
+TEST(BeliefFusion, InitialOpinionAndTimeUpdate) {
   auto w0 = initial_opinion(4);
   ASSERT_TRUE(w0.ok());
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(w0->mass(singleton(i)), 0.025, 1e-15);
@@ -499,7 +499,7 @@ TEST(Fusion, InitialOpinionAndTimeUpdate) {
   EXPECT_DOUBLE_EQ(r->mass(B), 1.0);
 }
 
-TEST(Fusion, BinomialOpinionValidation) {
+TEST(BeliefFusion, BinomialOpinionValidation) {
   expect_error_contains(validate(BinomialOpinion{0.5, 0.6, 0.0, 0.5}), "= 1.1, not 1");
   expect_error_contains(validate(BinomialOpinion{0.5, 0.5, 0.0, 1.5}), "base_rate=1.5");
   expect_error_contains(projected_probability(BinomialOpinion{-0.1, 0.6, 0.5, 0.5}), "belief=-0.1");
@@ -508,7 +508,7 @@ TEST(Fusion, BinomialOpinionValidation) {
 
 // ------------------------------------------------------------------ evidence from measurements
 
-TEST(Evidence, LikelihoodBeliefs) {
+TEST(BeliefEvidence, LikelihoodBeliefs) {
   const std::vector<double> y{0.0, 3.5};
   const std::vector<double> sigma{1.0};
   expect_vec(ok(likelihood_beliefs(1.75, y, sigma)), {0.5, 0.5}, 1e-15);
@@ -526,7 +526,7 @@ TEST(Evidence, LikelihoodBeliefs) {
   expect_vec(ok(likelihood_beliefs(0.0, same, sig2)), {2.0 / 3, 1.0 / 3}, 1e-15);
 }
 
-TEST(Evidence, LikelihoodBeliefsErrors) {
+TEST(BeliefEvidence, LikelihoodBeliefsErrors) {
   const std::vector<double> y{0.0, 3.5};
   std::vector<double> none;
   expect_error_contains(likelihood_beliefs(0, none, std::vector<double>{1.0}), "0 candidates");
@@ -537,7 +537,7 @@ TEST(Evidence, LikelihoodBeliefsErrors) {
   expect_error_contains(likelihood_beliefs(0, std::vector<double>{0, kInf}, std::vector<double>{1.0}), "prediction inf of candidate 1");
 }
 
-TEST(Evidence, OpinionFromBeliefs) {
+TEST(BeliefEvidence, OpinionFromBeliefs) {
   auto o = opinion_from_beliefs(std::vector<double>{0.75, 0.25}, 0.2);
   ASSERT_TRUE(o.ok());
   EXPECT_NEAR(o->mass(A), 0.6, 1e-15);
@@ -547,7 +547,7 @@ TEST(Evidence, OpinionFromBeliefs) {
   expect_error_contains(opinion_from_beliefs(std::vector<double>{0.75, 0.5}, 0.2), "beliefs sum to 1.25");
 }
 
-TEST(Evidence, PerturbationEstimator) {
+TEST(BeliefEvidence, PerturbationEstimator) {
   PerturbationConfig cfg;
   cfg.gain = 0.1;
   cfg.window = 4;
@@ -578,7 +578,7 @@ TEST(Evidence, PerturbationEstimator) {
   EXPECT_DOUBLE_EQ(est->uncertainty(), 0.0);
 }
 
-TEST(Evidence, PerturbationConfigValidation) {
+TEST(BeliefEvidence, PerturbationConfigValidation) {
   PerturbationConfig d;
   EXPECT_DOUBLE_EQ(d.gain, 0.02);
   EXPECT_EQ(d.window, 100);
@@ -593,7 +593,7 @@ TEST(Evidence, PerturbationConfigValidation) {
 
 // ------------------------------------------------------------------ tightening (MATH.md §4)
 
-TEST(Tightening, MathMdVectors) {
+TEST(BeliefTightening, MathMdVectors) {
   struct V {
     double pl, mu, factor;
   };
@@ -606,7 +606,7 @@ TEST(Tightening, MathMdVectors) {
   }
 }
 
-TEST(Tightening, EdgeCases) {
+TEST(BeliefTightening, EdgeCases) {
   // sgn = 0: Pl = α gives λ = 0 and factor 1 exactly.
   auto eq = *tightening_factor(0.2, 0.1, 0.5, 0.2);
   EXPECT_FALSE(eq.ignore);
@@ -631,7 +631,7 @@ TEST(Tightening, EdgeCases) {
   EXPECT_NEAR(big.lambda, -150.0, 1e-9);
 }
 
-TEST(Tightening, BoundsOnRandomInputs) {
+TEST(BeliefTightening, BoundsOnRandomInputs) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int k = 0; k < 5000; ++k) {
@@ -650,7 +650,7 @@ TEST(Tightening, BoundsOnRandomInputs) {
   }
 }
 
-TEST(Tightening, ValidationErrors) {
+TEST(BeliefTightening, ValidationErrors) {
   expect_error_contains(tightening_factor(0.9, 0.5, 0.0, 0.2), "gamma=0 must be in (0, 1)");
   expect_error_contains(tightening_factor(0.9, 0.5, 1.0, 0.2), "gamma=1 must be in (0, 1)");
   expect_error_contains(tightening_factor(0.9, 0.5, kNaN, 0.2), "gamma=nan");
@@ -664,7 +664,7 @@ TEST(Tightening, ValidationErrors) {
 
 // ------------------------------------------------------------------ risk mapping (MATH.md §5)
 
-TEST(Risk, MethodNamesRoundTrip) {
+TEST(BeliefRisk, MethodNamesRoundTrip) {
   const std::vector<std::string> names{"most_likely", "all", "probability", "inverse_plausibility", "tightening"};
   ASSERT_EQ(all_risk_methods().size(), names.size());
   for (size_t i = 0; i < names.size(); ++i) {
@@ -676,7 +676,7 @@ TEST(Risk, MethodNamesRoundTrip) {
   expect_error_contains(parse_risk_method(""), "unknown risk method ''");
 }
 
-TEST(Risk, ParamsValidation) {
+TEST(BeliefRisk, ParamsValidation) {
   RiskParams p;
   EXPECT_DOUBLE_EQ(p.beta_all, 0.85);
   EXPECT_DOUBLE_EQ(p.beta_most_likely, 0.85);
@@ -696,7 +696,7 @@ TEST(Risk, ParamsValidation) {
                         "not an opinion: mass 0.5 on the empty set");
 }
 
-TEST(Risk, PaperExampleAllMethods) {
+TEST(BeliefRisk, PaperExampleAllMethods) {
   const auto w = opinion({0.4, 0.1}, 0.5);
   auto check = [&](RiskMethod m, std::vector<double> beta, std::vector<double> scale, std::vector<bool> active) {
     SCOPED_TRACE(std::string(to_string(m)));
@@ -716,7 +716,7 @@ TEST(Risk, PaperExampleAllMethods) {
   check(RiskMethod::tightening, {0.4, 0.1}, {0.680395, 0.561231}, {true, true});
 }
 
-TEST(Risk, CustomParamsAndEdgeCases) {
+TEST(BeliefRisk, CustomParamsAndEdgeCases) {
   RiskParams p;
   p.beta_all = 0.9;
   p.beta_most_likely = 0.7;
@@ -759,7 +759,7 @@ TEST(Risk, CustomParamsAndEdgeCases) {
   EXPECT_DOUBLE_EQ(un[2].beta, 0.2);
 }
 
-TEST(Risk, RandomOpinionsGiveValidParameters) {
+TEST(BeliefRisk, RandomOpinionsGiveValidParameters) {
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int k = 0; k < 2000; ++k) {

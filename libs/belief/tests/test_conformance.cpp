@@ -238,7 +238,7 @@ const std::map<std::string, Runner>& runners() {
 
 }  // namespace
 
-TEST(Conformance, EveryVectorOfEveryImplementedOpPasses) {
+TEST(BeliefConformance, EveryVectorOfEveryImplementedOpPasses) {
   json doc = load_vectors();
   ASSERT_TRUE(doc.is_object()) << "could not load " << BFTSMPC_DS_VECTORS;
   const auto& vectors = doc.at("vectors");
@@ -298,13 +298,13 @@ TEST(Conformance, EveryVectorOfEveryImplementedOpPasses) {
 }
 
 // verify_ds.py's extra checks: expected failures and documented facts.
-TEST(Conformance, ConstraintFusionOfOpposedDogmaticOpinionsIsTotalConflict) {
+TEST(BeliefConformance, ConstraintFusionOfOpposedDogmaticOpinionsIsTotalConflict) {
   auto r = constraint_fusion({1, 0, 0, 0.5}, {0, 1, 0, 0.5});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("total conflict"), std::string::npos) << r.error().message;
 }
 
-TEST(Conformance, DempsterOnDisjointSupportIsTotalConflict) {
+TEST(BeliefConformance, DempsterOnDisjointSupportIsTotalConflict) {
   auto a = MassFunction::create(2, {{1, 1.0}});
   auto b = MassFunction::create(2, {{2, 1.0}});
   ASSERT_TRUE(a && b);
@@ -314,7 +314,7 @@ TEST(Conformance, DempsterOnDisjointSupportIsTotalConflict) {
   EXPECT_NE(r.error().message.find("total conflict"), std::string::npos) << r.error().message;
 }
 
-TEST(Conformance, ZadehConflictIs09999) {
+TEST(BeliefConformance, ZadehConflictIs09999) {
   auto frame = *Frame::create({"M", "T", "C"});
   auto a = MassFunction::create(3, {{*frame.set_of({"M"}), 0.99}, {*frame.set_of({"T"}), 0.01}});
   auto b = MassFunction::create(3, {{*frame.set_of({"T"}), 0.01}, {*frame.set_of({"C"}), 0.99}});
@@ -327,7 +327,7 @@ TEST(Conformance, ZadehConflictIs09999) {
   EXPECT_NEAR(d->masses.mass(*frame.set_of({"T"})), 1.0, 1e-9);  // Zadeh's paradox
 }
 
-TEST(Conformance, NaryYagerDiffersFromPairwiseYager) {
+TEST(BeliefConformance, NaryYagerDiffersFromPairwiseYager) {
   auto c1 = *MassFunction::create(3, {{4, 0.5}, {2, 0.2}, {1, 0.3}});
   auto c2 = *MassFunction::create(3, {{2, 0.9}, {1, 0.1}});
   auto c3 = *MassFunction::create(3, {{4, 0.55}, {2, 0.1}, {1, 0.35}});

@@ -60,7 +60,7 @@ const std::string kPaperMasses =
 
 }  // namespace
 
-TEST(Tool, PaperExamplesExactly) {
+TEST(BftsmpcTool, PaperExamplesExactly) {
   const std::string in = R"({"op":"transform","method":"inverse_plausibility",)" + kPaperMasses + "}\n" +
                          R"({"op":"bel",)" + kPaperMasses + R"(,"set":["keep"]})" + "\n" +
                          R"({"op":"pl",)" + kPaperMasses + R"(,"set":["keep"]})" + "\n" +
@@ -79,7 +79,7 @@ TEST(Tool, PaperExamplesExactly) {
   EXPECT_EQ(r.lines, expected);
 }
 
-TEST(Tool, CombineDiscountRisk) {
+TEST(BftsmpcTool, CombineDiscountRisk) {
   const std::string m1 = R"([{"set":["a"],"m":0.4},{"set":["b"],"m":0.2},{"set":["a","d"],"m":0.1},{"set":["a","b","c","d"],"m":0.3}])";
   const std::string m2 = R"([{"set":["b"],"m":0.5},{"set":["c"],"m":0.2},{"set":["a","c"],"m":0.3}])";
   const std::string frame = R"("frame":["a","b","c","d"])";
@@ -103,7 +103,7 @@ TEST(Tool, CombineDiscountRisk) {
             R"({"ok":true,"masses":[{"set":["x"],"m":0.375},{"set":["y"],"m":0.375},{"set":["x","y"],"m":0.25}],"conflict":0.26,"id":7})");
 }
 
-TEST(Tool, GoesOnAfterBadLinesInOrder) {
+TEST(BftsmpcTool, GoesOnAfterBadLinesInOrder) {
   const std::string good = R"({"op":"transform","method":"inverse_plausibility",)" + kPaperMasses + "}";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"{not json", "line 1: malformed JSON"},
@@ -148,7 +148,7 @@ TEST(Tool, GoesOnAfterBadLinesInOrder) {
   EXPECT_EQ(r.lines.back(), R"({"ok":true,"p":[0.6,0.4]})");
 }
 
-TEST(Tool, HelpDocumentsTheProtocolAndPrecisionOption) {
+TEST(BftsmpcTool, HelpDocumentsTheProtocolAndPrecisionOption) {
   auto help = run_tool("", "--help");
   EXPECT_EQ(help.status, 0);
   std::string all;
