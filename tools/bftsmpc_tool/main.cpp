@@ -7,11 +7,13 @@
 #include "protocol.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"bftsmpc-tool: belief-function opinions, combination rules, transforms, constraint tightening\n"
-               "and the per-method risk mapping of bftsmpc, over JSON Lines.\n\n" +
-               bftsmpc::tool::protocol_help()};
+  CLI::App app{
+      "bftsmpc-tool: belief-function opinions, combination rules, transforms, constraint tightening\n"
+      "and the per-method risk mapping of bftsmpc, over JSON Lines.\n\n" +
+      bftsmpc::tool::protocol_help()};
   bftsmpc::tool::ProtocolOptions options;
-  app.add_option("--precision", options.precision, "significant digits of the numbers in responses (17: exact)")
+  app.add_option("--precision", options.precision,
+                 "significant digits of the numbers in responses (17: exact)")
       ->check(CLI::Range(1, 17))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -73,15 +73,19 @@ void only_keys(const json& req, std::initializer_list<const char*> allowed) {
     if (!ok) {
       std::string valid = "op, id";
       for (const char* a : allowed) valid += std::string(", ") + a;
-      throw RequestError("unknown key '" + k + "' for op '" + req.at("op").get<std::string>() + "' (valid: " + valid + ")");
+      throw RequestError("unknown key '" + k + "' for op '" + req.at("op").get<std::string>() +
+                         "' (valid: " + valid + ")");
     }
   }
 }
 
-bf::Frame frame_of(const json& req) { return need(bf::Frame::create(string_list(field(req, "frame"), "'frame'"))); }
+bf::Frame frame_of(const json& req) {
+  return need(bf::Frame::create(string_list(field(req, "frame"), "'frame'")));
+}
 
 bf::MassFunction masses_of(const bf::Frame& frame, const json& list, const std::string& what) {
-  if (!list.is_array()) throw RequestError(what + " must be an array of {\"set\":[...],\"m\":x}, got " + short_dump(list));
+  if (!list.is_array())
+    throw RequestError(what + " must be an array of {\"set\":[...],\"m\":x}, got " + short_dump(list));
   std::vector<bf::FocalEntry> entries;
   for (size_t i = 0; i < list.size(); ++i) {
     const json& e = list[i];
@@ -92,7 +96,8 @@ bf::MassFunction masses_of(const bf::Frame& frame, const json& list, const std::
     for (const auto& [k, v] : e.items()) {
       if (k != "set" && k != "m") throw RequestError(where + ": unknown key '" + k + "' (valid: set, m)");
     }
-    if (!e.at("m").is_number()) throw RequestError(where + ".m must be a number, got " + short_dump(e.at("m")));
+    if (!e.at("m").is_number())
+      throw RequestError(where + ".m must be a number, got " + short_dump(e.at("m")));
     auto set = frame.set_of(string_list(e.at("set"), where + ".set"));
     if (!set) throw RequestError(where + ".set: " + set.error().message);
     const double mass = e.at("m").get<double>();
@@ -102,7 +107,8 @@ bf::MassFunction masses_of(const bf::Frame& frame, const json& list, const std::
                          (std::isfinite(mass) ? " is negative" : " is not finite"));
     }
     if (*set == bf::kEmptySet && mass > 0) {
-      throw RequestError(where + ": mass " + short_dump(e.at("m")) + " on the empty set (closed world: m(empty) must be 0)");
+      throw RequestError(where + ": mass " + short_dump(e.at("m")) +
+                         " on the empty set (closed world: m(empty) must be 0)");
     }
     entries.push_back({*set, mass});
   }
@@ -150,7 +156,9 @@ json op_bel_pl(const json& req, const Formatter& f, const std::string& op) {
   auto m = masses_of(frame, field(req, "masses"), "'masses'");
   auto set = frame.set_of(string_list(field(req, "set"), "'set'"));
   if (!set) throw RequestError("'set': " + set.error().message);
-  const double v = op == "bel" ? bf::belief(m, *set) : op == "pl" ? bf::plausibility(m, *set) : bf::commonality(m, *set);
+  const double v = op == "bel"  ? bf::belief(m, *set)
+                   : op == "pl" ? bf::plausibility(m, *set)
+                                : bf::commonality(m, *set);
   return {{"ok", true}, {"value", f(v)}};
 }
 
@@ -159,9 +167,11 @@ json op_combine(const json& req, const Formatter& f) {
   auto rule = need(bf::parse_combination_rule(string_field(req, "rule")));
   auto frame = frame_of(req);
   const json& ins = field(req, "inputs");
-  if (!ins.is_array() || ins.empty()) throw RequestError("'inputs' must be a non-empty array of mass lists, got " + short_dump(ins));
+  if (!ins.is_array() || ins.empty())
+    throw RequestError("'inputs' must be a non-empty array of mass lists, got " + short_dump(ins));
   std::vector<bf::MassFunction> ms;
-  for (size_t i = 0; i < ins.size(); ++i) ms.push_back(masses_of(frame, ins[i], "'inputs'[" + std::to_string(i) + "]"));
+  for (size_t i = 0; i < ins.size(); ++i)
+    ms.push_back(masses_of(frame, ins[i], "'inputs'[" + std::to_string(i) + "]"));
   auto c = need(bf::combine(ms, rule));
   return {{"ok", true}, {"masses", f.masses(frame, c.masses)}, {"conflict", f(c.conflict)}};
 }
@@ -177,7 +187,8 @@ json op_discount(const json& req, const Formatter& f) {
 json op_tightening(const json& req, const Formatter& f) {
   only_keys(req, {"gamma", "alpha", "mu", "pl"});
   const bf::RiskParams defaults;
-  auto t = need(bf::tightening_factor(number(req, "pl"), number(req, "mu"), number_or(req, "gamma", defaults.gamma),
+  auto t = need(bf::tightening_factor(number(req, "pl"), number(req, "mu"),
+                                      number_or(req, "gamma", defaults.gamma),
                                       number_or(req, "alpha", defaults.alpha)));
   if (t.ignore) return {{"ok", true}, {"ignore", true}};
   return {{"ok", true}, {"factor", f(t.factor)}};

@@ -47,8 +47,12 @@ int main(int argc, char** argv) {
   double min_repeat_ms = 20.0;
   int max_m = 8;
   uint64_t seed = 42;
-  app.add_option("--repeats", repeats, "timed repeats per case")->check(CLI::Range(1, 1000))->capture_default_str();
-  app.add_option("--min-repeat-ms", min_repeat_ms, "minimum duration of one repeat")->check(CLI::Range(0.1, 10000.0))->capture_default_str();
+  app.add_option("--repeats", repeats, "timed repeats per case")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--min-repeat-ms", min_repeat_ms, "minimum duration of one repeat")
+      ->check(CLI::Range(0.1, 10000.0))
+      ->capture_default_str();
   app.add_option("--max-m", max_m, "largest frame")->check(CLI::Range(2, 16))->capture_default_str();
   app.add_option("--seed", seed, "seed of the random opinions")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -73,7 +77,8 @@ int main(int argc, char** argv) {
         {"combine disjunctive (2 inputs)", [&] { return bf::disjunctive(pair).value().conflict; }},
         {"fusion cumulative (CBF)", [&] { return bf::cumulative_fusion(a, b).value().uncertainty(); }},
         {"fusion weighted (WBF)", [&] { return bf::weighted_fusion(a, b).value().uncertainty(); }},
-        {"risk inverse_plausibility", [&] { return bf::compute_risk(a, bf::RiskMethod::inverse_plausibility).value()[0].beta; }},
+        {"risk inverse_plausibility",
+         [&] { return bf::compute_risk(a, bf::RiskMethod::inverse_plausibility).value()[0].beta; }},
         {"risk tightening", [&] { return bf::compute_risk(a, bf::RiskMethod::tightening).value()[0].scale; }},
     };
     if (table.empty()) {
@@ -102,8 +107,10 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("Median operations per second over %d repeats (each >= %.0f ms), opinions with 2M focal sets, seed %llu\n\n",
-              repeats, min_repeat_ms, static_cast<unsigned long long>(seed));
+  std::printf(
+      "Median operations per second over %d repeats (each >= %.0f ms), opinions with 2M focal sets, seed "
+      "%llu\n\n",
+      repeats, min_repeat_ms, static_cast<unsigned long long>(seed));
   std::printf("| operation |");
   for (int m = 2; m <= max_m; ++m) std::printf(" M=%d |", m);
   std::printf("\n|---|");

@@ -151,11 +151,16 @@ Result<Combination> disjunctive(std::span<const MassFunction> inputs) {
 
 Result<Combination> combine(std::span<const MassFunction> inputs, CombinationRule rule) {
   switch (rule) {
-    case CombinationRule::conjunctive: return conjunctive(inputs);
-    case CombinationRule::dempster: return dempster(inputs);
-    case CombinationRule::yager: return yager(inputs);
-    case CombinationRule::dubois_prade: return dubois_prade(inputs);
-    case CombinationRule::disjunctive: return disjunctive(inputs);
+    case CombinationRule::conjunctive:
+      return conjunctive(inputs);
+    case CombinationRule::dempster:
+      return dempster(inputs);
+    case CombinationRule::yager:
+      return yager(inputs);
+    case CombinationRule::dubois_prade:
+      return dubois_prade(inputs);
+    case CombinationRule::disjunctive:
+      return disjunctive(inputs);
     case CombinationRule::cumulative:
     case CombinationRule::weighted: {
       auto f = rule == CombinationRule::cumulative ? cumulative_fusion(inputs) : weighted_fusion(inputs);
@@ -196,7 +201,9 @@ Result<MassFunction> condition(const MassFunction& m, FocalSet given, bool norma
   return normalize_non_empty(c, c.empty_mass());
 }
 
-Result<MassFunction> normalize_dempster(const MassFunction& m) { return normalize_non_empty(m, m.empty_mass()); }
+Result<MassFunction> normalize_dempster(const MassFunction& m) {
+  return normalize_non_empty(m, m.empty_mass());
+}
 
 Result<MassFunction> normalize_sum(const MassFunction& m) {
   double t = m.total();

@@ -23,8 +23,10 @@ Status check_pair(const MassFunction& a, const MassFunction& b, const char* what
     return make_error(std::string(what) + ": frames of " + std::to_string(a.frame_size()) + " and " +
                       std::to_string(b.frame_size()) + " candidates differ");
   }
-  if (auto s = validate_opinion(a, kOpinionTolerance); !s) return make_error(std::string(what) + ": input 0 " + s.error().message);
-  if (auto s = validate_opinion(b, kOpinionTolerance); !s) return make_error(std::string(what) + ": input 1 " + s.error().message);
+  if (auto s = validate_opinion(a, kOpinionTolerance); !s)
+    return make_error(std::string(what) + ": input 0 " + s.error().message);
+  if (auto s = validate_opinion(b, kOpinionTolerance); !s)
+    return make_error(std::string(what) + ": input 1 " + s.error().message);
   return Ok{};
 }
 
@@ -46,7 +48,8 @@ template <typename Pair>
 Result<MassFunction> fold(std::span<const MassFunction> inputs, const char* what, Pair pair) {
   if (auto s = detail::check_same_frame(inputs, what); !s) return s.error();
   if (inputs.size() == 1) {
-    if (auto s = validate_opinion(inputs[0], kOpinionTolerance); !s) return make_error(std::string(what) + ": input 0 " + s.error().message);
+    if (auto s = validate_opinion(inputs[0], kOpinionTolerance); !s)
+      return make_error(std::string(what) + ": input 0 " + s.error().message);
     return inputs[0];
   }
   MassFunction acc = inputs[0];
@@ -66,7 +69,8 @@ Status check_beliefs(std::span<const double> beliefs, int frame_size) {
   double sum = 0;
   for (size_t i = 0; i < beliefs.size(); ++i) {
     if (!std::isfinite(beliefs[i]) || beliefs[i] < 0 || beliefs[i] > 1) {
-      return make_error("belief " + fmt(beliefs[i]) + " of candidate " + std::to_string(i) + " must be in [0, 1]");
+      return make_error("belief " + fmt(beliefs[i]) + " of candidate " + std::to_string(i) +
+                        " must be in [0, 1]");
     }
     sum += beliefs[i];
   }
@@ -136,8 +140,10 @@ Result<double> degree_of_conflict(const MassFunction& a, const MassFunction& b) 
   return std::clamp(0.5 * l1 * std::sqrt(na * nb), 0.0, 1.0);
 }
 
-Result<MassFunction> conflict_to_uncertainty(const MassFunction& fused, std::span<const MassFunction> sources) {
-  if (auto s = validate_opinion(fused, kOpinionTolerance); !s) return make_error("conflict_to_uncertainty: fused " + s.error().message);
+Result<MassFunction> conflict_to_uncertainty(const MassFunction& fused,
+                                             std::span<const MassFunction> sources) {
+  if (auto s = validate_opinion(fused, kOpinionTolerance); !s)
+    return make_error("conflict_to_uncertainty: fused " + s.error().message);
   for (size_t i = 0; i < sources.size(); ++i) {
     if (sources[i].frame_size() != fused.frame_size()) {
       return make_error("conflict_to_uncertainty: source " + std::to_string(i) + " has a frame of " +
@@ -151,7 +157,9 @@ Result<MassFunction> conflict_to_uncertainty(const MassFunction& fused, std::spa
   for (size_t i = 0; i < sources.size(); ++i) {
     for (size_t j = i + 1; j < sources.size(); ++j) {
       auto doc = degree_of_conflict(sources[i], sources[j]);
-      if (!doc) return make_error("conflict_to_uncertainty: sources " + std::to_string(i) + "," + std::to_string(j) + ": " + doc.error().message);
+      if (!doc)
+        return make_error("conflict_to_uncertainty: sources " + std::to_string(i) + "," + std::to_string(j) +
+                          ": " + doc.error().message);
       if (*doc >= 1.0) return MassFunction::vacuous(fused.frame_size());  // α = 0
       log_prod += std::log1p(-*doc);
       ++pairs;
@@ -176,9 +184,11 @@ Result<MassFunction> initial_opinion(int frame_size) {
   return MassFunction::from_singletons(b, 0.9);
 }
 
-Result<MassFunction> time_update(const MassFunction& previous, const MassFunction& current, double dogmatic_tolerance) {
+Result<MassFunction> time_update(const MassFunction& previous, const MassFunction& current,
+                                 double dogmatic_tolerance) {
   if (!std::isfinite(dogmatic_tolerance) || dogmatic_tolerance < 0) {
-    return make_error("time_update: dogmatic_tolerance=" + fmt(dogmatic_tolerance) + " must be finite and >= 0");
+    return make_error("time_update: dogmatic_tolerance=" + fmt(dogmatic_tolerance) +
+                      " must be finite and >= 0");
   }
   if (auto s = check_pair(previous, current, "time_update"); !s) return s.error();
   if (current.uncertainty() <= dogmatic_tolerance) return current;
@@ -189,19 +199,25 @@ Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<cons
                                                std::span<const double> sigma_m) {
   const size_t m = predicted_m.size();
   if (m == 0 || m > static_cast<size_t>(kMaxFrameSize)) {
-    return make_error("likelihood_beliefs: " + std::to_string(m) + " candidates, need 1.." + std::to_string(kMaxFrameSize));
+    return make_error("likelihood_beliefs: " + std::to_string(m) + " candidates, need 1.." +
+                      std::to_string(kMaxFrameSize));
   }
   if (sigma_m.size() != 1 && sigma_m.size() != m) {
-    return make_error("likelihood_beliefs: " + std::to_string(sigma_m.size()) + " sigmas for " + std::to_string(m) +
-                      " candidates (give 1 or one per candidate)");
+    return make_error("likelihood_beliefs: " + std::to_string(sigma_m.size()) + " sigmas for " +
+                      std::to_string(m) + " candidates (give 1 or one per candidate)");
   }
-  if (!std::isfinite(measured_m)) return make_error("likelihood_beliefs: measurement z=" + fmt(measured_m) + " is not finite");
+  if (!std::isfinite(measured_m))
+    return make_error("likelihood_beliefs: measurement z=" + fmt(measured_m) + " is not finite");
   std::vector<double> logl(m);
   for (size_t j = 0; j < m; ++j) {
     const double y = predicted_m[j];
     const double s = sigma_m.size() == 1 ? sigma_m[0] : sigma_m[j];
-    if (!std::isfinite(y)) return make_error("likelihood_beliefs: prediction " + fmt(y) + " of candidate " + std::to_string(j) + " is not finite");
-    if (!std::isfinite(s) || s <= 0) return make_error("likelihood_beliefs: sigma " + fmt(s) + " of candidate " + std::to_string(j) + " must be finite and > 0");
+    if (!std::isfinite(y))
+      return make_error("likelihood_beliefs: prediction " + fmt(y) + " of candidate " + std::to_string(j) +
+                        " is not finite");
+    if (!std::isfinite(s) || s <= 0)
+      return make_error("likelihood_beliefs: sigma " + fmt(s) + " of candidate " + std::to_string(j) +
+                        " must be finite and > 0");
     const double r = (measured_m - y) / s;
     logl[j] = -0.5 * r * r - std::log(s);  // the common −½ ln 2π cancels in the normalisation
   }
@@ -215,7 +231,8 @@ Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<cons
   return logl;
 }
 
-Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m, double sigma_m) {
+Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m,
+                                               double sigma_m) {
   return likelihood_beliefs(measured_m, predicted_m, std::span<const double>(&sigma_m, 1));
 }
 
@@ -243,7 +260,8 @@ Status PerturbationConfig::validate() const {
   return Ok{};
 }
 
-Result<PerturbationEstimator> PerturbationEstimator::create(int frame_size, const PerturbationConfig& config) {
+Result<PerturbationEstimator> PerturbationEstimator::create(int frame_size,
+                                                            const PerturbationConfig& config) {
   if (auto s = config.validate(); !s) return s.error();
   if (auto s = validate_frame_size(frame_size); !s) return s.error();
   return PerturbationEstimator(frame_size, config);
@@ -301,13 +319,17 @@ Status validate_two(const BinomialOpinion& a, const BinomialOpinion& b) {
 }  // namespace
 
 Status validate(const BinomialOpinion& o, double tolerance) {
-  const std::pair<const char*, double> parts[] = {
-      {"belief", o.belief}, {"disbelief", o.disbelief}, {"uncertainty", o.uncertainty}, {"base_rate", o.base_rate}};
+  const std::pair<const char*, double> parts[] = {{"belief", o.belief},
+                                                  {"disbelief", o.disbelief},
+                                                  {"uncertainty", o.uncertainty},
+                                                  {"base_rate", o.base_rate}};
   for (const auto& [n, v] : parts) {
-    if (!std::isfinite(v) || v < 0 || v > 1) return make_error(std::string(n) + "=" + fmt(v) + " must be in [0, 1]");
+    if (!std::isfinite(v) || v < 0 || v > 1)
+      return make_error(std::string(n) + "=" + fmt(v) + " must be in [0, 1]");
   }
   const double s = o.belief + o.disbelief + o.uncertainty;
-  if (std::abs(s - 1.0) > tolerance) return make_error("belief + disbelief + uncertainty = " + fmt(s) + ", not 1");
+  if (std::abs(s - 1.0) > tolerance)
+    return make_error("belief + disbelief + uncertainty = " + fmt(s) + ", not 1");
   return Ok{};
 }
 
@@ -323,7 +345,8 @@ Result<BinomialOpinion> cumulative_fusion(const BinomialOpinion& a, const Binomi
   const double u1 = a.uncertainty, u2 = b.uncertainty;
   double rate = 0.5 * (a.base_rate + b.base_rate);
   if ((u1 != 0.0 || u2 != 0.0) && !(u1 == 1.0 && u2 == 1.0)) {
-    rate = (a.base_rate * u2 + b.base_rate * u1 - (a.base_rate + b.base_rate) * u1 * u2) / (u1 + u2 - 2.0 * u1 * u2);
+    rate = (a.base_rate * u2 + b.base_rate * u1 - (a.base_rate + b.base_rate) * u1 * u2) /
+           (u1 + u2 - 2.0 * u1 * u2);
   }
   return from_mass(*m, rate);
 }

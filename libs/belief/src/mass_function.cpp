@@ -1,8 +1,8 @@
 #include "bftsmpc/belief/mass_function.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <bit>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
@@ -87,7 +87,8 @@ using detail::format_set;
 namespace {
 // Sorts by set and sums duplicates, dropping exact zeros.
 std::vector<FocalEntry> canonical(std::vector<FocalEntry> entries) {
-  std::sort(entries.begin(), entries.end(), [](const FocalEntry& a, const FocalEntry& b) { return a.set < b.set; });
+  std::sort(entries.begin(), entries.end(),
+            [](const FocalEntry& a, const FocalEntry& b) { return a.set < b.set; });
   std::vector<FocalEntry> out;
   out.reserve(entries.size());
   for (const auto& e : entries) {
@@ -102,7 +103,8 @@ std::vector<FocalEntry> canonical(std::vector<FocalEntry> entries) {
 }
 }  // namespace
 
-Result<MassFunction> MassFunction::create(int frame_size, std::vector<FocalEntry> entries, const MassOptions& options) {
+Result<MassFunction> MassFunction::create(int frame_size, std::vector<FocalEntry> entries,
+                                          const MassOptions& options) {
   if (auto s = validate_frame_size(frame_size); !s) return s.error();
   if (!std::isfinite(options.sum_tolerance) || options.sum_tolerance < 0) {
     return make_error("sum_tolerance=" + fmt(options.sum_tolerance) + " must be finite and >= 0");
@@ -111,37 +113,44 @@ Result<MassFunction> MassFunction::create(int frame_size, std::vector<FocalEntry
     if (!std::isfinite(e.mass)) {
       return make_error("mass " + fmt(e.mass) + " of focal set " + format_set(e.set) + " is not finite");
     }
-    if (e.mass < 0) return make_error("mass " + fmt(e.mass) + " of focal set " + format_set(e.set) + " is negative");
+    if (e.mass < 0)
+      return make_error("mass " + fmt(e.mass) + " of focal set " + format_set(e.set) + " is negative");
     if (!is_within_frame(e.set, frame_size)) {
-      return make_error("focal set " + format_set(e.set) + " is outside the frame of " + std::to_string(frame_size) +
-                        " candidates {0.." + std::to_string(frame_size - 1) + "}");
+      return make_error("focal set " + format_set(e.set) + " is outside the frame of " +
+                        std::to_string(frame_size) + " candidates {0.." + std::to_string(frame_size - 1) +
+                        "}");
     }
   }
   auto focal = canonical(std::move(entries));
   if (!options.allow_empty_set && !focal.empty() && focal.front().set == kEmptySet) {
-    return make_error("mass " + fmt(focal.front().mass) + " on the empty set (closed world: m(empty) must be 0)");
+    return make_error("mass " + fmt(focal.front().mass) +
+                      " on the empty set (closed world: m(empty) must be 0)");
   }
   if (options.require_unit_sum) {
     double sum = 0;
     for (const auto& e : focal) sum += e.mass;
     if (std::abs(sum - 1.0) > options.sum_tolerance) {
-      return make_error("masses sum to " + fmt(sum) + ", not 1 (tolerance " + fmt(options.sum_tolerance) + ")");
+      return make_error("masses sum to " + fmt(sum) + ", not 1 (tolerance " + fmt(options.sum_tolerance) +
+                        ")");
     }
   }
   return MassFunction(frame_size, std::move(focal));
 }
 
-MassFunction MassFunction::vacuous(int frame_size) { return MassFunction(frame_size, {{full_set(frame_size), 1.0}}); }
+MassFunction MassFunction::vacuous(int frame_size) {
+  return MassFunction(frame_size, {{full_set(frame_size), 1.0}});
+}
 
-Result<MassFunction> MassFunction::from_singletons(std::span<const double> singleton_beliefs, double uncertainty,
-                                                   double sum_tolerance) {
+Result<MassFunction> MassFunction::from_singletons(std::span<const double> singleton_beliefs,
+                                                   double uncertainty, double sum_tolerance) {
   const int m = static_cast<int>(singleton_beliefs.size());
   if (auto s = validate_frame_size(m); !s) return s.error();
   std::vector<FocalEntry> entries;
   for (int i = 0; i < m; ++i) {
     double b = singleton_beliefs[static_cast<size_t>(i)];
     if (!std::isfinite(b) || b < 0) {
-      return make_error("belief " + fmt(b) + " of candidate " + std::to_string(i) + " must be finite and >= 0");
+      return make_error("belief " + fmt(b) + " of candidate " + std::to_string(i) +
+                        " must be finite and >= 0");
     }
     entries.push_back({singleton(i), b});
   }
@@ -188,7 +197,8 @@ std::vector<double> MassFunction::singleton_masses() const {
 
 Status validate_opinion(const MassFunction& m, double tolerance) {
   double e = m.empty_mass();
-  if (e > tolerance) return make_error("not an opinion: mass " + fmt(e) + " on the empty set (conflict) must be 0");
+  if (e > tolerance)
+    return make_error("not an opinion: mass " + fmt(e) + " on the empty set (conflict) must be 0");
   double s = m.total();
   if (std::abs(s - 1.0) > tolerance) return make_error("not an opinion: masses sum to " + fmt(s) + ", not 1");
   return Ok{};

@@ -62,7 +62,8 @@ Result<double> jousselme_distance(const MassFunction& m1, const MassFunction& m2
   for (const auto& x : d) {
     for (const auto& y : d) {
       const FocalSet u = x.set | y.set;
-      const double jac = u == kEmptySet ? 1.0 : static_cast<double>(cardinality(x.set & y.set)) / cardinality(u);
+      const double jac =
+          u == kEmptySet ? 1.0 : static_cast<double>(cardinality(x.set & y.set)) / cardinality(u);
       tot += x.mass * y.mass * jac;
     }
   }
@@ -79,11 +80,12 @@ Result<double> mass_norm(const MassFunction& m1, const MassFunction& m2, double 
 
 namespace {
 Status check_distribution(std::span<const double> v, const char* what, double lo, double hi) {
-  if (auto s = validate_frame_size(static_cast<int>(v.size())); !s) return make_error(std::string(what) + ": " + s.error().message);
+  if (auto s = validate_frame_size(static_cast<int>(v.size())); !s)
+    return make_error(std::string(what) + ": " + s.error().message);
   for (size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i]) || v[i] < lo || v[i] > hi) {
-      return make_error(std::string(what) + ": value " + fmt(v[i]) + " of candidate " + std::to_string(i) + " must be in [" +
-                        fmt(lo) + ", " + fmt(hi) + "]");
+      return make_error(std::string(what) + ": value " + fmt(v[i]) + " of candidate " + std::to_string(i) +
+                        " must be in [" + fmt(lo) + ", " + fmt(hi) + "]");
     }
   }
   return Ok{};
@@ -122,7 +124,9 @@ Result<MassFunction> gbt(std::span<const double> likelihoods) {
   std::vector<FocalEntry> out;
   for (FocalSet a = 1; a <= full_set(m); ++a) {
     double v = 1;
-    for (int i = 0; i < m; ++i) v *= (a & singleton(i)) ? likelihoods[static_cast<size_t>(i)] : 1.0 - likelihoods[static_cast<size_t>(i)];
+    for (int i = 0; i < m; ++i)
+      v *= (a & singleton(i)) ? likelihoods[static_cast<size_t>(i)]
+                              : 1.0 - likelihoods[static_cast<size_t>(i)];
     if (v > 0) out.push_back({a, v / z});
   }
   return MassFunction::from_trusted(m, std::move(out));
@@ -131,14 +135,16 @@ Result<MassFunction> gbt(std::span<const double> likelihoods) {
 Result<MassFunction> from_possibility(std::span<const double> possibility) {
   if (auto s = check_distribution(possibility, "from_possibility", 0.0, 1.0); !s) return s.error();
   const double mx = *std::max_element(possibility.begin(), possibility.end());
-  if (std::abs(mx - 1.0) > 1e-9) return make_error("from_possibility: maximum possibility " + fmt(mx) + " must be 1");
+  if (std::abs(mx - 1.0) > 1e-9)
+    return make_error("from_possibility: maximum possibility " + fmt(mx) + " must be 1");
   return consonant(possibility, [](size_t) { return 1.0; });
 }
 
 Result<MassFunction> pignistic_inverse(std::span<const double> probabilities) {
   if (auto s = check_distribution(probabilities, "pignistic_inverse", 0.0, 1.0); !s) return s.error();
   const double sum = std::accumulate(probabilities.begin(), probabilities.end(), 0.0);
-  if (std::abs(sum - 1.0) > 1e-9) return make_error("pignistic_inverse: probabilities sum to " + fmt(sum) + ", not 1");
+  if (std::abs(sum - 1.0) > 1e-9)
+    return make_error("pignistic_inverse: probabilities sum to " + fmt(sum) + ", not 1");
   return consonant(probabilities, [](size_t i) { return static_cast<double>(i + 1); });
 }
 

@@ -15,17 +15,23 @@ namespace bftsmpc::belief {
 using detail::fmt;
 
 namespace {
-constexpr std::array<RiskMethod, 5> kMethods{RiskMethod::most_likely, RiskMethod::all, RiskMethod::probability,
-                                             RiskMethod::inverse_plausibility, RiskMethod::tightening};
+constexpr std::array<RiskMethod, 5> kMethods{RiskMethod::most_likely, RiskMethod::all,
+                                             RiskMethod::probability, RiskMethod::inverse_plausibility,
+                                             RiskMethod::tightening};
 }  // namespace
 
 std::string_view to_string(RiskMethod method) {
   switch (method) {
-    case RiskMethod::most_likely: return "most_likely";
-    case RiskMethod::all: return "all";
-    case RiskMethod::probability: return "probability";
-    case RiskMethod::inverse_plausibility: return "inverse_plausibility";
-    case RiskMethod::tightening: return "tightening";
+    case RiskMethod::most_likely:
+      return "most_likely";
+    case RiskMethod::all:
+      return "all";
+    case RiskMethod::probability:
+      return "probability";
+    case RiskMethod::inverse_plausibility:
+      return "inverse_plausibility";
+    case RiskMethod::tightening:
+      return "tightening";
   }
   BFTSMPC_CHECK(false, "method=" << static_cast<int>(method));
   return {};
@@ -49,7 +55,8 @@ Status RiskParams::validate() const {
     if (!err.empty()) err += "; ";
     err += e;
   };
-  if (!std::isfinite(beta_all) || beta_all < 0 || beta_all >= 1) add("beta_all=" + fmt(beta_all) + " must be in [0, 1)");
+  if (!std::isfinite(beta_all) || beta_all < 0 || beta_all >= 1)
+    add("beta_all=" + fmt(beta_all) + " must be in [0, 1)");
   if (!std::isfinite(beta_most_likely) || beta_most_likely < 0 || beta_most_likely >= 1) {
     add("beta_most_likely=" + fmt(beta_most_likely) + " must be in [0, 1)");
   }
@@ -59,7 +66,8 @@ Status RiskParams::validate() const {
   return Ok{};
 }
 
-Result<std::vector<CandidateRisk>> compute_risk(const MassFunction& opinion, RiskMethod method, const RiskParams& params) {
+Result<std::vector<CandidateRisk>> compute_risk(const MassFunction& opinion, RiskMethod method,
+                                                const RiskParams& params) {
   if (auto s = params.validate(); !s) return s.error();
   if (auto s = validate_opinion(opinion); !s) return make_error("compute_risk: " + s.error().message);
   const size_t m = static_cast<size_t>(opinion.frame_size());
@@ -72,7 +80,9 @@ Result<std::vector<CandidateRisk>> compute_risk(const MassFunction& opinion, Ris
       for (size_t i = 1; i < m; ++i) {
         if ((*p)[i] > (*p)[best]) best = i;  // ties keep the lowest index
       }
-      for (size_t i = 0; i < m; ++i) out[i] = i == best ? CandidateRisk{params.beta_most_likely, 1.0, true} : CandidateRisk{0.0, 1.0, false};
+      for (size_t i = 0; i < m; ++i)
+        out[i] =
+            i == best ? CandidateRisk{params.beta_most_likely, 1.0, true} : CandidateRisk{0.0, 1.0, false};
       break;
     }
     case RiskMethod::all:
@@ -80,7 +90,8 @@ Result<std::vector<CandidateRisk>> compute_risk(const MassFunction& opinion, Ris
       break;
     case RiskMethod::probability:
     case RiskMethod::inverse_plausibility: {
-      auto p = method == RiskMethod::probability ? normalized_singletons(opinion) : inverse_plausibility(opinion);
+      auto p =
+          method == RiskMethod::probability ? normalized_singletons(opinion) : inverse_plausibility(opinion);
       if (!p) return p.error();
       for (size_t i = 0; i < m; ++i) out[i] = {std::clamp((*p)[i], 0.0, 1.0), 1.0, true};
       break;
@@ -94,7 +105,8 @@ Result<std::vector<CandidateRisk>> compute_risk(const MassFunction& opinion, Ris
         const double pli = std::clamp(pl[i], mu, 1.0);
         auto t = tightening_factor(pli, mu, params.gamma, params.alpha);
         if (!t) return make_error("compute_risk: candidate " + std::to_string(i) + ": " + t.error().message);
-        out[i] = t->ignore ? CandidateRisk{0.0, 1.0, false} : CandidateRisk{std::clamp(b[i], 0.0, 1.0), t->factor, true};
+        out[i] = t->ignore ? CandidateRisk{0.0, 1.0, false}
+                           : CandidateRisk{std::clamp(b[i], 0.0, 1.0), t->factor, true};
       }
       break;
     }

@@ -17,8 +17,10 @@ const double kMaxLogFactor = std::log(1e300);
 }  // namespace
 
 Result<Tightening> tightening_factor(double plausibility, double uncertainty, double gamma, double alpha) {
-  if (!std::isfinite(gamma) || gamma <= 0 || gamma >= 1) return make_error("gamma=" + fmt(gamma) + " must be in (0, 1)");
-  if (!std::isfinite(alpha) || alpha <= 0 || alpha >= 1) return make_error("alpha=" + fmt(alpha) + " must be in (0, 1)");
+  if (!std::isfinite(gamma) || gamma <= 0 || gamma >= 1)
+    return make_error("gamma=" + fmt(gamma) + " must be in (0, 1)");
+  if (!std::isfinite(alpha) || alpha <= 0 || alpha >= 1)
+    return make_error("alpha=" + fmt(alpha) + " must be in (0, 1)");
   if (!std::isfinite(plausibility) || plausibility < 0 || plausibility > 1) {
     return make_error("pl=" + fmt(plausibility) + " must be in [0, 1]");
   }

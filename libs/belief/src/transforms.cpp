@@ -45,7 +45,8 @@ Result<TransformMethod> parse_transform_method(std::string_view name) {
 }
 
 Result<std::vector<double>> inverse_plausibility(const MassFunction& m) {
-  if (auto s = validate_opinion(m, kOpinionTolerance); !s) return make_error("inverse_plausibility: " + s.error().message);
+  if (auto s = validate_opinion(m, kOpinionTolerance); !s)
+    return make_error("inverse_plausibility: " + s.error().message);
   const auto pl = singleton_plausibilities(m);
   std::vector<double> p(pl.size(), 0.0);
   for (const auto& e : m.focal()) {
@@ -62,7 +63,8 @@ Result<std::vector<double>> inverse_plausibility(const MassFunction& m) {
 }
 
 Result<std::vector<double>> normalized_singletons(const MassFunction& m) {
-  if (auto s = validate_opinion(m, kOpinionTolerance); !s) return make_error("normalized_singletons: " + s.error().message);
+  if (auto s = validate_opinion(m, kOpinionTolerance); !s)
+    return make_error("normalized_singletons: " + s.error().message);
   auto b = m.singleton_masses();
   double sum = 0;
   for (double x : b) sum += x;
@@ -76,9 +78,11 @@ Result<std::vector<double>> normalized_singletons(const MassFunction& m) {
 
 Result<std::vector<double>> pignistic(const MassFunction& m) {
   const double k = m.empty_mass();
-  if (k >= 1.0 - 1e-12) return make_error("pignistic: mass " + fmt(k) + " on the empty set leaves nothing to distribute");
+  if (k >= 1.0 - 1e-12)
+    return make_error("pignistic: mass " + fmt(k) + " on the empty set leaves nothing to distribute");
   const double total = m.total();
-  if (std::abs(total - 1.0) > kOpinionTolerance) return make_error("pignistic: masses sum to " + fmt(total) + ", not 1");
+  if (std::abs(total - 1.0) > kOpinionTolerance)
+    return make_error("pignistic: masses sum to " + fmt(total) + ", not 1");
   std::vector<double> p(static_cast<size_t>(m.frame_size()), 0.0);
   for (const auto& e : m.focal()) {
     if (e.set == kEmptySet) continue;
@@ -103,26 +107,30 @@ Result<std::vector<double>> plausibility_transform(const MassFunction& m) {
   auto pl = singleton_plausibilities(m);
   double sum = 0;
   for (double x : pl) sum += x;
-  if (sum <= 0) return make_error("plausibility_transform: every singleton has plausibility 0 (all mass on the empty set)");
+  if (sum <= 0)
+    return make_error(
+        "plausibility_transform: every singleton has plausibility 0 (all mass on the empty set)");
   for (auto& x : pl) x /= sum;
   return pl;
 }
 
 Result<std::vector<double>> projected_probability(const MassFunction& m, std::span<const double> base_rates) {
-  if (auto s = validate_opinion(m, kOpinionTolerance); !s) return make_error("projected_probability: " + s.error().message);
+  if (auto s = validate_opinion(m, kOpinionTolerance); !s)
+    return make_error("projected_probability: " + s.error().message);
   if (static_cast<int>(base_rates.size()) != m.frame_size()) {
-    return make_error("projected_probability: " + std::to_string(base_rates.size()) + " base rates for a frame of " +
-                      std::to_string(m.frame_size()) + " candidates");
+    return make_error("projected_probability: " + std::to_string(base_rates.size()) +
+                      " base rates for a frame of " + std::to_string(m.frame_size()) + " candidates");
   }
   double sum = 0;
   for (size_t i = 0; i < base_rates.size(); ++i) {
     if (!std::isfinite(base_rates[i]) || base_rates[i] < 0) {
-      return make_error("projected_probability: base rate " + fmt(base_rates[i]) + " of candidate " + std::to_string(i) +
-                        " must be finite and >= 0");
+      return make_error("projected_probability: base rate " + fmt(base_rates[i]) + " of candidate " +
+                        std::to_string(i) + " must be finite and >= 0");
     }
     sum += base_rates[i];
   }
-  if (std::abs(sum - 1.0) > 1e-9) return make_error("projected_probability: base rates sum to " + fmt(sum) + ", not 1");
+  if (std::abs(sum - 1.0) > 1e-9)
+    return make_error("projected_probability: base rates sum to " + fmt(sum) + ", not 1");
   std::vector<double> p(base_rates.size(), 0.0);
   for (const auto& e : m.focal()) {
     double a_set = 0;
@@ -136,10 +144,14 @@ Result<std::vector<double>> projected_probability(const MassFunction& m, std::sp
 
 Result<std::vector<double>> transform(const MassFunction& m, TransformMethod method) {
   switch (method) {
-    case TransformMethod::inverse_plausibility: return inverse_plausibility(m);
-    case TransformMethod::normalized_singletons: return normalized_singletons(m);
-    case TransformMethod::pignistic: return pignistic(m);
-    case TransformMethod::plausibility: return plausibility_transform(m);
+    case TransformMethod::inverse_plausibility:
+      return inverse_plausibility(m);
+    case TransformMethod::normalized_singletons:
+      return normalized_singletons(m);
+    case TransformMethod::pignistic:
+      return pignistic(m);
+    case TransformMethod::plausibility:
+      return plausibility_transform(m);
   }
   BFTSMPC_CHECK(false, "method=" << static_cast<int>(method));
   return make_error("unreachable");

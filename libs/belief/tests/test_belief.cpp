@@ -91,11 +91,13 @@ TEST(BeliefFrame, ValidationErrors) {
 }
 
 TEST(BeliefMassFunction, ValidationErrorsNameTheValue) {
-  expect_error_contains(MassFunction::create(2, {{A, -0.1}, {B, 1.1}}), "mass -0.1 of focal set {0} is negative");
+  expect_error_contains(MassFunction::create(2, {{A, -0.1}, {B, 1.1}}),
+                        "mass -0.1 of focal set {0} is negative");
   expect_error_contains(MassFunction::create(2, {{A, kNaN}, {B, 1.0}}), "nan");
   expect_error_contains(MassFunction::create(2, {{A, kInf}}), "inf");
   expect_error_contains(MassFunction::create(2, {{A, 0.4}, {B, 0.5}}), "masses sum to 0.9");
-  expect_error_contains(MassFunction::create(2, {{A, 0.5}, {C, 0.5}}), "focal set {2} is outside the frame of 2");
+  expect_error_contains(MassFunction::create(2, {{A, 0.5}, {C, 0.5}}),
+                        "focal set {2} is outside the frame of 2");
   expect_error_contains(MassFunction::create(0, {}), "frame size 0");
   expect_error_contains(MassFunction::create(17, {}), "frame size 17");
   expect_error_contains(MassFunction::create(2, {{0, 0.2}, {A, 0.8}}), "mass 0.2 on the empty set");
@@ -137,9 +139,12 @@ TEST(BeliefMassFunction, OpenWorldAndUnnormalisedOnRequest) {
 TEST(BeliefMassFunction, FromSingletonsErrors) {
   std::vector<double> none;
   expect_error_contains(MassFunction::from_singletons(none, 1.0), "frame size 0");
-  expect_error_contains(MassFunction::from_singletons(std::vector<double>{0.5, -0.5}, 1.0), "belief -0.5 of candidate 1");
-  expect_error_contains(MassFunction::from_singletons(std::vector<double>{0.5, 0.5}, kNaN), "uncertainty nan");
-  expect_error_contains(MassFunction::from_singletons(std::vector<double>{0.5, 0.4}, 0.5), "masses sum to 1.4");
+  expect_error_contains(MassFunction::from_singletons(std::vector<double>{0.5, -0.5}, 1.0),
+                        "belief -0.5 of candidate 1");
+  expect_error_contains(MassFunction::from_singletons(std::vector<double>{0.5, 0.5}, kNaN),
+                        "uncertainty nan");
+  expect_error_contains(MassFunction::from_singletons(std::vector<double>{0.5, 0.4}, 0.5),
+                        "masses sum to 1.4");
 }
 
 TEST(BeliefFunctions, BelPlCommonality) {
@@ -169,7 +174,11 @@ struct TransformVector {
 TEST(BeliefTransforms, MathMdTable) {
   std::vector<TransformVector> vs = {
       {opinion({0.4, 0.1}, 0.5), {0.6, 0.4}, {0.8, 0.2}, {0.65, 0.35}, {0.6, 0.4}},
-      {opinion({0.5, 0.2, 0.0}, 0.3), {0.556962, 0.291139, 0.151899}, {}, {0.6, 0.3, 0.1}, {0.5, 0.3125, 0.1875}},
+      {opinion({0.5, 0.2, 0.0}, 0.3),
+       {0.556962, 0.291139, 0.151899},
+       {},
+       {0.6, 0.3, 0.1},
+       {0.5, 0.3125, 0.1875}},
       {mf(3, {{A, .3}, {B, .1}, {AB, .2}, {BC, .1}, {ABC, .3}}),
        {0.465747, 0.325789, 0.208464},
        {0.75, 0.25, 0},
@@ -221,23 +230,28 @@ TEST(BeliefTransforms, ProjectedProbability) {
   expect_vec(ok(projected_probability(m, uniform)), ok(pignistic(m)), 1e-15);  // uniform a: BetP
   const std::vector<double> a{0.5, 0.25, 0.25};
   // a: .3 + .2·(2/3) + .3·.5 ; b: .1 + .2/3 + .1·.5 + .3·.25 ; c: .1·.5 + .3·.25
-  expect_vec(ok(projected_probability(m, a)), {0.3 + 0.2 * 2 / 3 + 0.15, 0.1 + 0.2 / 3 + 0.05 + 0.075, 0.05 + 0.075}, 1e-15);
+  expect_vec(ok(projected_probability(m, a)),
+             {0.3 + 0.2 * 2 / 3 + 0.15, 0.1 + 0.2 / 3 + 0.05 + 0.075, 0.05 + 0.075}, 1e-15);
   const std::vector<double> zero_c{0.5, 0.5, 0.0};
   auto p = ok(projected_probability(mf(3, {{C, 0.5}, {ABC, 0.5}}), zero_c));
   expect_vec(p, {0.25, 0.25, 0.5}, 1e-15);
   expect_error_contains(projected_probability(m, std::vector<double>{0.5, 0.5}), "2 base rates");
-  expect_error_contains(projected_probability(m, std::vector<double>{0.5, 0.6, -0.1}), "base rate -0.1 of candidate 2");
-  expect_error_contains(projected_probability(m, std::vector<double>{0.5, 0.6, 0.1}), "base rates sum to 1.2");
+  expect_error_contains(projected_probability(m, std::vector<double>{0.5, 0.6, -0.1}),
+                        "base rate -0.1 of candidate 2");
+  expect_error_contains(projected_probability(m, std::vector<double>{0.5, 0.6, 0.1}),
+                        "base rates sum to 1.2");
 }
 
 TEST(BeliefTransforms, MethodNames) {
-  for (auto m : {TransformMethod::inverse_plausibility, TransformMethod::normalized_singletons, TransformMethod::pignistic,
-                 TransformMethod::plausibility}) {
+  for (auto m : {TransformMethod::inverse_plausibility, TransformMethod::normalized_singletons,
+                 TransformMethod::pignistic, TransformMethod::plausibility}) {
     EXPECT_EQ(*parse_transform_method(to_string(m)), m);
   }
   expect_error_contains(parse_transform_method("ip"),
-                        "unknown transform method 'ip' (valid: inverse_plausibility, normalized_singletons, pignistic, plausibility)");
-  expect_vec(ok(transform(opinion({0.4, 0.1}, 0.5), TransformMethod::inverse_plausibility)), {0.6, 0.4}, 1e-12);
+                        "unknown transform method 'ip' (valid: inverse_plausibility, normalized_singletons, "
+                        "pignistic, plausibility)");
+  expect_vec(ok(transform(opinion({0.4, 0.1}, 0.5), TransformMethod::inverse_plausibility)), {0.6, 0.4},
+             1e-12);
 }
 
 // Theorem 1 of the paper: b_θi <= p_θi <= Pl(θi) and Σ p = 1, on random opinions (fixed seed).
@@ -276,7 +290,8 @@ TEST(BeliefTransforms, Theorem1OnRandomOpinions) {
     }
     ASSERT_NEAR(total, 1.0, 1e-12) << "trial " << trial;
     // The other transforms are probabilities too (BetP and Pl-transform lie in [0, 1], sum 1).
-    for (auto method : {TransformMethod::normalized_singletons, TransformMethod::pignistic, TransformMethod::plausibility}) {
+    for (auto method : {TransformMethod::normalized_singletons, TransformMethod::pignistic,
+                        TransformMethod::plausibility}) {
       auto q = transform(*mfun, method);
       ASSERT_TRUE(q.ok());
       double s = 0;
@@ -338,15 +353,17 @@ TEST(BeliefCombination, ErrorsAreValues) {
   std::vector<MassFunction> none;
   expect_error_contains(conjunctive(none), "no input mass functions");
   const MassFunction mixed[] = {MassFunction::vacuous(2), MassFunction::vacuous(3)};
-  for (auto rule : {CombinationRule::conjunctive, CombinationRule::dempster, CombinationRule::yager, CombinationRule::dubois_prade,
-                    CombinationRule::disjunctive, CombinationRule::cumulative, CombinationRule::weighted}) {
+  for (auto rule : {CombinationRule::conjunctive, CombinationRule::dempster, CombinationRule::yager,
+                    CombinationRule::dubois_prade, CombinationRule::disjunctive, CombinationRule::cumulative,
+                    CombinationRule::weighted}) {
     SCOPED_TRACE(std::string(to_string(rule)));
     expect_error_contains(combine(mixed, rule), "input 1 has a frame of 3 candidates, input 0 has 2");
     EXPECT_EQ(*parse_combination_rule(to_string(rule)), rule);
   }
   const MassFunction disjoint[] = {opinion({1, 0}, 0), opinion({0, 1}, 0)};
   expect_error_contains(dempster(disjoint), "total conflict: K=1");
-  expect_error_contains(parse_combination_rule("murphy"), "unknown combination rule 'murphy' (valid: conjunctive, dempster");
+  expect_error_contains(parse_combination_rule("murphy"),
+                        "unknown combination rule 'murphy' (valid: conjunctive, dempster");
 }
 
 TEST(BeliefCombination, Discount) {
@@ -443,7 +460,8 @@ TEST(BeliefFusion, DogmaticAndVacuousCases) {
   EXPECT_DOUBLE_EQ(vv->uncertainty(), 1.0);
   // Vacuous ⊕ x = x for CBF and WBF.
   auto x = opinion({0.6, 0.1}, 0.3);
-  for (auto r : {cumulative_fusion(MassFunction::vacuous(2), x), weighted_fusion(MassFunction::vacuous(2), x)}) {
+  for (auto r :
+       {cumulative_fusion(MassFunction::vacuous(2), x), weighted_fusion(MassFunction::vacuous(2), x)}) {
     ASSERT_TRUE(r.ok());
     EXPECT_NEAR(r->mass(A), 0.6, 1e-15);
     EXPECT_NEAR(r->uncertainty(), 0.3, 1e-15);
@@ -463,7 +481,8 @@ TEST(BeliefFusion, InputsMustBeOpinions) {
   o.allow_empty_set = true;
   auto bad = *MassFunction::create(2, {{0, 0.5}, {A, 0.5}}, o);
   auto good = opinion({0.5, 0.5}, 0);
-  expect_error_contains(cumulative_fusion(good, bad), "cumulative_fusion: input 1 not an opinion: mass 0.5 on the empty set");
+  expect_error_contains(cumulative_fusion(good, bad),
+                        "cumulative_fusion: input 1 not an opinion: mass 0.5 on the empty set");
   expect_error_contains(weighted_fusion(bad, good), "weighted_fusion: input 0 not an opinion");
   expect_error_contains(cumulative_fusion(good, MassFunction::vacuous(3)), "frames of 2 and 3");
   std::vector<MassFunction> none;
@@ -512,7 +531,8 @@ TEST(BeliefEvidence, LikelihoodBeliefs) {
   const std::vector<double> y{0.0, 3.5};
   const std::vector<double> sigma{1.0};
   expect_vec(ok(likelihood_beliefs(1.75, y, sigma)), {0.5, 0.5}, 1e-15);
-  expect_vec(ok(likelihood_beliefs(0.3, y, 0.7)), ok(likelihood_beliefs(0.3, y, std::vector<double>{0.7, 0.7})), 1e-15);
+  expect_vec(ok(likelihood_beliefs(0.3, y, 0.7)),
+             ok(likelihood_beliefs(0.3, y, std::vector<double>{0.7, 0.7})), 1e-15);
   expect_error_contains(likelihood_beliefs(0.3, y, 0.0), "sigma 0 of candidate 0");
   auto b = ok(likelihood_beliefs(0.5, y, sigma));
   // b0/b1 = exp(-(0.5² - 3²)/2)
@@ -534,7 +554,8 @@ TEST(BeliefEvidence, LikelihoodBeliefsErrors) {
   expect_error_contains(likelihood_beliefs(0, y, std::vector<double>{0.0}), "sigma 0 of candidate 0");
   expect_error_contains(likelihood_beliefs(0, y, std::vector<double>{1.0, -2.0}), "sigma -2 of candidate 1");
   expect_error_contains(likelihood_beliefs(kNaN, y, std::vector<double>{1.0}), "z=nan");
-  expect_error_contains(likelihood_beliefs(0, std::vector<double>{0, kInf}, std::vector<double>{1.0}), "prediction inf of candidate 1");
+  expect_error_contains(likelihood_beliefs(0, std::vector<double>{0, kInf}, std::vector<double>{1.0}),
+                        "prediction inf of candidate 1");
 }
 
 TEST(BeliefEvidence, OpinionFromBeliefs) {
@@ -597,8 +618,8 @@ TEST(BeliefTightening, MathMdVectors) {
   struct V {
     double pl, mu, factor;
   };
-  for (const V& v : {V{0.9, 0.5, 0.680395}, V{0.6, 0.5, 0.561231}, V{0.6, 0.6, 0.5}, V{0.9, 0.1, 0.925875}, V{0.9, 0.0, 1.0},
-                     V{0.15, 0.1, 2.828427}, V{0.15, 0.01, 32768.0}}) {
+  for (const V& v : {V{0.9, 0.5, 0.680395}, V{0.6, 0.5, 0.561231}, V{0.6, 0.6, 0.5}, V{0.9, 0.1, 0.925875},
+                     V{0.9, 0.0, 1.0}, V{0.15, 0.1, 2.828427}, V{0.15, 0.01, 32768.0}}) {
     auto t = tightening_factor(v.pl, v.mu, 0.5, 0.2);
     ASSERT_TRUE(t.ok()) << t.error().message;
     EXPECT_FALSE(t->ignore);
@@ -665,14 +686,16 @@ TEST(BeliefTightening, ValidationErrors) {
 // ------------------------------------------------------------------ risk mapping (MATH.md §5)
 
 TEST(BeliefRisk, MethodNamesRoundTrip) {
-  const std::vector<std::string> names{"most_likely", "all", "probability", "inverse_plausibility", "tightening"};
+  const std::vector<std::string> names{"most_likely", "all", "probability", "inverse_plausibility",
+                                       "tightening"};
   ASSERT_EQ(all_risk_methods().size(), names.size());
   for (size_t i = 0; i < names.size(); ++i) {
     EXPECT_EQ(to_string(all_risk_methods()[i]), names[i]);
     EXPECT_EQ(*parse_risk_method(names[i]), all_risk_methods()[i]);
   }
-  expect_error_contains(parse_risk_method("IP"),
-                        "unknown risk method 'IP' (valid: most_likely, all, probability, inverse_plausibility, tightening)");
+  expect_error_contains(
+      parse_risk_method("IP"),
+      "unknown risk method 'IP' (valid: most_likely, all, probability, inverse_plausibility, tightening)");
   expect_error_contains(parse_risk_method(""), "unknown risk method ''");
 }
 
@@ -698,7 +721,8 @@ TEST(BeliefRisk, ParamsValidation) {
 
 TEST(BeliefRisk, PaperExampleAllMethods) {
   const auto w = opinion({0.4, 0.1}, 0.5);
-  auto check = [&](RiskMethod m, std::vector<double> beta, std::vector<double> scale, std::vector<bool> active) {
+  auto check = [&](RiskMethod m, std::vector<double> beta, std::vector<double> scale,
+                   std::vector<bool> active) {
     SCOPED_TRACE(std::string(to_string(m)));
     auto r = compute_risk(w, m);
     ASSERT_TRUE(r.ok()) << r.error().message;

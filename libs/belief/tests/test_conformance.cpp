@@ -30,9 +30,10 @@ namespace {
 json load_vectors() {
   const std::filesystem::path path = BFTSMPC_DS_VECTORS;
   if (!std::filesystem::exists(path)) {
-    ADD_FAILURE() << "conformance vectors not found at " << path
-                  << " (expected ${CMAKE_SOURCE_DIR}/../shared/data/ds_vectors.json: the shared/ directory must sit "
-                     "beside the repository)";
+    ADD_FAILURE()
+        << "conformance vectors not found at " << path
+        << " (expected ${CMAKE_SOURCE_DIR}/../shared/data/ds_vectors.json: the shared/ directory must sit "
+           "beside the repository)";
     return json();
   }
   std::ifstream in(path);
@@ -154,12 +155,22 @@ Runner binomial_pair(Result<BinomialOpinion> (*f)(const BinomialOpinion&, const 
 
 const std::map<std::string, Runner>& runners() {
   static const std::map<std::string, Runner> r = {
-      {"bel", [](const Ctx& c) { expect_scalar(belief(c.inputs.at(0), query(c, "query")), c.expected.get<double>(), c.tol); }},
-      {"pl", [](const Ctx& c) { expect_scalar(plausibility(c.inputs.at(0), query(c, "query")), c.expected.get<double>(), c.tol); }},
-      {"q", [](const Ctx& c) { expect_scalar(commonality(c.inputs.at(0), query(c, "query")), c.expected.get<double>(), c.tol); }},
+      {"bel",
+       [](const Ctx& c) {
+         expect_scalar(belief(c.inputs.at(0), query(c, "query")), c.expected.get<double>(), c.tol);
+       }},
+      {"pl",
+       [](const Ctx& c) {
+         expect_scalar(plausibility(c.inputs.at(0), query(c, "query")), c.expected.get<double>(), c.tol);
+       }},
+      {"q",
+       [](const Ctx& c) {
+         expect_scalar(commonality(c.inputs.at(0), query(c, "query")), c.expected.get<double>(), c.tol);
+       }},
       {"pignistic_unnormalized_set",
        [](const Ctx& c) {
-         expect_scalar(pignistic_unnormalized_set(c.inputs.at(0), query(c, "query")), c.expected.get<double>(), c.tol);
+         expect_scalar(pignistic_unnormalized_set(c.inputs.at(0), query(c, "query")),
+                       c.expected.get<double>(), c.tol);
        }},
       {"conjunctive", combination(CombinationRule::conjunctive)},
       {"dempster", combination(CombinationRule::dempster)},
@@ -168,33 +179,49 @@ const std::map<std::string, Runner>& runners() {
       {"dubois_prade", combination(CombinationRule::dubois_prade)},
       {"average", [](const Ctx& c) { expect_masses(c, need(average(c.inputs), "average")); }},
       {"murphy", [](const Ctx& c) { expect_masses(c, need(murphy(c.inputs), "murphy")); }},
-      {"cautious", [](const Ctx& c) { expect_masses(c, need(cautious(c.inputs.at(0), c.inputs.at(1)), "cautious")); }},
+      {"cautious",
+       [](const Ctx& c) { expect_masses(c, need(cautious(c.inputs.at(0), c.inputs.at(1)), "cautious")); }},
       {"condition",
        [](const Ctx& c) {
-         expect_masses(c, need(condition(c.inputs.at(0), query(c, "given"), c.params.at("normalize").get<bool>()), "condition"));
+         expect_masses(
+             c, need(condition(c.inputs.at(0), query(c, "given"), c.params.at("normalize").get<bool>()),
+                     "condition"));
        }},
       {"conflict_log",
        [](const Ctx& c) {
          auto k = need(conjunctive(c.inputs), "conjunctive");
          expect_scalar(-std::log(k.masses.total() - k.masses.empty_mass()), c.expected.get<double>(), c.tol);
        }},
-      {"normalize_dempster", [](const Ctx& c) { expect_masses(c, need(normalize_dempster(c.inputs.at(0)), "normalize_dempster")); }},
-      {"normalize_sum", [](const Ctx& c) { expect_masses(c, need(normalize_sum(c.inputs.at(0)), "normalize_sum")); }},
+      {"normalize_dempster",
+       [](const Ctx& c) {
+         expect_masses(c, need(normalize_dempster(c.inputs.at(0)), "normalize_dempster"));
+       }},
+      {"normalize_sum",
+       [](const Ctx& c) { expect_masses(c, need(normalize_sum(c.inputs.at(0)), "normalize_sum")); }},
       {"discount",
-       [](const Ctx& c) { expect_masses(c, need(discount(c.inputs.at(0), c.params.at("alpha").get<double>()), "discount")); }},
+       [](const Ctx& c) {
+         expect_masses(c, need(discount(c.inputs.at(0), c.params.at("alpha").get<double>()), "discount"));
+       }},
       {"weaken",
-       [](const Ctx& c) { expect_masses(c, need(weaken(c.inputs.at(0), c.params.at("alpha").get<double>()), "weaken")); }},
-      {"specificity", [](const Ctx& c) { expect_scalar(specificity(c.inputs.at(0)), c.expected.get<double>(), c.tol); }},
-      {"nonspecificity", [](const Ctx& c) { expect_scalar(nonspecificity(c.inputs.at(0)), c.expected.get<double>(), c.tol); }},
-      {"discrepancy", [](const Ctx& c) { expect_scalar(discrepancy(c.inputs.at(0)), c.expected.get<double>(), c.tol); }},
+       [](const Ctx& c) {
+         expect_masses(c, need(weaken(c.inputs.at(0), c.params.at("alpha").get<double>()), "weaken"));
+       }},
+      {"specificity",
+       [](const Ctx& c) { expect_scalar(specificity(c.inputs.at(0)), c.expected.get<double>(), c.tol); }},
+      {"nonspecificity",
+       [](const Ctx& c) { expect_scalar(nonspecificity(c.inputs.at(0)), c.expected.get<double>(), c.tol); }},
+      {"discrepancy",
+       [](const Ctx& c) { expect_scalar(discrepancy(c.inputs.at(0)), c.expected.get<double>(), c.tol); }},
       {"jousselme_distance",
        [](const Ctx& c) {
-         expect_scalar(need(jousselme_distance(c.inputs.at(0), c.inputs.at(1)), "jousselme"), c.expected.get<double>(), c.tol);
+         expect_scalar(need(jousselme_distance(c.inputs.at(0), c.inputs.at(1)), "jousselme"),
+                       c.expected.get<double>(), c.tol);
        }},
       {"bca_norm",
        [](const Ctx& c) {
-         expect_scalar(need(mass_norm(c.inputs.at(0), c.inputs.at(1), c.params.at("p").get<double>()), "mass_norm"),
-                       c.expected.get<double>(), c.tol);
+         expect_scalar(
+             need(mass_norm(c.inputs.at(0), c.inputs.at(1), c.params.at("p").get<double>()), "mass_norm"),
+             c.expected.get<double>(), c.tol);
        }},
       {"belplau_row",
        [](const Ctx& c) {
@@ -202,13 +229,19 @@ const std::map<std::string, Runner>& runners() {
          const FocalSet a = query(c, "query");
          const double b = belief(m, a), p = plausibility(m, a);
          const double rplau = 1 - b > 0 ? p / (1 - b) : std::numeric_limits<double>::infinity();
-         const std::map<std::string, double> got = {
-             {"bel", b}, {"disbel", belief(m, m.frame() & ~a)}, {"unc", p - b}, {"plau", p}, {"rplau", rplau}};
-         for (const auto& [k, e] : c.expected.items()) expect_scalar(got.at(k), e.get<double>(), c.tol, k.c_str());
+         const std::map<std::string, double> got = {{"bel", b},
+                                                    {"disbel", belief(m, m.frame() & ~a)},
+                                                    {"unc", p - b},
+                                                    {"plau", p},
+                                                    {"rplau", rplau}};
+         for (const auto& [k, e] : c.expected.items())
+           expect_scalar(got.at(k), e.get<double>(), c.tol, k.c_str());
        }},
       {"pignistic", [](const Ctx& c) { expect_probs(c, need(pignistic(c.inputs.at(0)), "pignistic")); }},
       {"plausibility_transform",
-       [](const Ctx& c) { expect_probs(c, need(plausibility_transform(c.inputs.at(0)), "plausibility_transform")); }},
+       [](const Ctx& c) {
+         expect_probs(c, need(plausibility_transform(c.inputs.at(0)), "plausibility_transform"));
+       }},
       {"weight_function",
        [](const Ctx& c) {
          auto w = need(weight_function(c.inputs.at(0)), "weight_function");
@@ -218,14 +251,21 @@ const std::map<std::string, Runner>& runners() {
            expect_scalar(w.at(*s), e.at("w").get<double>(), c.tol, "w");
          }
        }},
-      {"gbt", [](const Ctx& c) { expect_masses(c, need(gbt(per_atom(c, c.params.at("likelihoods"))), "gbt")); }},
+      {"gbt",
+       [](const Ctx& c) { expect_masses(c, need(gbt(per_atom(c, c.params.at("likelihoods"))), "gbt")); }},
       {"from_possibility",
-       [](const Ctx& c) { expect_masses(c, need(from_possibility(per_atom(c, c.params.at("possibility"))), "from_possibility")); }},
+       [](const Ctx& c) {
+         expect_masses(c,
+                       need(from_possibility(per_atom(c, c.params.at("possibility"))), "from_possibility"));
+       }},
       {"pignistic_inverse",
-       [](const Ctx& c) { expect_masses(c, need(pignistic_inverse(per_atom(c, c.params.at("probs"))), "pignistic_inverse")); }},
+       [](const Ctx& c) {
+         expect_masses(c, need(pignistic_inverse(per_atom(c, c.params.at("probs"))), "pignistic_inverse"));
+       }},
       {"sl_projected_probability",
        [](const Ctx& c) {
-         expect_scalar(need(projected_probability(binomial(c.params.at("__raw_inputs").at(0))), "projected_probability"),
+         expect_scalar(need(projected_probability(binomial(c.params.at("__raw_inputs").at(0))),
+                            "projected_probability"),
                        c.expected.get<double>(), c.tol);
        }},
       {"sl_cumulative_fusion", binomial_pair(&cumulative_fusion)},
@@ -242,7 +282,8 @@ TEST(BeliefConformance, EveryVectorOfEveryImplementedOpPasses) {
   json doc = load_vectors();
   ASSERT_TRUE(doc.is_object()) << "could not load " << BFTSMPC_DS_VECTORS;
   const auto& vectors = doc.at("vectors");
-  ASSERT_EQ(vectors.size(), doc.at("count").get<size_t>()) << "vector count does not match the file's 'count'";
+  ASSERT_EQ(vectors.size(), doc.at("count").get<size_t>())
+      << "vector count does not match the file's 'count'";
 
   std::map<std::string, std::pair<int, int>> per_op;  // ok, failed
   std::map<std::string, int> not_implemented;
@@ -281,12 +322,14 @@ TEST(BeliefConformance, EveryVectorOfEveryImplementedOpPasses) {
     total_bad += n.second;
   }
   for (const auto& [op, n] : not_implemented) std::printf("  %-28s %3d NOT IMPLEMENTED\n", op.c_str(), n);
-  std::printf("total: %d ok, %d failed, %zu ops not implemented\n", total_ok, total_bad, not_implemented.size());
+  std::printf("total: %d ok, %d failed, %zu ops not implemented\n", total_ok, total_bad,
+              not_implemented.size());
   for (const auto& f : failures) ADD_FAILURE() << f;
 
   // The minimum set must be implemented and exercised.
-  for (const char* op : {"bel", "pl", "q", "conjunctive", "dempster", "yager", "dubois_prade", "disjunctive", "discount",
-                         "pignistic", "plausibility_transform", "sl_cumulative_fusion", "sl_projected_probability"}) {
+  for (const char* op :
+       {"bel", "pl", "q", "conjunctive", "dempster", "yager", "dubois_prade", "disjunctive", "discount",
+        "pignistic", "plausibility_transform", "sl_cumulative_fusion", "sl_projected_probability"}) {
     EXPECT_GT(per_op[op].first, 0) << "no vector of required op " << op << " ran";
   }
   EXPECT_EQ(total_ok + total_bad + static_cast<int>([&] {

@@ -48,7 +48,8 @@ Result<double> degree_of_conflict(const MassFunction& a, const MassFunction& b);
 /// b ← α b, μ ← 1 − |b|₁. With fewer than two sources α = 1 (fused returned unchanged).
 /// Test vector: CBF([.5,.1|.4], [.1,.5|.4]) = [.375,.375|.25] → [.225,.225|.55] (doc .4, α .6).
 /// Errors: any input not an opinion, mismatched frames.
-Result<MassFunction> conflict_to_uncertainty(const MassFunction& fused, std::span<const MassFunction> sources);
+Result<MassFunction> conflict_to_uncertainty(const MassFunction& fused,
+                                             std::span<const MassFunction> sources);
 
 /// ω0 = [0.1/M, ..., 0.1/M, 0.9]: the start of the time update. Errors: invalid frame size.
 Result<MassFunction> initial_opinion(int frame_size);
@@ -67,7 +68,8 @@ Result<MassFunction> time_update(const MassFunction& previous, const MassFunctio
 Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m,
                                                std::span<const double> sigma_m);
 /// The same with one σ for every candidate.
-Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m, double sigma_m);
+Result<std::vector<double>> likelihood_beliefs(double measured_m, std::span<const double> predicted_m,
+                                               double sigma_m);
 
 /// ω = [(1−μ) b, μ] from singleton beliefs b (Σ b = 1) and uncertainty μ ∈ [0, 1].
 /// Errors: as MassFunction::from_singletons, b not summing to 1, μ outside [0, 1].
@@ -109,7 +111,8 @@ class PerturbationEstimator {
   std::size_t size() const { return window_.size(); }
 
  private:
-  PerturbationEstimator(int frame_size, PerturbationConfig config) : frame_size_(frame_size), config_(config) {}
+  PerturbationEstimator(int frame_size, PerturbationConfig config)
+      : frame_size_(frame_size), config_(config) {}
   int frame_size_;
   PerturbationConfig config_;
   std::deque<std::vector<double>> window_;

@@ -55,8 +55,8 @@ class MassFunction {
   /// The opinion ω = [b_θ1..b_θM, μ] with only singletons and Θ as focal sets.
   /// Errors: empty or too long `singleton_beliefs`, a negative / non-finite value, or
   /// Σ b + μ ≠ 1 beyond `sum_tolerance` (names the sum).
-  static Result<MassFunction> from_singletons(std::span<const double> singleton_beliefs,
-                                              double uncertainty, double sum_tolerance = 1e-9);
+  static Result<MassFunction> from_singletons(std::span<const double> singleton_beliefs, double uncertainty,
+                                              double sum_tolerance = 1e-9);
 
   /// Construction without validation for results computed by this library (combination rules).
   /// Merges duplicates, then drops masses <= 0 (rounding residue down to −1e-12 is tolerated).
