@@ -45,9 +45,8 @@ MassAccumulator::MassAccumulator(int frame_size) : frame_size_(frame_size), dens
 void MassAccumulator::add(FocalSet set, double mass) {
   if (dense_) {
     double& slot = dense_mass_[set];
-    if (slot == 0.0) touched_.push_back(set);
+    if (slot == 0.0) touched_.push_back(set);  // may repeat a set whose sum returned to 0; finish() dedups
     slot += mass;
-    if (slot == 0.0) slot = 0.0;  // a zero-sum stays "touched"; finish() dedups
   } else {
     sparse_.push_back({set, mass});
   }
