@@ -816,3 +816,32 @@ TEST(BeliefRisk, RandomOpinionsGiveValidParameters) {
     }
   }
 }
+
+// Frames above 12 candidates accumulate by sort-merge instead of a dense array: same answers.
+TEST(BeliefCombination, LargeFramesGiveTheSameAnswers) {
+  for (int m : {3, 12, 13, 16}) {
+    SCOPED_TRACE("M=" + std::to_string(m));
+    const FocalSet full = full_set(m);
+    const FocalSet top = singleton(m - 1);
+    auto a = mf(m, {{A, 0.5}, {full, 0.5}});
+    auto b = mf(m, {{top, 0.3}, {A | top, 0.2}, {full, 0.5}});
+    const MassFunction in[] = {a, b};
+    auto c = conjunctive(in);
+    ASSERT_TRUE(c.ok());
+    EXPECT_NEAR(c->conflict, 0.15, 1e-15);
+    EXPECT_NEAR(c->masses.mass(A), 0.25 + 0.1, 1e-15);
+    EXPECT_NEAR(c->masses.mass(top), 0.15, 1e-15);
+    EXPECT_NEAR(c->masses.mass(A | top), 0.1, 1e-15);
+    EXPECT_NEAR(c->masses.uncertainty(), 0.25, 1e-15);
+    EXPECT_EQ(c->masses.focal().size(), 5u);
+    auto d = disjunctive(in);
+    ASSERT_TRUE(d.ok());
+    EXPECT_NEAR(d->masses.mass(A | top), 0.25, 1e-15);
+    EXPECT_NEAR(d->masses.uncertainty(), 0.75, 1e-15);
+    auto ip = inverse_plausibility(c->masses.mass(kEmptySet) > 0 ? dempster(in)->masses : c->masses);
+    ASSERT_TRUE(ip.ok());
+    double s = 0;
+    for (double x : *ip) s += x;
+    EXPECT_NEAR(s, 1.0, 1e-12);
+  }
+}

@@ -128,6 +128,8 @@ TEST(BftsmpcTool, GoesOnAfterBadLinesInOrder) {
        "candidate 'stop' is not in the frame [keep, change]"},
       {R"({"op":"transform","method":"pignistic","frame":[],"masses":[]})", "frame is empty"},
       {R"({"op":"transform","method":"pignistic","frame":["a","a"],"masses":[]})", "'a' appears twice"},
+      {R"({"op":"transform","method":"pignistic","frame":["a","b","c","d","e","f","g","h","i","j","k","l","m","n","o","p","q"],"masses":[{"set":["a"],"m":1}]})",
+       "frame has 17 candidates, more than the maximum 16"},
       {R"({"op":"discount","rate":1.5,)" + kPaperMasses + "}", "discount_rate=1.5 must be in [0, 1]"},
       {R"({"op":"discount","rate":"x",)" + kPaperMasses + "}", "'rate' must be a number"},
       {R"({"op":"tightening","gamma":1.5,"alpha":0.2,"mu":0.5,"pl":0.9})", "gamma=1.5 must be in (0, 1)"},
