@@ -50,6 +50,14 @@ const char* to_string(Formulation formulation) {
   return "unknown";
 }
 
+const char* to_string(MultistartMode mode) {
+  switch (mode) {
+    case MultistartMode::ipopt_every_guess: return "ipopt_every_guess";
+    case MultistartMode::probe_then_ipopt: return "probe_then_ipopt";
+  }
+  return "unknown";
+}
+
 namespace {
 
 class Problems {
@@ -122,6 +130,10 @@ Status validate(const PlannerConfig& c) {
         p.add("initial_guesses[" + std::to_string(i) + "]", to_string(c.initial_guesses[i]), "is a duplicate");
   if (!(finite(c.braking_guess_ax_mps2) && c.braking_guess_ax_mps2 < 0.0 && c.braking_guess_ax_mps2 >= c.ax_min_mps2))
     p.add("braking_guess_ax_mps2", c.braking_guess_ax_mps2, "must be < 0 and >= ax_min_mps2");
+  if (!(c.guess_screening_factor > 0.0)) p.add("guess_screening_factor", c.guess_screening_factor, "must be > 0");
+  if (c.probe_polish_count < 1) p.add("probe_polish_count", c.probe_polish_count, "must be >= 1");
+  if (!(c.probe_improvement >= 0.0 && c.probe_improvement < 1.0))
+    p.add("probe_improvement", c.probe_improvement, "must be in [0, 1)");
   if (c.max_iterations < 1) p.add("max_iterations", c.max_iterations, "must be >= 1");
   if (!(finite(c.max_cpu_time_s) && c.max_cpu_time_s > 0.0)) p.add("max_cpu_time_s", c.max_cpu_time_s, "must be > 0");
   if (!(finite(c.tolerance) && c.tolerance > 0.0)) p.add("tolerance", c.tolerance, "must be > 0");

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,15 @@ const char* to_string(SizeLaw law);
 ///  - multiple_shooting: inputs and states, dynamics as equality constraints.
 enum class Formulation { single_shooting, multiple_shooting };
 const char* to_string(Formulation formulation);
+
+/// How the multistart spends Ipopt solves (see docs/planner.md for the measurements):
+///  - ipopt_every_guess: Ipopt from every (screened) initial guess, best feasible wins.
+///  - probe_then_ipopt: Ipopt from the shifted plan (warm: multipliers shifted too); every other
+///    guess first goes through a cheap penalty Gauss-Newton probe that finds its basin, and Ipopt
+///    polishes the best probed basin(s) when they beat the shifted solution. If no Ipopt solution
+///    meets the constraints, Ipopt is run from every remaining guess.
+enum class MultistartMode { ipopt_every_guess, probe_then_ipopt };
+const char* to_string(MultistartMode mode);
 
 struct PlannerConfig {
   // --- model and horizon (paper §IV) ---
@@ -85,8 +95,20 @@ struct PlannerConfig {
   std::vector<InitialGuess> initial_guesses = {InitialGuess::shifted, InitialGuess::lane_keeping,
                                                InitialGuess::braking, InitialGuess::swing_left,
                                                InitialGuess::swing_right};
-  /// braking guess: deceleration [m/s^2] (negative), >= ax_min_mps2. Also the fallback's.
+  /// braking guess: deceleration [m/s^2] (negative), >= ax_min_mps2.
   double braking_guess_ax_mps2 = -6.0;
+  /// Screening of the guesses after the first: a guess is solved only if the cost (10) of its
+  /// rollout plus slack_penalty * its constraint violation is below this factor times the cost of
+  /// the best plan found so far this step (or no plan meets the constraints yet). +infinity
+  /// solves every guess every step. Without collision rows the problem is convex and only the
+  /// first guess is solved. > 0.
+  double guess_screening_factor = std::numeric_limits<double>::infinity();
+  MultistartMode multistart = MultistartMode::probe_then_ipopt;
+  /// probe_then_ipopt: how many of the best probed basins Ipopt polishes, >= 1.
+  int probe_polish_count = 1;
+  /// probe_then_ipopt: a probed basin is polished only if its score is below
+  /// (1 - probe_improvement) * cost of the shifted solution. In [0, 1).
+  double probe_improvement = 1e-3;
 
   // --- solver ---
   Formulation formulation = Formulation::single_shooting;

@@ -116,9 +116,11 @@ struct PlanResult {
   double cost = 0.0;
   /// Largest collision-constraint violation of the plan in ellipse-function units (0 if all met).
   double max_violation = 0.0;
-  /// Which initial guess gave the plan (meaningless for fallback_brake), and how many were solved.
+  /// Which initial guess gave the plan (meaningless for fallback_brake), how many Ipopt solves
+  /// ran, and how many guesses went through the cheap basin probe (MultistartMode).
   InitialGuess winning_guess = InitialGuess::lane_keeping;
   int guesses_solved = 0;
+  int guesses_probed = 0;
   /// Collision-constraint rows in the problem after dropping inactive/unreachable ones.
   int constraint_rows = 0;
 };

@@ -1,0 +1,285 @@
+// bench_planner: solve time per control step of the SMPC planner (all initial guesses together)
+// over >= 500 warm-started closed-loop steps, for several (TPs x candidates) and horizons.
+// Prints a table; --json FILE writes the figures. A benchmark program, not a test.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bftsmpc/common/stats.hpp"
+#include "bftsmpc/planner/planner.hpp"
+#include "bftsmpc/planner/prediction.hpp"
+
+using namespace bftsmpc;
+using namespace bftsmpc::planner;
+
+namespace {
+
+struct Case {
+  int tps;
+  int candidates;
+  int horizon;
+};
+
+// One simulated TP: true motion = a double integrator tracking a lane at a speed.
+struct SimTp {
+  int id;
+  TpType type;
+  double length, width;
+  Eigen::Vector4d state;  // x, vx, y, vy
+  double lane_y;
+  double speed;
+  bool crossing = false;  // urban case: moves along y across the road
+};
+
+std::string machine_name() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+// Candidate predictions of a TP for the planner, with belief-like risk values that jitter a bit.
+TrafficParticipant observe(const SimTp& s, int n_cand, int horizon, double t, const std::vector<double>& lanes,
+                           std::mt19937& rng) {
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  TrafficParticipant tp;
+  tp.id = s.id;
+  tp.type = s.type;
+  tp.length_m = s.length;
+  tp.width_m = s.width;
+  if (s.crossing) {
+    // Urban: crossing straight, stopping before the road, or turning along +x.
+    const NoiseModel noise = default_noise_model(s.type);
+    const auto gain = default_feedback_gain();
+    for (int c = 0; c < n_cand; ++c) {
+      std::vector<Eigen::Vector4d> ref;
+      for (int k = 0; k < horizon; ++k) {
+        const double tk = k * t;
+        if (c % 3 == 0) ref.emplace_back(s.state(0), 0.0, s.state(2) + s.state(3) * tk, s.state(3));  // cross
+        else if (c % 3 == 1) ref.emplace_back(s.state(0), 0.0, s.state(2), 0.0);                    // stop
+        else ref.emplace_back(s.state(0) + s.speed * tk, s.speed, s.state(2), 0.0);                // turn
+      }
+      TpCandidate cand;
+      cand.prediction = predict_along_reference(s.state, ref, {}, noise, gain, t, horizon);
+      cand.risk.beta = std::clamp((c == 0 ? 0.7 : 0.3) + jitter(rng), 0.0, 1.0);
+      tp.candidates.push_back(cand);
+    }
+    return tp;
+  }
+  // Highway: keep lane, then the neighbouring lanes (or a slower keep-lane if there is none).
+  std::vector<double> targets = {s.lane_y};
+  for (double y : lanes)
+    if (std::abs(y - s.lane_y) > 1.0 && std::abs(y - s.lane_y) < 4.0) targets.push_back(y);
+  for (int c = 0; c < n_cand; ++c) {
+    TpCandidate cand;
+    const bool have = c < static_cast<int>(targets.size());
+    const double y = have ? targets[static_cast<size_t>(c)] : s.lane_y;
+    const double v = have ? s.speed : 0.8 * s.speed;
+    cand.prediction = predict_lane_candidate(s.state, s.type, y, v, t, horizon);
+    cand.risk.beta = std::clamp((c == 0 ? 0.85 : 0.3) + jitter(rng), 0.0, 1.0);
+    tp.candidates.push_back(cand);
+  }
+  return tp;
+}
+
+struct CaseResult {
+  Case c;
+  int steps = 0;
+  Summary solve_ms;
+  double iterations_median = 0;
+  double guesses_median = 0;
+  double rows_median = 0;
+  double cold_start_ms = 0;
+  std::map<std::string, int> statuses;
+  double ev_distance_m = 0;
+};
+
+void tp_step(SimTp& s, double t) {
+  // Track the lane/speed like the prediction model's nominal (K of MATH.md §5), no noise.
+  const Eigen::Vector4d ref = s.crossing ? Eigen::Vector4d(s.state(0), 0.0, s.state(2), s.state(3))
+                                         : Eigen::Vector4d(s.state(0), s.speed, s.lane_y, 0.0);
+  const Eigen::Vector2d u = default_feedback_gain() * (s.state - ref);
+  s.state = double_integrator_a(t) * s.state + double_integrator_b(t) * u;
+}
+
+CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsigned seed) {
+  const bool urban = cs.tps == 3 && cs.candidates == 3;
+  PlannerConfig cfg = base;
+  cfg.horizon_steps = cs.horizon;
+  if (urban) {
+    cfg.v_ref_mps = 10.0;
+    cfg.vx_max_mps = 14.0;
+    cfg.lane_centres_m = {1.75, 5.25};
+    cfg.lane_centre_y_m = 1.75;
+    cfg.y_min_m = 1.0;
+    cfg.y_max_m = 6.0;
+  }
+  const double t = cfg.sample_time_s;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<SimTp> sims;
+  EgoState ev{0.0, urban ? 9.0 : 27.0, 1.75, 0.0};
+  auto spawn_highway = [&](int id, double x) {
+    SimTp s;
+    s.id = id;
+    s.type = TpType::vehicle;
+    s.length = 5.0;
+    s.width = 2.0;
+    s.lane_y = cfg.lane_centres_m[static_cast<size_t>(rng() % cfg.lane_centres_m.size())];
+    s.speed = 20.0 + 8.0 * uni(rng);
+    s.state = Eigen::Vector4d(x, s.speed, s.lane_y, 0.0);
+    return s;
+  };
+  auto spawn_urban = [&](int id, double x) {
+    SimTp s;
+    s.id = id;
+    s.type = id == 1 ? TpType::pedestrian : TpType::cyclist;
+    s.length = id == 1 ? 1.0 : 2.0;
+    s.width = 1.0;
+    s.crossing = true;
+    s.speed = id == 1 ? 1.4 : 4.0;
+    const bool from_right = (rng() % 2) == 0;
+    s.lane_y = from_right ? -2.0 : 9.0;
+    s.state = Eigen::Vector4d(x, 0.0, s.lane_y, (from_right ? 1.0 : -1.0) * (id == 1 ? 1.4 : 3.0));
+    return s;
+  };
+  if (cs.tps == 2 && cs.candidates == 2) {
+    // The paper's highway: slower TP1 ahead in the EV's lane, TP2 in the left lane.
+    SimTp a = spawn_highway(1, 25.0);
+    a.lane_y = 1.75, a.speed = 20.0, a.state = Eigen::Vector4d(25.0, 20.0, 1.75, 0.0);
+    SimTp b = spawn_highway(2, 5.0);
+    b.lane_y = 8.75, b.speed = 27.0, b.state = Eigen::Vector4d(5.0, 27.0, 8.75, 0.0);
+    sims = {a, b};
+  } else if (urban) {
+    for (int i = 0; i < cs.tps; ++i) sims.push_back(spawn_urban(i + 1, 20.0 + 15.0 * i));
+  } else {
+    for (int i = 0; i < cs.tps; ++i) sims.push_back(spawn_highway(i + 1, -60.0 + 180.0 * (i + 0.5) / cs.tps));
+    // Keep the EV's own start free.
+    for (auto& s : sims)
+      if (std::abs(s.state(0)) < 12.0 && std::abs(s.lane_y - ev.y_m) < 1.0) s.state(0) += 25.0;
+  }
+
+  auto planner_r = Planner::create(cfg);
+  if (!planner_r.ok()) {
+    std::fprintf(stderr, "config: %s\n", planner_r.error().message.c_str());
+    std::exit(2);
+  }
+  Planner planner = std::move(planner_r).value();
+  CaseResult res;
+  res.c = cs;
+  std::vector<double> ms, its, guesses, rows;
+  const double x0 = ev.x_m;
+  for (int i = 0; i <= steps; ++i) {
+    std::vector<TrafficParticipant> tps;
+    for (const auto& s : sims) tps.push_back(observe(s, cs.candidates, cs.horizon, t, cfg.lane_centres_m, rng));
+    const PlanResult r = planner.plan(ev, tps);
+    if (i == 0) {
+      res.cold_start_ms = r.solve_ms;  // fresh planner: no shifted plan, no multipliers
+    } else {
+      ms.push_back(r.solve_ms);
+      its.push_back(r.iterations_total);
+      guesses.push_back(r.guesses_solved);
+      rows.push_back(r.constraint_rows);
+      res.statuses[to_string(r.status)]++;
+    }
+    ev = EgoState{ev.x_m + t * ev.vx_mps + 0.5 * t * t * r.u0(0), ev.vx_mps + t * r.u0(0),
+                  ev.y_m + t * ev.vy_mps + 0.5 * t * t * r.u0(1), ev.vy_mps + t * r.u0(1)};
+    for (auto& s : sims) {
+      tp_step(s, t);
+      if (urban) {
+        // Crossers re-enter ahead of the EV once they have crossed or the EV has passed them.
+        if (s.state(0) < ev.x_m - 10.0 || s.state(2) > 12.0 || s.state(2) < -5.0) s = spawn_urban(s.id, ev.x_m + 30.0 + 20.0 * uni(rng));
+      } else if (s.state(0) < ev.x_m - 80.0) {
+        s = spawn_highway(s.id, ev.x_m + 90.0 + 30.0 * uni(rng));
+        if (cs.tps == 2) s.lane_y = (s.id == 1) ? 1.75 : 8.75, s.state(2) = s.lane_y, s.speed = s.id == 1 ? 20.0 : 27.0, s.state(1) = s.speed;
+      } else if (s.state(0) > ev.x_m + 140.0) {
+        s = spawn_highway(s.id, ev.x_m - 70.0 - 10.0 * uni(rng));
+      }
+    }
+  }
+  res.steps = steps;
+  res.solve_ms = summarize(ms);
+  res.iterations_median = quantile(its, 0.5);
+  res.guesses_median = quantile(guesses, 0.5);
+  res.rows_median = quantile(rows, 0.5);
+  res.ev_distance_m = ev.x_m - x0;
+  return res;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_planner: SMPC planner solve time per control step"};
+  std::string json_path, formulation = "single", size_law = "confidence_region", only;
+  int steps = 500;
+  unsigned seed = 1;
+  double screening = std::numeric_limits<double>::infinity();
+  bool no_prune = false;
+  app.add_option("--json", json_path, "write the figures to this JSON file");
+  app.add_option("--steps", steps, "closed-loop steps per case (>= 500 for the reported figures)")->check(CLI::PositiveNumber);
+  app.add_option("--formulation", formulation, "single | multiple")->check(CLI::IsMember({"single", "multiple"}));
+  app.add_option("--size-law", size_law, "confidence_region | linearized_gaussian")
+      ->check(CLI::IsMember({"confidence_region", "linearized_gaussian"}));
+  app.add_option("--screening", screening, "PlannerConfig::guess_screening_factor (default: solve every guess)");
+  app.add_option("--seed", seed, "seed of the traffic and belief jitter");
+  app.add_option("--only", only, "run only the case named TPSxCANDxN, e.g. 2x2x8");
+  app.add_flag("--no-prune", no_prune, "keep collision rows the EV cannot reach");
+  CLI11_PARSE(app, argc, argv);
+
+  PlannerConfig base;
+  base.formulation = formulation == "single" ? Formulation::single_shooting : Formulation::multiple_shooting;
+  base.size_law = size_law == "confidence_region" ? SizeLaw::confidence_region : SizeLaw::linearized_gaussian;
+  base.guess_screening_factor = screening;
+  base.prune_unreachable = !no_prune;
+
+  const std::vector<Case> cases = {{2, 2, 8}, {3, 3, 8}, {10, 3, 8}, {20, 3, 8}, {2, 2, 20}, {3, 3, 20}, {10, 3, 20}, {20, 3, 20}};
+  std::printf("bench_planner: formulation=%s size_law=%s steps=%d prune=%s screening=%g\n", formulation.c_str(),
+              size_law.c_str(), steps, no_prune ? "no" : "yes", screening);
+  std::printf("%-5s %-5s %-3s %6s | %9s %9s %9s | %6s %7s %5s | %9s | %s\n", "TPs", "cand", "N", "steps", "median_ms",
+              "p99_ms", "max_ms", "iters", "guesses", "rows", "cold_ms", "statuses");
+  nlohmann::json j;
+  j["machine"] = {{"cpu", machine_name()}, {"nproc", std::thread::hardware_concurrency()}};
+  j["config"] = {{"formulation", formulation}, {"size_law", size_law}, {"prune_unreachable", !no_prune},
+                 {"guess_screening_factor", std::isfinite(screening) ? nlohmann::json(screening) : nlohmann::json("inf")}};
+  j["cases"] = nlohmann::json::array();
+  for (const Case& cs : cases) {
+    const std::string name = std::to_string(cs.tps) + "x" + std::to_string(cs.candidates) + "x" + std::to_string(cs.horizon);
+    if (!only.empty() && only != name) continue;
+    const CaseResult r = run_case(cs, steps, base, seed);
+    std::string st;
+    for (const auto& [k, v] : r.statuses) st += k + ":" + std::to_string(v) + " ";
+    std::printf("%-5d %-5d %-3d %6d | %9.3f %9.3f %9.3f | %6.0f %7.0f %5.0f | %9.3f | %s\n", cs.tps, cs.candidates,
+                cs.horizon, r.steps, r.solve_ms.median, r.solve_ms.p99, r.solve_ms.max, r.iterations_median,
+                r.guesses_median, r.rows_median, r.cold_start_ms, st.c_str());
+    std::fflush(stdout);
+    j["cases"].push_back({{"tps", cs.tps},
+                          {"candidates", cs.candidates},
+                          {"horizon", cs.horizon},
+                          {"steps", r.steps},
+                          {"solve_ms", {{"median", r.solve_ms.median}, {"p99", r.solve_ms.p99}, {"max", r.solve_ms.max}}},
+                          {"iterations_median", r.iterations_median},
+                          {"guesses_median", r.guesses_median},
+                          {"constraint_rows_median", r.rows_median},
+                          {"cold_start_ms", r.cold_start_ms},
+                          {"statuses", r.statuses},
+                          {"ev_distance_m", r.ev_distance_m}});
+  }
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    f << j.dump(2) << "\n";
+    if (!f) {
+      std::fprintf(stderr, "cannot write %s\n", json_path.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}

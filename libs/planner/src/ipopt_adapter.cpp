@@ -1,0 +1,213 @@
+#include "ipopt_adapter.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <cmath>
+
+#include "bftsmpc/common/check.hpp"
+
+namespace bftsmpc::planner::internal {
+
+std::unique_lock<std::mutex> lock_process_solver() {
+  static std::mutex mutex;
+  return std::unique_lock<std::mutex>(mutex);
+}
+
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+class OcpTnlp final : public Ipopt::TNLP {
+ public:
+  explicit OcpTnlp(const Ocp& ocp) : ocp_(ocp) {}
+  void set_start(const std::vector<double>* z0, const Duals* warm) {
+    z0_ = z0;
+    warm_ = warm;
+  }
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
+    n = ocp_.n_vars();
+    m = ocp_.n_cons();
+    nnz_jac_g = ocp_.nnz_jac();
+    nnz_h_lag = ocp_.nnz_hess();
+    index_style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
+    ocp_.bounds(x_l, x_u, g_l, g_u);
+    return true;
+  }
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u, Index m,
+                          bool init_lambda, Number* lambda) override {
+    if (init_x) std::copy(z0_->begin(), z0_->begin() + n, x);
+    if (init_z) {
+      if (warm_ == nullptr) return false;
+      std::copy(warm_->z_l.begin(), warm_->z_l.begin() + n, z_l);
+      std::copy(warm_->z_u.begin(), warm_->z_u.begin() + n, z_u);
+    }
+    if (init_lambda) {
+      if (warm_ == nullptr) return false;
+      std::copy(warm_->lambda.begin(), warm_->lambda.begin() + m, lambda);
+    }
+    return true;
+  }
+  bool eval_f(Index, const Number* x, bool, Number& obj) override {
+    obj = ocp_.f(x);
+    return std::isfinite(obj);
+  }
+  bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
+    ocp_.grad_f(x, grad);
+    return true;
+  }
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    ocp_.g(x, g);
+    return true;
+  }
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* i_row, Index* j_col, Number* values) override {
+    if (values == nullptr)
+      ocp_.jac_structure(i_row, j_col);
+    else
+      ocp_.jac_values(x, values);
+    return true;
+  }
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index, Index* i_row,
+              Index* j_col, Number* values) override {
+    if (values == nullptr)
+      ocp_.hess_structure(i_row, j_col);
+    else
+      ocp_.hess_values(x, obj_factor, lambda, values);
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_l, const Number* z_u, Index m,
+                         const Number*, const Number* lambda, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    z_.clear();
+    duals_ = Duals{};
+    if (x != nullptr) z_.assign(x, x + n);
+    if (z_l != nullptr && z_u != nullptr && lambda != nullptr) {
+      duals_.z_l.assign(z_l, z_l + n);
+      duals_.z_u.assign(z_u, z_u + n);
+      duals_.lambda.assign(lambda, lambda + m);
+    }
+  }
+
+  std::vector<double> z_;
+  Duals duals_;
+  const Ocp* ocp() const { return &ocp_; }
+
+ private:
+  const Ocp& ocp_;
+  const std::vector<double>* z0_ = nullptr;
+  const Duals* warm_ = nullptr;
+};
+
+const char* status_name(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
+    case Ipopt::Internal_Error: return "Internal_Error";
+  }
+  return "unknown";
+}
+
+constexpr double kWarmMuInit = 1e-5;
+
+}  // namespace
+
+struct IpoptSolver::Impl {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  Ipopt::SmartPtr<OcpTnlp> tnlp;  // the problem of the last call
+  bool initialized = false;
+  double mu_init = 0.1;
+};
+
+IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) {
+  impl_->app = IpoptApplicationFactory();
+  auto opt = impl_->app->Options();
+  opt->SetIntegerValue("print_level", 0);
+  opt->SetStringValue("sb", "yes");
+  opt->SetStringValue("linear_solver", "mumps");
+  opt->SetIntegerValue("max_iter", config.max_iterations);
+  opt->SetNumericValue("max_cpu_time", config.max_cpu_time_s);
+  opt->SetNumericValue("warm_start_bound_push", 1e-6);
+  opt->SetNumericValue("warm_start_mult_bound_push", 1e-6);
+  opt->SetNumericValue("warm_start_slack_bound_push", 1e-6);
+  opt->SetIntegerValue("mumps_mem_percent", 5);
+  opt->SetNumericValue("tol", config.tolerance);
+  opt->SetNumericValue("acceptable_tol", std::max(1e-4, 100.0 * config.tolerance));
+  opt->SetIntegerValue("acceptable_iter", 5);
+  opt->SetStringValue("mu_strategy", "adaptive");
+  opt->SetStringValue("hessian_approximation", "exact");
+  impl_->initialized = impl_->app->Initialize() == Ipopt::Solve_Succeeded;
+}
+
+IpoptSolver::~IpoptSolver() = default;
+
+SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem) {
+  SolveResult out;
+  if (!impl_->initialized) {
+    out.ipopt_status = "Ipopt Initialize failed";
+    return out;
+  }
+  BFTSMPC_CHECK(static_cast<int>(z0.size()) == ocp.n_vars(), "z0=" << z0.size() << " n=" << ocp.n_vars());
+  if (warm != nullptr) {
+    BFTSMPC_CHECK(static_cast<int>(warm->z_l.size()) == ocp.n_vars() && static_cast<int>(warm->z_u.size()) == ocp.n_vars() &&
+                      static_cast<int>(warm->lambda.size()) == ocp.n_cons(),
+                  "warm duals sizes " << warm->z_l.size() << "/" << warm->z_u.size() << "/" << warm->lambda.size());
+  }
+  auto opt = impl_->app->Options();
+  opt->SetStringValue("jac_c_constant", ocp.has_equalities() && ocp.linear_equalities() ? "yes" : "no");
+  opt->SetStringValue("warm_start_init_point", warm != nullptr ? "yes" : "no");
+  // A warm start sits next to the solution: start the barrier small and keep it monotone (the
+  // adaptive oracle would restart at mu ~ 1 and lose the warm start).
+  opt->SetStringValue("mu_strategy", warm != nullptr ? "monotone" : "adaptive");
+  opt->SetNumericValue("mu_init", warm != nullptr ? kWarmMuInit : impl_->mu_init);
+  const bool reoptimize = same_problem && Ipopt::IsValid(impl_->tnlp) && impl_->tnlp->ocp() == &ocp;
+  if (!reoptimize) impl_->tnlp = new OcpTnlp(ocp);
+  impl_->tnlp->set_start(&z0, warm);
+  Ipopt::ApplicationReturnStatus st;
+  try {
+    Ipopt::SmartPtr<Ipopt::TNLP> base(Ipopt::GetRawPtr(impl_->tnlp));
+    st = reoptimize ? impl_->app->ReOptimizeTNLP(base) : impl_->app->OptimizeTNLP(base);
+  } catch (...) {
+    impl_->tnlp = nullptr;
+    out.ipopt_status = "exception from Ipopt";
+    return out;
+  }
+  OcpTnlp* tnlp = Ipopt::GetRawPtr(impl_->tnlp);
+  out.ipopt_status = status_name(st);
+  if (Ipopt::IsValid(impl_->app->Statistics())) out.iterations = impl_->app->Statistics()->IterationCount();
+  out.z = std::move(tnlp->z_);
+  out.duals = std::move(tnlp->duals_);
+  tnlp->set_start(nullptr, nullptr);
+  switch (st) {
+    case Ipopt::Solve_Succeeded: out.outcome = SolveOutcome::success; break;
+    case Ipopt::Solved_To_Acceptable_Level:
+    case Ipopt::Feasible_Point_Found: out.outcome = SolveOutcome::acceptable; break;
+    case Ipopt::Maximum_Iterations_Exceeded:
+    case Ipopt::Maximum_CpuTime_Exceeded:
+    case Ipopt::Search_Direction_Becomes_Too_Small: out.outcome = SolveOutcome::limit; break;
+    default: out.outcome = SolveOutcome::failed; break;
+  }
+  return out;
+}
+
+}  // namespace bftsmpc::planner::internal

@@ -1,0 +1,586 @@
+#include "bftsmpc/planner/planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include "bftsmpc/common/check.hpp"
+#include "bftsmpc/planner/size_law.hpp"
+#include "ipopt_adapter.hpp"
+#include "ocp.hpp"
+#include "probe.hpp"
+
+namespace bftsmpc::planner {
+
+using internal::CollisionRow;
+using internal::OcpData;
+
+namespace {
+
+bool finite2(const Eigen::Vector2d& v) { return std::isfinite(v(0)) && std::isfinite(v(1)); }
+
+// Why: the planner must never act on garbage; the message names the first bad value.
+std::string find_invalid_input(const EgoState& ego, const std::vector<TrafficParticipant>& tps,
+                               const PlanReference& ref, int n) {
+  std::ostringstream os;
+  if (!ego.as_vector().allFinite()) {
+    os << "ego state not finite: x_m=" << ego.x_m << " vx_mps=" << ego.vx_mps << " y_m=" << ego.y_m
+       << " vy_mps=" << ego.vy_mps;
+    return os.str();
+  }
+  if (!std::isfinite(ref.v_ref_mps) || !std::isfinite(ref.lane_centre_y_m)) {
+    os << "reference not finite: v_ref_mps=" << ref.v_ref_mps << " lane_centre_y_m=" << ref.lane_centre_y_m;
+    return os.str();
+  }
+  for (double c : ref.lane_centres_m)
+    if (!std::isfinite(c)) {
+      os << "reference lane centre not finite: " << c;
+      return os.str();
+    }
+  for (size_t i = 0; i < tps.size(); ++i) {
+    const auto& tp = tps[i];
+    if (!(std::isfinite(tp.length_m) && tp.length_m > 0.0 && std::isfinite(tp.width_m) && tp.width_m > 0.0)) {
+      os << "TP id " << tp.id << ": length_m=" << tp.length_m << " width_m=" << tp.width_m << " must be > 0";
+      return os.str();
+    }
+    for (size_t c = 0; c < tp.candidates.size(); ++c) {
+      const auto& cand = tp.candidates[c];
+      const auto& r = cand.risk;
+      if (!(r.beta >= 0.0 && r.beta <= 1.0)) {
+        os << "TP id " << tp.id << " candidate " << c << ": beta=" << r.beta << " must be in [0, 1]";
+        return os.str();
+      }
+      if (!(std::isfinite(r.scale) && r.scale > 0.0)) {
+        os << "TP id " << tp.id << " candidate " << c << ": scale=" << r.scale << " must be finite and > 0";
+        return os.str();
+      }
+      if (!r.active) continue;
+      const auto& p = cand.prediction;
+      if (static_cast<int>(p.positions_m.size()) < n || static_cast<int>(p.position_covariance_m2.size()) < n) {
+        os << "TP id " << tp.id << " candidate " << c << ": " << p.positions_m.size() << " positions and "
+           << p.position_covariance_m2.size() << " covariances, horizon needs " << n;
+        return os.str();
+      }
+      for (int k = 0; k < n; ++k) {
+        const auto& cov = p.position_covariance_m2[static_cast<size_t>(k)];
+        if (!finite2(p.positions_m[static_cast<size_t>(k)]) || !cov.allFinite() || cov(0, 0) < 0.0 || cov(1, 1) < 0.0) {
+          os << "TP id " << tp.id << " candidate " << c << " step " << (k + 1)
+             << ": position or covariance not finite (or negative variance)";
+          return os.str();
+        }
+      }
+    }
+  }
+  return {};
+}
+
+struct Candidate {
+  InitialGuess guess = InitialGuess::lane_keeping;
+  std::vector<Eigen::Vector2d> u;
+  std::vector<Eigen::Vector4d> xi;
+  double cost = 0.0;
+  double row_violation = 0.0;
+  int worst_row = -1;
+  double state_violation = 0.0;
+  bool finite = false;
+  internal::SolveOutcome outcome = internal::SolveOutcome::failed;
+  std::string ipopt_status;
+  int iterations = 0;
+  std::vector<double> z;
+  internal::Duals duals;
+};
+
+struct WarmStart {
+  std::vector<uint64_t> var_keys, con_keys;
+  std::vector<double> z_l, z_u, lambda;
+};
+
+// Shifts the previous step's multipliers onto the new problem: entry (.., k) takes the previous
+// (.., k + 1), the last step keeps its own; entries without a counterpart start at small values.
+internal::Duals shift_duals(const WarmStart& w, const internal::Ocp& ocp) {
+  std::unordered_map<uint64_t, size_t> var_index, con_index;
+  for (size_t i = 0; i < w.var_keys.size(); ++i) var_index.emplace(w.var_keys[i], i);
+  for (size_t i = 0; i < w.con_keys.size(); ++i) con_index.emplace(w.con_keys[i], i);
+  auto find = [](const std::unordered_map<uint64_t, size_t>& index, uint64_t key) -> long {
+    const int k = internal::key_step(key);
+    auto it = index.find(internal::key_with_step(key, k + 1));
+    if (it == index.end()) it = index.find(key);
+    return it == index.end() ? -1 : static_cast<long>(it->second);
+  };
+  internal::Duals d;
+  const auto vk = ocp.var_keys();
+  const auto ck = ocp.con_keys();
+  d.z_l.assign(vk.size(), 1e-2);
+  d.z_u.assign(vk.size(), 1e-2);
+  d.lambda.assign(ck.size(), 0.0);
+  for (size_t i = 0; i < vk.size(); ++i)
+    if (long j = find(var_index, vk[i]); j >= 0) d.z_l[i] = w.z_l[static_cast<size_t>(j)], d.z_u[i] = w.z_u[static_cast<size_t>(j)];
+  for (size_t i = 0; i < ck.size(); ++i)
+    if (long j = find(con_index, ck[i]); j >= 0) d.lambda[i] = w.lambda[static_cast<size_t>(j)];
+  return d;
+}
+
+}  // namespace
+
+struct Planner::Impl {
+  PlannerConfig cfg;
+  const Clock* clock = nullptr;
+  SteadyClock own_clock;
+  std::unique_ptr<internal::IpoptSolver> solver;
+  std::vector<Eigen::Vector2d> last_inputs;
+  Eigen::Vector2d u_prev = Eigen::Vector2d::Zero();
+  WarmStart warm;  // multipliers of the last winning solve (empty: none)
+
+  Eigen::Vector2d clamp_u(const Eigen::Vector2d& u) const {
+    return {std::clamp(u(0), cfg.ax_min_mps2, cfg.ax_max_mps2), std::clamp(u(1), cfg.ay_min_mps2, cfg.ay_max_mps2)};
+  }
+
+  // Rolls a simple feedback policy out: a_x from ax_of(v_x), a_y a PD law towards target_y. The
+  // inputs respect the input bounds and, where possible, the velocity bounds.
+  template <typename AxPolicy>
+  std::vector<Eigen::Vector2d> policy_inputs(const OcpData& d, AxPolicy ax_of, double target_y, double omega) const {
+    std::vector<Eigen::Vector2d> u;
+    Eigen::Vector4d s = d.xi0;
+    const double t = d.t;
+    for (int k = 0; k < d.n; ++k) {
+      const Eigen::Vector3d& lo = d.state_lo[static_cast<size_t>(k)];
+      const Eigen::Vector3d& hi = d.state_hi[static_cast<size_t>(k)];
+      double ax = ax_of(s(1));
+      ax = std::clamp(ax, std::max(cfg.ax_min_mps2, std::min((lo(0) - s(1)) / t, cfg.ax_max_mps2)),
+                      std::min(cfg.ax_max_mps2, std::max((hi(0) - s(1)) / t, cfg.ax_min_mps2)));
+      double ay = -omega * omega * (s(2) - target_y) - 2.0 * omega * s(3);
+      ay = std::clamp(ay, std::max(cfg.ay_min_mps2, std::min((lo(2) - s(3)) / t, cfg.ay_max_mps2)),
+                      std::min(cfg.ay_max_mps2, std::max((hi(2) - s(3)) / t, cfg.ay_min_mps2)));
+      u.emplace_back(ax, ay);
+      s = internal::rollout(s, {u.back()}, t).back();
+    }
+    return u;
+  }
+
+  std::vector<Eigen::Vector2d> lane_inputs(const OcpData& d, double v_ref, double target_y, double omega) const {
+    return policy_inputs(d, [v_ref](double vx) { return 1.0 * (v_ref - vx); }, target_y, omega);
+  }
+
+  // Emergency braking with lateral damping (used for fallback_brake).
+  std::vector<Eigen::Vector2d> brake_inputs(const Eigen::Vector4d& xi0, int n) const {
+    std::vector<Eigen::Vector2d> u;
+    Eigen::Vector4d s = xi0;
+    for (int k = 0; k < n; ++k) {
+      double ax = std::clamp(std::max(cfg.ax_min_mps2, (cfg.vx_min_mps - s(1)) / cfg.sample_time_s), cfg.ax_min_mps2,
+                             cfg.ax_max_mps2);
+      if (s(1) <= cfg.vx_min_mps) ax = std::clamp(0.0, cfg.ax_min_mps2, cfg.ax_max_mps2);
+      double ay = std::clamp(-2.0 * s(3), cfg.ay_min_mps2, cfg.ay_max_mps2);
+      u.emplace_back(ax, ay);
+      s = internal::rollout(s, {u.back()}, cfg.sample_time_s).back();
+    }
+    return u;
+  }
+
+  // State bounds for k = 1..N, widened where even a recovery manoeuvre from xi0 cannot meet them
+  // (initial state outside the bounds, or moving out too fast). Returns a reason when widened.
+  std::string make_state_bounds(OcpData& d) const {
+    const int n = d.n;
+    d.state_lo.assign(static_cast<size_t>(n), Eigen::Vector3d(cfg.vx_min_mps, cfg.y_min_m, cfg.vy_min_mps));
+    d.state_hi.assign(static_cast<size_t>(n), Eigen::Vector3d(cfg.vx_max_mps, cfg.y_max_m, cfg.vy_max_mps));
+    // Recovery: hold v_x inside its bounds with full authority; PD towards the lateral corridor.
+    const double y_mid = 0.5 * (cfg.y_min_m + cfg.y_max_m);
+    const double y_target = std::clamp(d.xi0(2), cfg.y_min_m + 0.1 * (y_mid - cfg.y_min_m),
+                                       cfg.y_max_m - 0.1 * (cfg.y_max_m - y_mid));
+    const auto u = policy_inputs(
+        d,
+        [this](double vx) {
+          if (vx < cfg.vx_min_mps) return cfg.ax_max_mps2;
+          if (vx > cfg.vx_max_mps) return cfg.ax_min_mps2;
+          return 0.0;
+        },
+        y_target, 2.0);
+    const auto xi = internal::rollout(d.xi0, u, d.t);
+    const double margin = 1e-3;
+    std::ostringstream os;
+    for (int k = 1; k <= n; ++k) {
+      const Eigen::Vector3d v(xi[static_cast<size_t>(k)](1), xi[static_cast<size_t>(k)](2), xi[static_cast<size_t>(k)](3));
+      for (int c = 0; c < 3; ++c) {
+        auto& lo = d.state_lo[static_cast<size_t>(k - 1)](c);
+        auto& hi = d.state_hi[static_cast<size_t>(k - 1)](c);
+        if (v(c) < lo) lo = v(c) - margin;
+        if (v(c) > hi) hi = v(c) + margin;
+      }
+    }
+    const Eigen::Vector3d lo0(cfg.vx_min_mps, cfg.y_min_m, cfg.vy_min_mps), hi0(cfg.vx_max_mps, cfg.y_max_m, cfg.vy_max_mps);
+    bool widened = false;
+    for (int k = 0; k < n && !widened; ++k)
+      widened = (d.state_lo[static_cast<size_t>(k)] - lo0).cwiseAbs().maxCoeff() > 0 ||
+                (d.state_hi[static_cast<size_t>(k)] - hi0).cwiseAbs().maxCoeff() > 0;
+    if (!widened) return {};
+    os << "initial state cannot meet the state bounds (vx_mps=" << d.xi0(1) << " in [" << cfg.vx_min_mps << ", "
+       << cfg.vx_max_mps << "], y_m=" << d.xi0(2) << " in [" << cfg.y_min_m << ", " << cfg.y_max_m
+       << "], vy_mps=" << d.xi0(3) << " in [" << cfg.vy_min_mps << ", " << cfg.vy_max_mps << "]): bounds relaxed";
+    return os.str();
+  }
+
+  void make_rows(OcpData& d, const std::vector<TrafficParticipant>& tps) const {
+    const double t = d.t;
+    for (size_t i = 0; i < tps.size(); ++i) {
+      const auto& tp = tps[i];
+      const Eigen::Vector2d fp =
+          footprint_semi_axes(cfg.ev_length_m, cfg.ev_width_m, tp.length_m, tp.width_m, cfg.footprint_enclosing_factor);
+      for (size_t c = 0; c < tp.candidates.size(); ++c) {
+        const auto& cand = tp.candidates[c];
+        if (!cand.risk.active) continue;
+        const double beta = std::min(cand.risk.beta, cfg.beta_cap);
+        if (cfg.size_law == SizeLaw::linearized_gaussian && beta < cfg.beta_min_linearized) continue;
+        const double sc = cand.risk.scale;
+        for (int k = 1; k <= d.n; ++k) {
+          const Eigen::Vector2d mu = cand.prediction.positions_m[static_cast<size_t>(k - 1)];
+          const Eigen::Matrix2d cov = cand.prediction.position_covariance_m2[static_cast<size_t>(k - 1)];
+          CollisionRow row;
+          row.k = k;
+          row.mu = mu;
+          row.law = cfg.size_law;
+          row.tp_index = static_cast<int>(i);
+          row.tp_id = tp.id;
+          row.candidate_index = static_cast<int>(c);
+          Eigen::Vector2d half;  // half extents of the keep-out region's bounding box
+          if (cfg.size_law == SizeLaw::confidence_region) {
+            const Eigen::Vector2d ab = confidence_region_semi_axes(fp, beta, cov);
+            row.a = sc * Eigen::Vector2d(1.0 / (ab(0) * ab(0)), 1.0 / (ab(1) * ab(1))).asDiagonal();
+            half = ab / std::sqrt(sc);
+          } else {
+            row.a = sc * Eigen::Vector2d(1.0 / (fp(0) * fp(0)), 1.0 / (fp(1) * fp(1))).asDiagonal();
+            const Eigen::Matrix2d sym = 0.5 * (cov + cov.transpose());
+            row.w = 4.0 * row.a * sym * row.a;
+            row.c = (beta <= 0.0) ? -1e3 : normal_quantile(beta);
+            // h < 0 only where |v| < rho, v = A^(1/2) d (see docs/planner.md).
+            const Eigen::Vector2d sa(std::sqrt(row.a(0, 0)), std::sqrt(row.a(1, 1)));
+            Eigen::Matrix2d m = sa.asDiagonal() * sym * sa.asDiagonal();
+            const double lmax = 0.5 * (m.trace() + std::sqrt(std::max(0.0, (m(0, 0) - m(1, 1)) * (m(0, 0) - m(1, 1)) + 4.0 * m(0, 1) * m(0, 1))));
+            const double cp = row.c * std::sqrt(std::max(0.0, lmax));
+            const double rho = cp > 0.0 ? cp + std::sqrt(cp * cp + 1.0) : 1.0;
+            half = rho * fp / std::sqrt(sc);
+          }
+          if (cfg.prune_unreachable) {
+            const double tk = k * t;
+            const double x_free = d.xi0(0) + d.xi0(1) * tk, y_free = d.xi0(2) + d.xi0(3) * tk;
+            const double x_lo = x_free + 0.5 * cfg.ax_min_mps2 * tk * tk, x_hi = x_free + 0.5 * cfg.ax_max_mps2 * tk * tk;
+            const double y_lo = std::max(y_free + 0.5 * cfg.ay_min_mps2 * tk * tk, d.state_lo[static_cast<size_t>(k - 1)](1));
+            const double y_hi = std::min(y_free + 0.5 * cfg.ay_max_mps2 * tk * tk, d.state_hi[static_cast<size_t>(k - 1)](1));
+            const double m = 0.1;  // [m]
+            if (mu(0) + half(0) < x_lo - m || mu(0) - half(0) > x_hi + m || mu(1) + half(1) < y_lo - m ||
+                mu(1) - half(1) > y_hi + m)
+              continue;
+          }
+          d.rows.push_back(row);
+        }
+      }
+    }
+  }
+
+  Candidate evaluate(const OcpData& d, InitialGuess guess, std::vector<Eigen::Vector2d> u) const {
+    Candidate c;
+    c.guess = guess;
+    for (auto& uk : u) uk = clamp_u(uk);
+    c.u = std::move(u);
+    c.xi = internal::rollout(d.xi0, c.u, d.t);
+    c.finite = true;
+    for (const auto& s : c.xi) c.finite = c.finite && s.allFinite();
+    if (!c.finite) return c;
+    c.cost = internal::cost10(d, c.u, c.xi);
+    for (size_t r = 0; r < d.rows.size(); ++r) {
+      const auto& row = d.rows[r];
+      const Eigen::Vector4d& s = c.xi[static_cast<size_t>(row.k)];
+      const double v = -internal::eval_row(row, Eigen::Vector2d(s(0), s(2))).h;
+      if (v > c.row_violation) c.row_violation = v, c.worst_row = static_cast<int>(r);
+    }
+    for (int k = 1; k <= d.n; ++k) {
+      const Eigen::Vector4d& s = c.xi[static_cast<size_t>(k)];
+      const Eigen::Vector3d v(s(1), s(2), s(3));
+      c.state_violation = std::max(c.state_violation, (d.state_lo[static_cast<size_t>(k - 1)] - v).maxCoeff());
+      c.state_violation = std::max(c.state_violation, (v - d.state_hi[static_cast<size_t>(k - 1)]).maxCoeff());
+    }
+    c.finite = std::isfinite(c.cost) && std::isfinite(c.row_violation) && std::isfinite(c.state_violation);
+    return c;
+  }
+
+  bool feasible(const Candidate& c) const {
+    return c.finite && c.outcome != internal::SolveOutcome::failed && c.row_violation <= cfg.violation_tolerance &&
+           c.state_violation <= 1e-4;
+  }
+
+  PlanResult fill(const Candidate& c, PlanStatus status, std::string reason) const {
+    PlanResult r;
+    r.u0 = c.u.front();
+    r.inputs = c.u;
+    for (const auto& s : c.xi) r.states.push_back(EgoState::from_vector(s));
+    r.status = status;
+    r.reason = std::move(reason);
+    r.cost = c.cost;
+    r.max_violation = c.row_violation;
+    r.winning_guess = c.guess;
+    r.iterations = c.iterations;
+    return r;
+  }
+
+  PlanResult fallback(const EgoState& ego, const PlanReference& ref, std::string reason) const {
+    Eigen::Vector4d xi0 = ego.as_vector();
+    for (int i = 0; i < 4; ++i)
+      if (!std::isfinite(xi0(i))) xi0(i) = 0.0;
+    OcpData d;
+    d.n = cfg.horizon_steps;
+    d.t = cfg.sample_time_s;
+    d.xi0 = xi0;
+    d.u_prev = u_prev;
+    d.ref = Eigen::Vector4d(0.0, std::isfinite(ref.v_ref_mps) ? ref.v_ref_mps : 0.0,
+                            std::isfinite(ref.lane_centre_y_m) ? ref.lane_centre_y_m : xi0(2), 0.0);
+    d.q = Eigen::Vector4d(cfg.q_diag.data()), d.p = Eigen::Vector4d(cfg.p_diag.data());
+    d.r = Eigen::Vector2d(cfg.r_diag.data()), d.s = Eigen::Vector2d(cfg.s_diag.data());
+    Candidate c;
+    c.u = brake_inputs(xi0, d.n);
+    c.xi = internal::rollout(xi0, c.u, d.t);
+    c.cost = internal::cost10(d, c.u, c.xi);
+    if (!std::isfinite(c.cost)) c.cost = std::numeric_limits<double>::max();
+    c.guess = InitialGuess::braking;
+    return fill(c, PlanStatus::fallback_brake, std::move(reason));
+  }
+
+  PlanResult plan(const EgoState& ego, const std::vector<TrafficParticipant>& tps, const PlanReference& ref) {
+    const int64_t t0 = clock->now_ns();
+    PlanResult result = plan_impl(ego, tps, ref);
+    result.solve_ms = static_cast<double>(clock->now_ns() - t0) * 1e-6;
+    BFTSMPC_CHECK(result.u0.allFinite() && result.inputs.size() == static_cast<size_t>(cfg.horizon_steps),
+                  "u0=" << result.u0.transpose() << " inputs=" << result.inputs.size());
+    last_inputs = result.inputs;
+    u_prev = result.u0;
+    return result;
+  }
+
+  PlanResult plan_impl(const EgoState& ego, const std::vector<TrafficParticipant>& tps, const PlanReference& ref) {
+    const int n = cfg.horizon_steps;
+    if (std::string bad = find_invalid_input(ego, tps, ref, n); !bad.empty()) return fallback(ego, ref, "invalid input: " + bad);
+
+    OcpData d;
+    d.n = n;
+    d.t = cfg.sample_time_s;
+    d.xi0 = ego.as_vector();
+    d.u_prev = u_prev;
+    d.ref = Eigen::Vector4d(0.0, ref.v_ref_mps, ref.lane_centre_y_m, 0.0);
+    d.q = Eigen::Vector4d(cfg.q_diag.data()), d.p = Eigen::Vector4d(cfg.p_diag.data());
+    d.r = Eigen::Vector2d(cfg.r_diag.data()), d.s = Eigen::Vector2d(cfg.s_diag.data());
+    d.u_lo = Eigen::Vector2d(cfg.ax_min_mps2, cfg.ay_min_mps2);
+    d.u_hi = Eigen::Vector2d(cfg.ax_max_mps2, cfg.ay_max_mps2);
+    d.slack_penalty = cfg.slack_penalty;
+    const std::string relaxed = make_state_bounds(d);
+    make_rows(d, tps);
+    const auto ocp = internal::make_ocp(d, cfg.formulation);
+
+    // Initial guesses (duplicates dropped).
+    std::vector<std::pair<InitialGuess, std::vector<Eigen::Vector2d>>> guesses;
+    std::vector<double> lanes = ref.lane_centres_m;
+    std::sort(lanes.begin(), lanes.end());
+    double current = ref.lane_centre_y_m;
+    if (!lanes.empty())
+      current = *std::min_element(lanes.begin(), lanes.end(),
+                                  [&](double a, double b) { return std::abs(a - d.xi0(2)) < std::abs(b - d.xi0(2)); });
+    for (InitialGuess g : cfg.initial_guesses) {
+      std::vector<Eigen::Vector2d> u;
+      switch (g) {
+        case InitialGuess::shifted:
+          if (last_inputs.size() != static_cast<size_t>(n)) continue;
+          u.assign(last_inputs.begin() + 1, last_inputs.end());
+          u.push_back(last_inputs.back());
+          break;
+        case InitialGuess::lane_keeping: u = lane_inputs(d, ref.v_ref_mps, ref.lane_centre_y_m, 1.5); break;
+        case InitialGuess::braking:
+          u = policy_inputs(d, [this](double) { return cfg.braking_guess_ax_mps2; }, ref.lane_centre_y_m, 1.5);
+          break;
+        case InitialGuess::swing_left: {
+          auto it = std::find_if(lanes.begin(), lanes.end(), [&](double y) { return y > current + 0.5; });
+          if (it == lanes.end()) continue;
+          u = lane_inputs(d, ref.v_ref_mps, *it, 2.0);
+          break;
+        }
+        case InitialGuess::swing_right: {
+          auto it = std::find_if(lanes.rbegin(), lanes.rend(), [&](double y) { return y < current - 0.5; });
+          if (it == lanes.rend()) continue;
+          u = lane_inputs(d, ref.v_ref_mps, *it, 2.0);
+          break;
+        }
+      }
+      for (auto& uk : u) uk = clamp_u(uk);
+      bool duplicate = false;
+      for (const auto& [g2, u2] : guesses) {
+        double diff = 0.0;
+        for (int k = 0; k < n; ++k) diff = std::max(diff, (u[static_cast<size_t>(k)] - u2[static_cast<size_t>(k)]).cwiseAbs().maxCoeff());
+        duplicate = duplicate || diff < 1e-3;
+      }
+      if (!duplicate) guesses.emplace_back(g, std::move(u));
+    }
+
+    std::vector<Candidate> cands;
+    int iterations_total = 0;
+    int solved = 0;
+    int probed = 0;
+    {
+      auto lock = internal::lock_process_solver();
+      if (!solver) solver = std::make_unique<internal::IpoptSolver>(cfg);
+      std::vector<double> z0(static_cast<size_t>(ocp->n_vars()));
+      double best_cost = std::numeric_limits<double>::infinity();
+      auto ipopt_from = [&](InitialGuess g, const std::vector<Eigen::Vector2d>& u) {
+        ocp->initial_point(u, z0.data());
+        internal::Duals warm_duals;
+        const bool use_warm = g == InitialGuess::shifted && !warm.var_keys.empty();
+        if (use_warm) warm_duals = shift_duals(warm, *ocp);
+        internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0);
+        ++solved;
+        iterations_total += sr.iterations;
+        if (sr.z.size() != static_cast<size_t>(ocp->n_vars())) {
+          Candidate c;
+          c.guess = g;
+          c.ipopt_status = sr.ipopt_status;
+          cands.push_back(std::move(c));
+          return;
+        }
+        Candidate c = evaluate(d, g, ocp->inputs(sr.z.data()));
+        c.outcome = sr.outcome;
+        c.ipopt_status = sr.ipopt_status;
+        c.iterations = sr.iterations;
+        c.duals = std::move(sr.duals);
+        if (feasible(c)) best_cost = std::min(best_cost, c.cost);
+        cands.push_back(std::move(c));
+      };
+      auto score = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
+      std::vector<bool> done(guesses.size(), false);
+      if (d.rows.empty() && !guesses.empty()) {
+        ipopt_from(guesses[0].first, guesses[0].second);  // convex problem: one solve finds the optimum
+        std::fill(done.begin(), done.end(), true);
+      } else if (cfg.multistart == MultistartMode::probe_then_ipopt) {
+        if (!guesses.empty() && guesses[0].first == InitialGuess::shifted) {
+          ipopt_from(guesses[0].first, guesses[0].second);
+          done[0] = true;
+        }
+        const internal::BasinProbe probe(d);
+        std::vector<std::pair<double, size_t>> ranked;
+        std::vector<std::vector<Eigen::Vector2d>> probed_u(guesses.size());
+        for (size_t gi = 0; gi < guesses.size(); ++gi) {
+          if (done[gi]) continue;
+          int its = 0;
+          probed_u[gi] = probe.run(guesses[gi].second, &its);
+          ++probed;
+          ranked.emplace_back(score(evaluate(d, guesses[gi].first, probed_u[gi])), gi);
+        }
+        std::sort(ranked.begin(), ranked.end());
+        const double shifted_cost = best_cost;
+        for (size_t i = 0; i < ranked.size() && static_cast<int>(i) < cfg.probe_polish_count; ++i) {
+          const size_t gi = ranked[i].second;
+          if (std::isfinite(shifted_cost) && !(ranked[i].first < (1.0 - cfg.probe_improvement) * shifted_cost)) break;
+          ipopt_from(guesses[gi].first, probed_u[gi]);
+          done[gi] = true;
+        }
+      }
+      // ipopt_every_guess, or the safety net when nothing met the constraints yet.
+      for (size_t gi = 0; gi < guesses.size(); ++gi) {
+        if (done[gi]) continue;
+        if (cfg.multistart == MultistartMode::probe_then_ipopt && std::isfinite(best_cost)) break;
+        const auto& [g, u] = guesses[gi];
+        if (std::isfinite(best_cost) && std::isfinite(cfg.guess_screening_factor)) {
+          const Candidate crude = evaluate(d, g, u);
+          if (!(score(crude) < cfg.guess_screening_factor * best_cost)) continue;
+        }
+        ipopt_from(g, u);
+      }
+    }
+
+    const Candidate* best = nullptr;
+    for (const auto& c : cands)
+      if (feasible(c) && (best == nullptr || c.cost < best->cost)) best = &c;
+    PlanResult r;
+    if (best != nullptr) {
+      if (!relaxed.empty())
+        r = fill(*best, PlanStatus::degraded_soft, relaxed);
+      else if (best->outcome == internal::SolveOutcome::success)
+        r = fill(*best, PlanStatus::optimal, "");
+      else
+        r = fill(*best, PlanStatus::degraded_acceptable, "Ipopt ended with " + best->ipopt_status);
+    } else {
+      auto score = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
+      for (const auto& c : cands)
+        if (c.finite && !c.u.empty() && (best == nullptr || score(c) < score(*best))) best = &c;
+      if (best == nullptr) {
+        std::string why = "no initial guess gave a finite solution";
+        if (!cands.empty()) why += " (last Ipopt status " + cands.back().ipopt_status + ")";
+        r = fallback(ego, ref, why);
+      } else {
+        std::ostringstream os;
+        if (best->worst_row >= 0 && best->row_violation > cfg.violation_tolerance) {
+          const auto& row = d.rows[static_cast<size_t>(best->worst_row)];
+          os << "collision constraint softened: violation " << best->row_violation << " (ellipse units) for TP id "
+             << tps[static_cast<size_t>(row.tp_index)].id << " candidate " << row.candidate_index << " at step " << row.k;
+        } else {
+          os << "no plan met all constraints (state-bound violation " << best->state_violation << ", Ipopt "
+             << best->ipopt_status << ")";
+        }
+        if (!relaxed.empty()) os << "; " << relaxed;
+        r = fill(*best, PlanStatus::degraded_soft, os.str());
+      }
+    }
+    r.iterations_total = iterations_total;
+    r.guesses_solved = solved;
+    r.guesses_probed = probed;
+    warm = WarmStart{};
+    if (r.status != PlanStatus::fallback_brake && best != nullptr && !best->duals.lambda.empty()) {
+      warm.var_keys = ocp->var_keys();
+      warm.con_keys = ocp->con_keys();
+      warm.z_l = best->duals.z_l;
+      warm.z_u = best->duals.z_u;
+      warm.lambda = best->duals.lambda;
+    }
+    r.constraint_rows = static_cast<int>(d.rows.size());
+    return r;
+  }
+};
+
+Result<Planner> Planner::create(const PlannerConfig& config, const Clock* clock) {
+  if (Status s = validate(config); !s.ok()) return s.error();
+  auto impl = std::make_unique<Impl>();
+  impl->cfg = config;
+  impl->clock = clock != nullptr ? clock : &impl->own_clock;
+  {
+    auto lock = internal::lock_process_solver();
+    impl->solver = std::make_unique<internal::IpoptSolver>(config);
+  }
+  return Planner(std::move(impl));
+}
+
+Planner::Planner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Planner::Planner(Planner&&) noexcept = default;
+Planner& Planner::operator=(Planner&&) noexcept = default;
+Planner::~Planner() {
+  if (impl_ && impl_->solver) {
+    auto lock = internal::lock_process_solver();
+    impl_->solver.reset();
+  }
+}
+
+PlanResult Planner::plan(const EgoState& ego, const std::vector<TrafficParticipant>& tps, const PlanReference& reference) {
+  return impl_->plan(ego, tps, reference);
+}
+
+PlanResult Planner::plan(const EgoState& ego, const std::vector<TrafficParticipant>& tps) {
+  return impl_->plan(ego, tps, default_reference(impl_->cfg));
+}
+
+void Planner::set_last_applied_input(const Eigen::Vector2d& u) {
+  BFTSMPC_CHECK(u.allFinite(), "u=" << u.transpose());
+  impl_->u_prev = u;
+}
+
+void Planner::reset() {
+  impl_->last_inputs.clear();
+  impl_->warm = WarmStart{};
+  impl_->u_prev.setZero();
+}
+
+const PlannerConfig& Planner::config() const { return impl_->cfg; }
+
+}  // namespace bftsmpc::planner
