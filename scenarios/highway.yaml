@@ -73,7 +73,7 @@ evidence:
         - tp: TP1
           keyframes:
             - {t_s: 0.0, masses: {keep: 0.55, change: 0.10}, uncertainty: 0.35}
-            - {t_s: 3.0, masses: {keep: 0.80, change: 0.03}, uncertainty: 0.17}
+            - {t_s: 3.0, masses: {keep: 0.86, change: 0.04}, uncertainty: 0.10}
         - tp: TP2
           keyframes:
             - {t_s: 0.0, masses: {keep: 0.40, change: 0.15}, uncertainty: 0.45}
@@ -85,7 +85,7 @@ method:
   gamma: 0.5
   alpha: 0.2
 planner:
-  size_law: confidence_region
+  size_law: linearized_gaussian
   footprint_factor: 1.41421356
   beta_cap: 0.99
   horizon_steps: 8

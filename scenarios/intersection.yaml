@@ -114,7 +114,7 @@ method:
   gamma: 0.5
   alpha: 0.2
 planner:
-  size_law: confidence_region
+  size_law: linearized_gaussian
   footprint_factor: 1.41421356
   beta_cap: 0.99
   horizon_steps: 8
