@@ -32,7 +32,7 @@ ego:
   v_ref_mps: 10.0
   reference_lane: eastbound
   limits:
-    y_m: [-2.5, 2.5]
+    y_m: [-2.5, 1.0]
     vx_mps: [0.0, 13.9]
     vy_mps: [-2.0, 2.0]
     ax_mps2: [-9.0, 5.0]
