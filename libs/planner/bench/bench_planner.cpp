@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -38,6 +39,12 @@ struct SimTp {
   double speed;
   bool crossing = false;  // urban case: moves along y across the road
 };
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 std::string machine_name() {
   std::ifstream f("/proc/cpuinfo");
@@ -95,6 +102,7 @@ struct CaseResult {
   Case c;
   int steps = 0;
   Summary solve_ms;
+  Summary cpu_ms;  // thread CPU time of plan(): less sensitive to other load on a shared machine
   double iterations_median = 0;
   double guesses_median = 0;
   double rows_median = 0;
@@ -176,16 +184,19 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
   Planner planner = std::move(planner_r).value();
   CaseResult res;
   res.c = cs;
-  std::vector<double> ms, its, guesses, rows;
+  std::vector<double> ms, cpus, its, guesses, rows;
   const double x0 = ev.x_m;
   for (int i = 0; i <= steps; ++i) {
     std::vector<TrafficParticipant> tps;
     for (const auto& s : sims) tps.push_back(observe(s, cs.candidates, cs.horizon, t, cfg.lane_centres_m, rng));
+    const double cpu0 = thread_cpu_ms();
     const PlanResult r = planner.plan(ev, tps);
+    const double cpu = thread_cpu_ms() - cpu0;
     if (i == 0) {
       res.cold_start_ms = r.solve_ms;  // fresh planner: no shifted plan, no multipliers
     } else {
       ms.push_back(r.solve_ms);
+      cpus.push_back(cpu);
       its.push_back(r.iterations_total);
       guesses.push_back(r.guesses_solved);
       rows.push_back(r.constraint_rows);
@@ -208,6 +219,7 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
   }
   res.steps = steps;
   res.solve_ms = summarize(ms);
+  res.cpu_ms = summarize(cpus);
   res.iterations_median = quantile(its, 0.5);
   res.guesses_median = quantile(guesses, 0.5);
   res.rows_median = quantile(rows, 0.5);
@@ -219,36 +231,44 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_planner: SMPC planner solve time per control step"};
-  std::string json_path, formulation = "single", size_law = "confidence_region", only;
+  std::string json_path, formulation = "automatic", size_law = "confidence_region", only;
   int steps = 500;
   unsigned seed = 1;
   double screening = std::numeric_limits<double>::infinity();
   bool no_prune = false;
   app.add_option("--json", json_path, "write the figures to this JSON file");
   app.add_option("--steps", steps, "closed-loop steps per case (>= 500 for the reported figures)")->check(CLI::PositiveNumber);
-  app.add_option("--formulation", formulation, "single | multiple")->check(CLI::IsMember({"single", "multiple"}));
+  app.add_option("--formulation", formulation, "automatic | single | multiple")
+      ->check(CLI::IsMember({"automatic", "single", "multiple"}));
   app.add_option("--size-law", size_law, "confidence_region | linearized_gaussian")
       ->check(CLI::IsMember({"confidence_region", "linearized_gaussian"}));
   app.add_option("--screening", screening, "PlannerConfig::guess_screening_factor (default: solve every guess)");
   app.add_option("--seed", seed, "seed of the traffic and belief jitter");
   app.add_option("--only", only, "run only the case named TPSxCANDxN, e.g. 2x2x8");
   app.add_flag("--no-prune", no_prune, "keep collision rows the EV cannot reach");
+  std::string multistart = "probe";
+  app.add_option("--multistart", multistart, "probe (probe_then_ipopt) | every (ipopt_every_guess)")
+      ->check(CLI::IsMember({"probe", "every"}));
   CLI11_PARSE(app, argc, argv);
 
   PlannerConfig base;
-  base.formulation = formulation == "single" ? Formulation::single_shooting : Formulation::multiple_shooting;
+  base.formulation = formulation == "single"     ? Formulation::single_shooting
+                     : formulation == "multiple" ? Formulation::multiple_shooting
+                                                 : Formulation::automatic;
   base.size_law = size_law == "confidence_region" ? SizeLaw::confidence_region : SizeLaw::linearized_gaussian;
   base.guess_screening_factor = screening;
   base.prune_unreachable = !no_prune;
+  base.multistart = multistart == "probe" ? MultistartMode::probe_then_ipopt : MultistartMode::ipopt_every_guess;
 
   const std::vector<Case> cases = {{2, 2, 8}, {3, 3, 8}, {10, 3, 8}, {20, 3, 8}, {2, 2, 20}, {3, 3, 20}, {10, 3, 20}, {20, 3, 20}};
-  std::printf("bench_planner: formulation=%s size_law=%s steps=%d prune=%s screening=%g\n", formulation.c_str(),
-              size_law.c_str(), steps, no_prune ? "no" : "yes", screening);
-  std::printf("%-5s %-5s %-3s %6s | %9s %9s %9s | %6s %7s %5s | %9s | %s\n", "TPs", "cand", "N", "steps", "median_ms",
-              "p99_ms", "max_ms", "iters", "guesses", "rows", "cold_ms", "statuses");
+  std::printf("bench_planner: formulation=%s size_law=%s multistart=%s steps=%d prune=%s screening=%g\n",
+              formulation.c_str(), size_law.c_str(), to_string(base.multistart), steps, no_prune ? "no" : "yes", screening);
+  std::printf("%-4s %-4s %-3s %5s | %9s %9s %9s | %8s %8s | %5s %7s %4s | %8s | %s\n", "TPs", "cand", "N", "steps",
+              "median_ms", "p99_ms", "max_ms", "cpu_med", "cpu_p99", "iters", "solves", "rows", "cold_ms", "statuses");
   nlohmann::json j;
   j["machine"] = {{"cpu", machine_name()}, {"nproc", std::thread::hardware_concurrency()}};
-  j["config"] = {{"formulation", formulation}, {"size_law", size_law}, {"prune_unreachable", !no_prune},
+  j["config"] = {{"formulation", formulation}, {"size_law", size_law}, {"multistart", to_string(base.multistart)},
+                 {"steps", steps}, {"seed", seed}, {"prune_unreachable", !no_prune},
                  {"guess_screening_factor", std::isfinite(screening) ? nlohmann::json(screening) : nlohmann::json("inf")}};
   j["cases"] = nlohmann::json::array();
   for (const Case& cs : cases) {
@@ -257,15 +277,16 @@ int main(int argc, char** argv) {
     const CaseResult r = run_case(cs, steps, base, seed);
     std::string st;
     for (const auto& [k, v] : r.statuses) st += k + ":" + std::to_string(v) + " ";
-    std::printf("%-5d %-5d %-3d %6d | %9.3f %9.3f %9.3f | %6.0f %7.0f %5.0f | %9.3f | %s\n", cs.tps, cs.candidates,
-                cs.horizon, r.steps, r.solve_ms.median, r.solve_ms.p99, r.solve_ms.max, r.iterations_median,
-                r.guesses_median, r.rows_median, r.cold_start_ms, st.c_str());
+    std::printf("%-4d %-4d %-3d %5d | %9.3f %9.3f %9.3f | %8.3f %8.3f | %5.0f %7.0f %4.0f | %8.3f | %s\n", cs.tps,
+                cs.candidates, cs.horizon, r.steps, r.solve_ms.median, r.solve_ms.p99, r.solve_ms.max, r.cpu_ms.median,
+                r.cpu_ms.p99, r.iterations_median, r.guesses_median, r.rows_median, r.cold_start_ms, st.c_str());
     std::fflush(stdout);
     j["cases"].push_back({{"tps", cs.tps},
                           {"candidates", cs.candidates},
                           {"horizon", cs.horizon},
                           {"steps", r.steps},
                           {"solve_ms", {{"median", r.solve_ms.median}, {"p99", r.solve_ms.p99}, {"max", r.solve_ms.max}}},
+                          {"cpu_ms", {{"median", r.cpu_ms.median}, {"p99", r.cpu_ms.p99}, {"max", r.cpu_ms.max}}},
                           {"iterations_median", r.iterations_median},
                           {"guesses_median", r.guesses_median},
                           {"constraint_rows_median", r.rows_median},

@@ -46,6 +46,7 @@ const char* to_string(Formulation formulation) {
   switch (formulation) {
     case Formulation::single_shooting: return "single_shooting";
     case Formulation::multiple_shooting: return "multiple_shooting";
+    case Formulation::automatic: return "automatic";
   }
   return "unknown";
 }

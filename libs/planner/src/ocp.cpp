@@ -505,6 +505,7 @@ std::unique_ptr<Ocp> make_ocp(const OcpData& data, Formulation formulation) {
   BFTSMPC_CHECK(data.n >= 1 && static_cast<int>(data.state_lo.size()) == data.n &&
                     static_cast<int>(data.state_hi.size()) == data.n,
                 "n=" << data.n << " state_lo=" << data.state_lo.size() << " state_hi=" << data.state_hi.size());
+  BFTSMPC_CHECK(formulation != Formulation::automatic, "resolve Formulation::automatic before make_ocp");
   if (formulation == Formulation::single_shooting) return std::make_unique<SingleShooting>(data);
   return std::make_unique<MultipleShooting>(data);
 }

@@ -372,7 +372,9 @@ struct Planner::Impl {
     d.slack_penalty = cfg.slack_penalty;
     const std::string relaxed = make_state_bounds(d);
     make_rows(d, tps);
-    const auto ocp = internal::make_ocp(d, cfg.formulation);
+    Formulation form = cfg.formulation;
+    if (form == Formulation::automatic) form = n <= 12 ? Formulation::single_shooting : Formulation::multiple_shooting;
+    const auto ocp = internal::make_ocp(d, form);
 
     // Initial guesses (duplicates dropped).
     std::vector<std::pair<InitialGuess, std::vector<Eigen::Vector2d>>> guesses;

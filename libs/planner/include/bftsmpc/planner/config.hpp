@@ -26,7 +26,10 @@ const char* to_string(SizeLaw law);
 /// measurement that chose the default.
 ///  - single_shooting: the 2N inputs (states eliminated through the linear dynamics), as the paper.
 ///  - multiple_shooting: inputs and states, dynamics as equality constraints.
-enum class Formulation { single_shooting, multiple_shooting };
+///  - automatic: single_shooting for horizon_steps <= 12, multiple_shooting above (measured:
+///    single shooting is ~30% cheaper at N = 8, multiple shooting ~2.5x cheaper at N = 20 with
+///    many TPs, where the dense single-shooting Jacobian/Hessian make the KKT system dense).
+enum class Formulation { single_shooting, multiple_shooting, automatic };
 const char* to_string(Formulation formulation);
 
 /// How the multistart spends Ipopt solves (see docs/planner.md for the measurements):
@@ -111,7 +114,7 @@ struct PlannerConfig {
   double probe_improvement = 1e-3;
 
   // --- solver ---
-  Formulation formulation = Formulation::single_shooting;
+  Formulation formulation = Formulation::automatic;
   int max_iterations = 60;          ///< Ipopt max_iter per guess, >= 1
   double max_cpu_time_s = 0.05;     ///< Ipopt max_cpu_time per guess, > 0
   double tolerance = 1e-6;          ///< Ipopt tol, > 0
