@@ -36,4 +36,6 @@ bftsmpc_gtest(test_scenario_e2e
   LIBS bftsmpc_scenario
   TIMEOUT 900)
 target_compile_definitions(test_scenario_e2e PRIVATE
-  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+  BFTSMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  BFTSMPC_E2E_CACHE_DIR="${CMAKE_BINARY_DIR}/scenario-e2e-cache")

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 namespace bftsmpc::scenario {
@@ -206,6 +207,42 @@ nlohmann::json to_json(const RunSummary& s) {
   for (double t : s.overtake_time_s) ot.push_back(t < 0 ? nlohmann::json(nullptr) : nlohmann::json(t));
   j["overtake_time_s"] = ot;
   return j;
+}
+
+Result<RunSummary> summary_from_json(const nlohmann::json& j) {
+  try {
+    auto d = [&](const char* k, double null_value) {
+      const auto& v = j.at(k);
+      return v.is_null() ? null_value : v.get<double>();
+    };
+    const double inf = std::numeric_limits<double>::infinity();
+    RunSummary s;
+    s.scenario = j.at("scenario").get<std::string>();
+    s.method = j.at("method").get<std::string>();
+    s.size_law = j.at("size_law").get<std::string>();
+    s.seed = j.at("seed").get<std::uint64_t>();
+    s.metrics.steps = j.at("steps").get<int>();
+    s.metrics.j_sim = d("j_sim", inf);
+    s.metrics.collisions = j.at("collisions").get<int>();
+    s.metrics.safety_violations = j.at("safety_violations").get<int>();
+    s.metrics.min_safety_value = d("min_safety_value", inf);
+    s.metrics.min_distance_m = d("min_distance_m", inf);
+    s.metrics.mean_speed_mps = d("mean_speed_mps", 0.0);
+    s.metrics.progress_m = d("progress_m", 0.0);
+    s.metrics.min_speed_mps = d("min_speed_mps", inf);
+    s.metrics.tp_collisions = j.at("tp_collisions").get<std::vector<int>>();
+    s.metrics.tp_safety_violations = j.at("tp_safety_violations").get<std::vector<int>>();
+    s.degraded_steps = j.at("degraded_steps").get<int>();
+    s.solve_ms.median = j.at("solve_ms").at("median").get<double>();
+    s.solve_ms.p99 = j.at("solve_ms").at("p99").get<double>();
+    s.solve_ms.max = j.at("solve_ms").at("max").get<double>();
+    s.wall_s = j.at("wall_s").get<double>();
+    s.status_counts = j.at("status_counts").get<std::map<std::string, int>>();
+    for (const auto& t : j.at("overtake_time_s")) s.overtake_time_s.push_back(t.is_null() ? -1.0 : t.get<double>());
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    return make_error(std::string("run summary: ") + e.what());
+  }
 }
 
 std::string comparison_table(const std::vector<RunSummary>& runs) {

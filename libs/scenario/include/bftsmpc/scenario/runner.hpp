@@ -66,6 +66,10 @@ Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& op
 /// solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s. Non-finite numbers → null.
 nlohmann::json to_json(const RunSummary& summary);
 
+/// Inverse of to_json (null numbers read back as +inf for minima, −1 for overtake times).
+/// Errors: a missing or mistyped field (names it).
+Result<RunSummary> summary_from_json(const nlohmann::json& j);
+
 /// The paper-style comparison table (one row per summary).
 std::string comparison_table(const std::vector<RunSummary>& runs);
 
