@@ -70,7 +70,7 @@ Result<QosProfile> parse_qos_profile(std::string_view name) {
 Qos qos_of(QosProfile profile) {
   switch (profile) {
     case QosProfile::state_stream: return {Reliability::best_effort, Durability::volatile_, 4};
-    case QosProfile::reliable: return {Reliability::reliable, Durability::volatile_, 32};
+    case QosProfile::reliable: return {Reliability::reliable, Durability::transient_local, 32};
     case QosProfile::latched_command: return {Reliability::reliable, Durability::transient_local, 1};
     case QosProfile::keyed_latest: return {Reliability::reliable, Durability::transient_local, 1};
   }

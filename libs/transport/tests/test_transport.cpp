@@ -12,6 +12,8 @@
 #include <set>
 #include <thread>
 
+#include <unistd.h>
+
 #include "bftsmpc/transport/topics.hpp"
 #include "bftsmpc/transport/transport.hpp"
 #include "test_support.hpp"
@@ -22,6 +24,14 @@ namespace {
 using namespace std::chrono_literals;
 using testing::random_sample;
 using testing::to_text;
+
+/// A topic name no earlier run can have used: endpoints of a previous run of the same test in the
+/// same domain can linger for a lease (Cyclone ~10 s, Fast DDS ~20 s) and would count as
+/// "matched", letting a test write before the real reader matched (seen: volatile samples lost).
+std::string unique_topic(const std::string& base) {
+  static std::atomic<int> counter{0};
+  return base + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+}
 
 constexpr auto kDiscovery = 15s;  // Fast DDS <-> Cyclone discovery on a loaded 2-core machine
 constexpr auto kDelivery = 15s;
@@ -68,6 +78,7 @@ void round_trip(Participant& wp, Participant& rp, const std::string& topic, uint
   for (int i = 0; i < n; ++i) {
     T s = random_sample<T>(seed + static_cast<uint64_t>(i), i == 0 ? 0 : 1);
     set_key(s, i);
+    s.step = i;
     {
       auto w = pub->write(s);
       ASSERT_TRUE(w.ok()) << w.error().message;
@@ -75,7 +86,11 @@ void round_trip(Participant& wp, Participant& rp, const std::string& topic, uint
     sent.push_back(s);
   }
   std::vector<Sample<T>> got;
-  ASSERT_TRUE(sub->wait_for_samples(got, sent.size(), kDelivery)) << "received " << got.size() << "/" << sent.size();
+  ASSERT_TRUE(sub->wait_for_samples(got, sent.size(), kDelivery)) << "received " << got.size() << "/" << sent.size() << [&] {
+    std::string steps = ", steps:";
+    for (const auto& g : got) steps += " " + std::to_string(g.data.step);
+    return steps + ", reader lost=" + std::to_string(sub->status().lost_or_failed);
+  }();
   ASSERT_EQ(got.size(), sent.size());
   for (const auto& s : sent) {
     const bool found = std::any_of(got.begin(), got.end(), [&](const Sample<T>& g) { return g.data == s; });
@@ -138,10 +153,10 @@ TYPED_TEST(EveryType, RoundTripsThroughEachBackendAndAcross) {
   auto c1 = participant(Backend::cyclonedds, domain, "c1");
   auto c2 = participant(Backend::cyclonedds, domain, "c2");
   const uint64_t seed = 1000 * static_cast<uint64_t>(domain);
-  round_trip<T>(*f1, *f2, "rt/fastdds_fastdds", seed + 1);
-  round_trip<T>(*c1, *c2, "rt/cyclone_cyclone", seed + 2);
-  round_trip<T>(*f1, *c2, "rt/fastdds_cyclone", seed + 3);  // interop
-  round_trip<T>(*c1, *f2, "rt/cyclone_fastdds", seed + 4);  // interop
+  round_trip<T>(*f1, *f2, unique_topic("rt/fastdds_fastdds"), seed + 1);
+  round_trip<T>(*c1, *c2, unique_topic("rt/cyclone_cyclone"), seed + 2);
+  round_trip<T>(*f1, *c2, unique_topic("rt/fastdds_cyclone"), seed + 3);  // interop
+  round_trip<T>(*c1, *f2, unique_topic("rt/cyclone_fastdds"), seed + 4);  // interop
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -153,8 +168,9 @@ void keep_last_per_key(Backend wb, Backend rb, int domain) {
   auto rp = participant(rb, domain, "r");
   const Qos qos = qos_of(QosProfile::keyed_latest);
   ASSERT_EQ(qos.history_depth, 1);
-  auto sub = subscriber<msg::Evidence>(*rp, "keyed/evidence", qos);
-  auto pub = publisher<msg::Evidence>(*wp, "keyed/evidence", qos);
+  const std::string topic = unique_topic("keyed/evidence");
+  auto sub = subscriber<msg::Evidence>(*rp, topic, qos);
+  auto pub = publisher<msg::Evidence>(*wp, topic, qos);
   ASSERT_TRUE(pub->wait_for_matched(1, kDiscovery));
   ASSERT_TRUE(sub->wait_for_matched(1, kDiscovery));
   // 12 instances (more than Fast DDS's default 10-instance limit), two-field key, 5 rounds.
@@ -208,8 +224,9 @@ TEST(KeepLastPerKey, CycloneToFastdds) { keep_last_per_key(Backend::cyclonedds, 
 
 // String key (Heartbeat.service_name) across backends: instances are told apart by the string.
 TEST(KeepLastPerKey, StringKeyAcrossBackends) {
-  for (auto [wb, rb, topic] : {std::tuple{Backend::fastdds, Backend::cyclonedds, "keyed/hb_fc"},
-                               std::tuple{Backend::cyclonedds, Backend::fastdds, "keyed/hb_cf"}}) {
+  for (auto [wb, rb, base] : {std::tuple{Backend::fastdds, Backend::cyclonedds, "keyed/hb_fc"},
+                              std::tuple{Backend::cyclonedds, Backend::fastdds, "keyed/hb_cf"}}) {
+    const std::string topic = unique_topic(base);
     SCOPED_TRACE(topic);
     auto wp = participant(wb, 26, "w");
     auto rp = participant(rb, 26, "r");
@@ -249,7 +266,7 @@ TEST(LatchedCommand, LateJoinerGetsTheLastCommandOnEveryRoute) {
   const int domain = 27;
   for (auto [wb, rb] : {std::pair{Backend::fastdds, Backend::fastdds}, std::pair{Backend::cyclonedds, Backend::cyclonedds},
                         std::pair{Backend::fastdds, Backend::cyclonedds}, std::pair{Backend::cyclonedds, Backend::fastdds}}) {
-    const std::string topic = "latched/" + std::string(to_string(wb)) + "_" + std::string(to_string(rb));
+    const std::string topic = unique_topic("latched/" + std::string(to_string(wb)) + "_" + std::string(to_string(rb)));
     SCOPED_TRACE(topic);
     auto wp = participant(wb, domain, "w");
     auto pub = publisher<msg::ControlCommand>(*wp, topic, qos_of(QosProfile::latched_command));
@@ -282,7 +299,8 @@ void callback_mode(Backend wb, Backend rb, int domain) {
   std::vector<int64_t> steps;
   std::set<std::thread::id> threads;
   const Qos qos = qos_of(QosProfile::reliable);
-  auto sub = subscriber<msg::EgoState>(*rp, "cb/ego", qos, [&](const msg::EgoState& s, const SampleInfo& info) {
+  const std::string topic = unique_topic("cb/ego");
+  auto sub = subscriber<msg::EgoState>(*rp, topic, qos, [&](const msg::EgoState& s, const SampleInfo& info) {
     EXPECT_GT(info.dds_source_timestamp_ns, 0);
     {
       std::lock_guard<std::mutex> lk(m);
@@ -292,7 +310,7 @@ void callback_mode(Backend wb, Backend rb, int domain) {
     cv.notify_all();
     if (s.step == 5) throw std::runtime_error("boom at step 5");
   });
-  auto pub = publisher<msg::EgoState>(*wp, "cb/ego", qos);
+  auto pub = publisher<msg::EgoState>(*wp, topic, qos);
   ASSERT_TRUE(pub->wait_for_matched(1, kDiscovery));
   ASSERT_TRUE(sub->wait_for_matched(1, kDiscovery));
   constexpr int kN = 20;
@@ -309,7 +327,9 @@ void callback_mode(Backend wb, Backend rb, int domain) {
     std::vector<int64_t> expected(kN);
     for (int i = 0; i < kN; ++i) expected[i] = i;
     EXPECT_EQ(steps, expected) << "in order, once each, including the samples after the throwing one";
-    if (wb != rb) EXPECT_EQ(threads.count(std::this_thread::get_id()), 0u) << "callback ran on the test thread";
+    if (wb != rb) {
+      EXPECT_EQ(threads.count(std::this_thread::get_id()), 0u) << "callback ran on the test thread";
+    }
   }
   const auto st = sub->status();
   EXPECT_EQ(st.callback_errors, 1u);
@@ -374,6 +394,8 @@ TEST(Errors, QosProfileNames) {
   EXPECT_NE(bad.error().message.find("'fast'"), std::string::npos);
   EXPECT_EQ(qos_of(QosProfile::state_stream), (Qos{Reliability::best_effort, Durability::volatile_, 4}));
   EXPECT_EQ(qos_of(QosProfile::latched_command), (Qos{Reliability::reliable, Durability::transient_local, 1}));
+  // transient_local on purpose (Cyclone volatile readers can drop a Fast DDS writer's first sample).
+  EXPECT_EQ(qos_of(QosProfile::reliable), (Qos{Reliability::reliable, Durability::transient_local, 32}));
 }
 
 void endpoint_errors(Backend b, int domain) {
@@ -414,25 +436,39 @@ TEST(Status, EndpointsListTopicsTypesMatchesAndCounters) {
   ASSERT_TRUE(pub.ok()) << pub.error().message;
   ASSERT_TRUE((*pub)->wait_for_matched(1, kDiscovery));
   ASSERT_TRUE((*sub)->wait_for_matched(1, kDiscovery));
-  for (int i = 0; i < 4; ++i) {
-    msg::EgoState s;
-    s.step = i;
-    ASSERT_TRUE((*pub)->write(s).ok());
-  }
+  // The canonical name is fixed, so a lingering endpoint of an earlier run could fake the match:
+  // write until the first sample arrives (counted), then 3 more.
   std::vector<Sample<msg::EgoState>> got;
-  ASSERT_TRUE((*sub)->wait_for_samples(got, 4, kDelivery));
+  uint64_t written = 0;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        msg::EgoState s;
+        s.step = static_cast<int64_t>(written);
+        if ((*pub)->write(s).ok()) ++written;
+        return (*sub)->wait_for_samples(got, 1, 50ms);
+      },
+      std::chrono::steady_clock::now() + kDelivery));
+  for (int i = 0; i < 3; ++i) {
+    msg::EgoState s;
+    s.step = static_cast<int64_t>(written);
+    ASSERT_TRUE((*pub)->write(s).ok());
+    ++written;
+  }
+  const size_t lost_before = got.empty() ? 0 : static_cast<size_t>(got.front().data.step);  // probes before the match
+  ASSERT_TRUE((*sub)->wait_for_samples(got, written - lost_before, kDelivery))
+      << "got " << got.size() << "/" << written - lost_before;
   auto fe = f->endpoints();
   ASSERT_EQ(fe.size(), 1u);
   EXPECT_EQ(fe[0].kind, EndpointKind::publisher);
   EXPECT_EQ(fe[0].topic, "bftsmpc/ego_state");
   EXPECT_EQ(fe[0].type_name, "bftsmpc::wire::EgoState");
   EXPECT_EQ(fe[0].matched, 1);
-  EXPECT_EQ(fe[0].samples, 4u);
+  EXPECT_EQ(fe[0].samples, written);
   EXPECT_EQ(fe[0].qos, qos_of(QosProfile::reliable));
   auto ce = c->endpoints();
   ASSERT_EQ(ce.size(), 1u);
   EXPECT_EQ(ce[0].kind, EndpointKind::subscriber);
-  EXPECT_EQ(ce[0].samples, 4u);
+  EXPECT_EQ(ce[0].samples, written - lost_before);
   EXPECT_EQ(ce[0].matched, 1);
   sub.value().reset();
   EXPECT_TRUE(c->endpoints().empty()) << "destroyed endpoints leave the list";
@@ -441,8 +477,9 @@ TEST(Status, EndpointsListTopicsTypesMatchesAndCounters) {
 TEST(Status, BestEffortReaderMatchesReliableWriterAcrossBackends) {
   auto f = participant(Backend::fastdds, 35, "f");
   auto c = participant(Backend::cyclonedds, 35, "c");
-  auto sub = subscriber<msg::EgoState>(*c, "be/ego", qos_of(QosProfile::state_stream));
-  auto pub = publisher<msg::EgoState>(*f, "be/ego", qos_of(QosProfile::reliable));
+  const std::string topic = unique_topic("be/ego");
+  auto sub = subscriber<msg::EgoState>(*c, topic, qos_of(QosProfile::state_stream));
+  auto pub = publisher<msg::EgoState>(*f, topic, qos_of(QosProfile::reliable));
   ASSERT_TRUE(pub->wait_for_matched(1, kDiscovery));
   ASSERT_TRUE(sub->wait_for_matched(1, kDiscovery));
   // Best effort may lose samples: keep publishing until one arrives.
@@ -462,8 +499,9 @@ TEST(Status, BestEffortReaderMatchesReliableWriterAcrossBackends) {
 TEST(Lifetime, ParticipantMayBeDestroyedBeforeItsEndpoints) {
   for (auto b : {Backend::fastdds, Backend::cyclonedds}) {
     auto p = participant(b, 36, "p");
-    auto sub = subscriber<msg::EgoState>(*p, "life/ego", qos_of(QosProfile::reliable));
-    auto pub = publisher<msg::EgoState>(*p, "life/ego", qos_of(QosProfile::reliable));
+    const std::string topic = unique_topic("life/ego");
+    auto sub = subscriber<msg::EgoState>(*p, topic, qos_of(QosProfile::reliable));
+    auto pub = publisher<msg::EgoState>(*p, topic, qos_of(QosProfile::reliable));
     ASSERT_TRUE(pub->wait_for_matched(1, kDiscovery));
     p.reset();
     msg::EgoState s;
@@ -486,12 +524,18 @@ TEST(Topics, EveryCanonicalTopicMatchesAcrossBackends) {
     auto pub = f->create_publisher(topic);
     ASSERT_TRUE(pub.ok()) << pub.error().message;
     ASSERT_TRUE((*pub)->wait_for_matched(1, kDiscovery));
-    ASSERT_TRUE((*sub)->wait_for_matched(1, kDiscovery));  // a volatile reader only gets samples written after it matched
+    ASSERT_TRUE((*sub)->wait_for_matched(1, kDiscovery));
+    // A volatile reader only gets samples written after it matched, and with the fixed canonical
+    // name a lingering endpoint of an earlier run could fake the match: write until one arrives.
     T s = random_sample<T>(7, 1);
-    ASSERT_TRUE((*pub)->write(s).ok());
     std::vector<Sample<T>> got;
-    ASSERT_TRUE((*sub)->wait_for_samples(got, 1, kDelivery));
-    EXPECT_EQ(got[0].data, s);
+    ASSERT_TRUE(wait_until(
+        [&] {
+          EXPECT_TRUE((*pub)->write(s).ok());
+          return (*sub)->wait_for_samples(got, 1, 50ms);
+        },
+        std::chrono::steady_clock::now() + kDelivery));
+    for (const auto& g : got) EXPECT_EQ(g.data, s);
   };
   check(topics::scenario_step);
   check(topics::run_control);

@@ -4,10 +4,12 @@
 // and Cyclone DDS endpoints of any service match. docs/topics.md describes each topic: key, QoS,
 // who publishes and who subscribes, fields with units.
 //
-// Why everything in the lockstep pipeline is RELIABLE: a lost sample would stall a lockstep step
-// until its timeout and make a DDS run differ from the in-process run. state_stream is for
-// consumers that tolerate losses (monitors, visualisation): a best-effort reader matches a
-// reliable writer.
+// Why everything in the lockstep pipeline is RELIABLE (and TRANSIENT_LOCAL, see QosProfile): a
+// lost sample would stall a lockstep step until its timeout and make a DDS run differ from the
+// in-process run. Consequence: a service that (re)joins late first receives recent history (up to
+// 32 samples per instance on `reliable` topics, the newest per key on the others): ignore samples
+// whose step/run_id is not the current one. state_stream is for consumers that tolerate losses
+// (monitors, visualisation): a best-effort volatile reader matches a reliable writer.
 
 #include "bftsmpc/transport/transport.hpp"
 

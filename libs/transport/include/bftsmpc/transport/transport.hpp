@@ -91,7 +91,12 @@ struct Qos {
 enum class QosProfile {
   /// BEST_EFFORT, VOLATILE, KEEP_LAST 4: high-rate state, newest wins, losses tolerated.
   state_stream,
-  /// RELIABLE, VOLATILE, KEEP_LAST 32: every sample matters (e.g. lockstep inputs).
+  /// RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 32: every sample matters (e.g. lockstep inputs).
+  /// Transient-local on purpose: a Cyclone 0.10 *volatile* reader drops a DATA from a Fast DDS
+  /// writer that arrives before the writer's first HEARTBEAT (the first sample written right
+  /// after discovery; 3 of 88 fresh Fast DDS -> Cyclone matches here, 0 of 275 with this; known issue
+  /// ros2/rmw_cyclonedds#367); a transient-local reader re-requests it. Consequence: a reader
+  /// that joins late receives up to the 32 newest samples per instance; filter on `step`.
   reliable,
   /// RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: the last command is kept and delivered to late joiners.
   latched_command,
@@ -227,8 +232,8 @@ class Publisher {
  public:
   explicit Publisher(std::unique_ptr<detail::WriterImpl> impl) : impl_(std::move(impl)) {}
 
-  /// Publishes one sample. A reader only receives samples written after it has matched (unless
-  /// the QoS is transient_local): wait_for_matched() first where that matters (start-up).
+  /// Publishes one sample. A volatile reader only receives samples written after it has matched;
+  /// transient-local readers also get the writer's history (see QosProfile).
   /// Error: the backend refused it (e.g. a reliable write timed out with a
   /// full history); the message names topic and cause. Never throws for DDS failures.
   Status write(const T& sample) { return impl_->write(&sample); }
