@@ -1,0 +1,116 @@
+#pragma once
+// Service plumbing shared by the four services and the launcher: SIGINT/SIGTERM handling,
+// spdlog set-up, the run-time transport/domain choice, and the heartbeat/diagnostics publisher.
+//
+// Thread-safety: ShutdownWatcher and HealthReporter are thread-safe; setup_logging is called once
+// at start-up from main.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "bftsmpc/common/result.hpp"
+#include "bftsmpc/service/config.hpp"
+#include "bftsmpc/transport/topics.hpp"
+#include "bftsmpc/transport/transport.hpp"
+
+namespace bftsmpc::service {
+
+/// Blocks SIGINT and SIGTERM in the calling thread (and so in every thread created after it —
+/// construct it first in main, before any DDS participant) and waits for them on a dedicated
+/// thread. After a signal, requested() is true and every waiter wakes up. A second signal while
+/// shutting down is ignored (the process exits through its normal path).
+class ShutdownWatcher {
+ public:
+  ShutdownWatcher();
+  ~ShutdownWatcher();
+  ShutdownWatcher(const ShutdownWatcher&) = delete;
+  ShutdownWatcher& operator=(const ShutdownWatcher&) = delete;
+
+  bool requested() const { return requested_.load(); }
+  /// The signal received (SIGINT / SIGTERM), 0 if none.
+  int signal_number() const { return signal_.load(); }
+  /// Requests shutdown from inside the process (e.g. a "shutdown" RunControl).
+  void request();
+  /// Waits until shutdown is requested or the timeout passes; true if requested.
+  bool wait_for(std::chrono::milliseconds timeout);
+  /// Called (on the watcher thread) when a signal arrives, after requested() became true.
+  void on_signal(std::function<void(int)> callback);
+
+ private:
+  std::atomic<bool> requested_{false};
+  std::atomic<int> signal_{0};
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::function<void(int)> callback_;
+  std::thread thread_;
+};
+
+/// Configures the default spdlog logger: stderr, pattern "[time] [name] [level] message".
+/// Error: unknown level name (lists the valid ones).
+Status setup_logging(const std::string& name, const std::string& level);
+
+/// Everything a service needs to talk: backend and domain resolved (option > env > config), and a
+/// participant. Errors: unknown backend, bad domain id, participant creation failure.
+struct Connection {
+  transport::Backend backend = transport::Backend::fastdds;
+  int domain_id = 0;
+  std::unique_ptr<transport::Participant> participant;
+};
+Result<Connection> connect(const CommonConfig& config, const std::optional<std::string>& cli_transport,
+                           const std::optional<int>& cli_domain, const std::string& participant_name);
+
+/// Publishes bftsmpc/heartbeat for one service: periodically (config period) and immediately on
+/// every state change or error. Counters are named int64 values (e.g. "samples_in",
+/// "malformed_samples", "run_id"). report_error() also logs at warn level.
+class HealthReporter {
+ public:
+  /// Errors: the heartbeat publisher could not be created.
+  static Result<std::unique_ptr<HealthReporter>> create(transport::Participant& participant,
+                                                        std::string service_name, std::string transport_name,
+                                                        double period_s);
+  ~HealthReporter();
+
+  /// starting | ready | running | degraded | stopping | stopped | failed.
+  void set_state(const std::string& state, int64_t step = -1);
+  void set_counter(const std::string& name, int64_t value);
+  void add_counter(const std::string& name, int64_t delta = 1);
+  int64_t counter(const std::string& name) const;
+  /// Records a diagnostic (last_error, counter "errors" + 1, warn log) and publishes it now.
+  void report_error(const std::string& message, int64_t step = -1);
+  /// Publishes a heartbeat now.
+  void publish_now();
+  /// Publishes the final state and stops the periodic thread.
+  void stop(const std::string& final_state = "stopped");
+
+ private:
+  HealthReporter() = default;
+  msg::Heartbeat snapshot_locked() const;
+  void loop();
+
+  std::unique_ptr<transport::Publisher<msg::Heartbeat>> pub_;
+  std::string name_, transport_;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::milliseconds period_{1000};
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::string state_ = "starting";
+  int64_t step_ = -1;
+  std::map<std::string, int64_t> counters_;
+  std::string last_error_;
+  int64_t last_error_step_ = -1;
+  std::thread thread_;
+};
+
+/// Wall-clock now (UNIX epoch, ns): the source_timestamp_ns of every sample.
+int64_t wall_now_ns();
+
+}  // namespace bftsmpc::service

@@ -1,0 +1,209 @@
+#include "bftsmpc/service/runtime.hpp"
+
+#include <pthread.h>
+#include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <ctime>
+
+namespace bftsmpc::service {
+
+namespace {
+std::atomic<bool> g_watcher_stop{false};
+}
+
+ShutdownWatcher::ShutdownWatcher() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  g_watcher_stop = false;
+  thread_ = std::thread([this, set] {
+    while (!g_watcher_stop.load()) {
+      timespec ts{0, 100'000'000};  // re-check the stop flag every 100 ms
+      int sig = sigtimedwait(&set, nullptr, &ts);
+      if (sig < 0) continue;  // timeout or EINTR
+      if (requested_.exchange(true)) continue;
+      signal_ = sig;
+      std::function<void(int)> cb;
+      {
+        std::lock_guard<std::mutex> lk(mutex_);
+        cb = callback_;
+      }
+      cv_.notify_all();
+      if (cb) cb(sig);
+    }
+  });
+}
+
+ShutdownWatcher::~ShutdownWatcher() {
+  g_watcher_stop = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void ShutdownWatcher::request() {
+  requested_ = true;
+  std::lock_guard<std::mutex> lk(mutex_);
+  cv_.notify_all();
+}
+
+bool ShutdownWatcher::wait_for(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lk(mutex_);
+  return cv_.wait_for(lk, timeout, [&] { return requested_.load(); });
+}
+
+void ShutdownWatcher::on_signal(std::function<void(int)> callback) {
+  std::lock_guard<std::mutex> lk(mutex_);
+  callback_ = std::move(callback);
+}
+
+Status setup_logging(const std::string& name, const std::string& level) {
+  auto lvl = spdlog::level::from_str(level);
+  if (lvl == spdlog::level::off && level != "off")
+    return make_error("unknown log level '" + level + "' (valid: trace, debug, info, warn, error, critical, off)");
+  auto logger = spdlog::stderr_color_mt(name);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  logger->set_level(lvl);
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+  return Ok{};
+}
+
+Result<Connection> connect(const CommonConfig& config, const std::optional<std::string>& cli_transport,
+                           const std::optional<int>& cli_domain, const std::string& participant_name) {
+  Connection c;
+  // Precedence option > $BFTSMPC_TRANSPORT > the config file.
+  std::optional<std::string> choice = cli_transport;
+  const char* env = std::getenv(transport::kBackendEnvVar);
+  if (!choice && !(env && *env)) choice = config.transport;
+  auto backend = transport::resolve_backend(choice, env);
+  if (!backend) return make_error(backend.error().message);
+  c.backend = backend.value();
+  auto domain = resolve_domain_id(cli_domain, std::getenv(kDomainEnvVar), config.domain_id);
+  if (!domain) return make_error(domain.error().message);
+  c.domain_id = domain.value();
+  transport::ParticipantOptions opt;
+  opt.name = participant_name;
+  auto p = transport::make_participant(c.backend, c.domain_id, opt);
+  if (!p) return make_error(p.error().message);
+  c.participant = std::move(p.value());
+  return c;
+}
+
+int64_t wall_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+Result<std::unique_ptr<HealthReporter>> HealthReporter::create(transport::Participant& participant,
+                                                               std::string service_name, std::string transport_name,
+                                                               double period_s) {
+  auto pub = participant.create_publisher(topics::heartbeat);
+  if (!pub) return make_error("heartbeat publisher: " + pub.error().message);
+  std::unique_ptr<HealthReporter> h(new HealthReporter());
+  h->pub_ = std::move(pub.value());
+  h->name_ = std::move(service_name);
+  h->transport_ = std::move(transport_name);
+  h->start_ = std::chrono::steady_clock::now();
+  h->period_ = std::chrono::milliseconds(static_cast<int64_t>(period_s * 1000.0));
+  h->thread_ = std::thread([p = h.get()] { p->loop(); });
+  return h;
+}
+
+HealthReporter::~HealthReporter() { stop(state_ == "stopped" ? "stopped" : "stopped"); }
+
+msg::Heartbeat HealthReporter::snapshot_locked() const {
+  msg::Heartbeat hb;
+  hb.source_timestamp_ns = wall_now_ns();
+  hb.step = step_;
+  hb.service_name = name_;
+  hb.state = state_;
+  hb.transport = transport_;
+  hb.pid = static_cast<uint32_t>(::getpid());
+  hb.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  for (const auto& [k, v] : counters_) hb.counters.push_back({k, v});
+  hb.last_error = last_error_;
+  hb.last_error_step = last_error_step_;
+  return hb;
+}
+
+void HealthReporter::publish_now() {
+  msg::Heartbeat hb;
+  {
+    std::lock_guard<std::mutex> lk(mutex_);
+    hb = snapshot_locked();
+  }
+  if (pub_) {
+    auto st = pub_->write(hb);
+    if (!st) spdlog::warn("heartbeat write failed: {}", st.error().message);
+  }
+}
+
+void HealthReporter::loop() {
+  std::unique_lock<std::mutex> lk(mutex_);
+  while (!stop_) {
+    cv_.wait_for(lk, period_, [&] { return stop_; });
+    if (stop_) break;
+    msg::Heartbeat hb = snapshot_locked();
+    lk.unlock();
+    (void)pub_->write(hb);
+    lk.lock();
+  }
+}
+
+void HealthReporter::set_state(const std::string& state, int64_t step) {
+  {
+    std::lock_guard<std::mutex> lk(mutex_);
+    if (state_ == state && step_ == step) return;
+    state_ = state;
+    step_ = step;
+  }
+  spdlog::debug("state {}", state);
+  publish_now();
+}
+
+void HealthReporter::set_counter(const std::string& name, int64_t value) {
+  std::lock_guard<std::mutex> lk(mutex_);
+  counters_[name] = value;
+}
+
+void HealthReporter::add_counter(const std::string& name, int64_t delta) {
+  std::lock_guard<std::mutex> lk(mutex_);
+  counters_[name] += delta;
+}
+
+int64_t HealthReporter::counter(const std::string& name) const {
+  std::lock_guard<std::mutex> lk(mutex_);
+  auto it = counters_.find(name);
+  return it == counters_.end() ? 0 : it->second;
+}
+
+void HealthReporter::report_error(const std::string& message, int64_t step) {
+  spdlog::warn("{}", message);
+  {
+    std::lock_guard<std::mutex> lk(mutex_);
+    last_error_ = message;
+    last_error_step_ = step;
+    counters_["errors"] += 1;
+  }
+  publish_now();
+}
+
+void HealthReporter::stop(const std::string& final_state) {
+  {
+    std::lock_guard<std::mutex> lk(mutex_);
+    if (stop_) return;
+    stop_ = true;
+    state_ = final_state;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  publish_now();
+}
+
+}  // namespace bftsmpc::service

@@ -1,0 +1,6 @@
+if(NOT TARGET bftsmpc_service)
+  return()
+endif()
+add_executable(bftsmpc-belief main.cpp)
+target_compile_options(bftsmpc-belief PRIVATE ${BFTSMPC_WARNINGS})
+target_link_libraries(bftsmpc-belief PRIVATE bftsmpc_service)

@@ -1,0 +1,194 @@
+// bftsmpc-belief: the belief service. Fused opinion per TP (bftsmpc/opinion) -> per-candidate
+// risk parameters (bftsmpc/risk_assessment) by the run's method (belief::compute_risk, MATH.md §5).
+// Inputs, outputs, QoS and failure modes: docs/services.md.
+//
+//   bftsmpc-belief --config deploy/config/belief.yaml [--transport T] [--domain N] [--log-level L]
+
+#include <spdlog/spdlog.h>
+
+#include "bftsmpc/scenario/pipeline.hpp"
+#include "bftsmpc/scenario/scenario.hpp"
+#include "bftsmpc/service/app.hpp"
+#include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/runtime.hpp"
+
+using namespace bftsmpc;
+using namespace bftsmpc::service;
+
+namespace {
+
+struct BeliefConfig {
+  CommonConfig service;
+  /// "from_run" (the method of the run_control start) or a method name that overrides it.
+  std::string method = "from_run";
+};
+
+Result<BeliefConfig> load_config(const std::string& path) {
+  auto doc = load_yaml_file(path);
+  if (!doc) return make_error(doc.error().message);
+  ConfigReader r(path, doc.value());
+  BeliefConfig c;
+  c.service = read_common_config(r);
+  r.push("belief");
+  std::vector<std::string> methods{"from_run"};
+  for (auto m : belief::all_risk_methods()) methods.emplace_back(belief::to_string(m));
+  c.method = r.string("method", methods);
+  r.pop();
+  if (auto st = r.finish(); !st) return make_error(st.error().message);
+  return c;
+}
+
+class BeliefService {
+ public:
+  BeliefService(const BeliefConfig& cfg, HealthReporter& health,
+                std::unique_ptr<transport::Publisher<msg::RiskAssessment>> pub, ShutdownWatcher& shutdown)
+      : cfg_(cfg), health_(health), pub_(std::move(pub)), shutdown_(shutdown) {}
+
+  void on_run_control(const msg::RunControl& rc) {
+    if (rc.command == "shutdown") {
+      shutdown_.request();
+      return;
+    }
+    if (rc.command == "stop") {
+      if (active_ && rc.run_id == run_id_) health_.set_state("ready");
+      return;
+    }
+    if (rc.command != "start") {
+      health_.report_error("run_control: unknown command '" + rc.command + "'", rc.step);
+      return;
+    }
+    if (active_ && rc.run_id == run_id_) return;
+    active_ = false;
+    const std::string name = cfg_.method == "from_run" ? rc.method : cfg_.method;
+    auto m = belief::parse_risk_method(name);
+    if (!m) {
+      health_.report_error("run " + std::to_string(rc.run_id) + ": " + m.error().message);
+      health_.set_state("failed");
+      return;
+    }
+    auto sc = scenario::load_scenario(rc.scenario);
+    if (!sc) {
+      health_.report_error("run " + std::to_string(rc.run_id) + ": cannot load scenario: " + sc.error().message);
+      health_.set_state("failed");
+      return;
+    }
+    params_ = scenario::risk_params(sc.value());
+    if (auto st = params_.validate(); !st) {
+      health_.report_error("run " + std::to_string(rc.run_id) + ": " + st.error().message);
+      health_.set_state("failed");
+      return;
+    }
+    method_ = m.value();
+    candidates_.clear();
+    for (const auto& tp : sc->tps) candidates_.push_back(static_cast<int>(tp.candidates.size()));
+    run_id_ = rc.run_id;
+    active_ = true;
+    health_.set_counter("run_id", rc.run_id);
+    spdlog::info("run {}: method {}, scenario '{}'", rc.run_id, belief::to_string(method_), sc->name);
+    health_.set_state("ready");
+  }
+
+  void on_opinion(const msg::Opinion& o) {
+    health_.add_counter("opinions_in");
+    if (!active_) {
+      health_.add_counter("ignored_samples");
+      return;
+    }
+    if (o.tp_id < 0 || static_cast<std::size_t>(o.tp_id) >= candidates_.size() ||
+        static_cast<int>(o.frame_size) != candidates_[o.tp_id]) {
+      health_.add_counter("malformed_samples");
+      health_.report_error("opinion step " + std::to_string(o.step) + " tp_id " + std::to_string(o.tp_id) +
+                               ": unknown TP or frame_size " + std::to_string(o.frame_size) +
+                               " differs from the scenario's candidate count",
+                           o.step);
+      return;
+    }
+    auto op = decode_opinion(o);
+    if (!op) {
+      health_.add_counter("malformed_samples");
+      health_.report_error(op.error().message, o.step);
+      return;
+    }
+    auto risk = belief::compute_risk(op.value(), method_, params_);
+    if (!risk) {
+      health_.add_counter("malformed_samples");
+      health_.report_error("opinion step " + std::to_string(o.step) + " tp_id " + std::to_string(o.tp_id) + ": " +
+                               risk.error().message,
+                           o.step);
+      return;
+    }
+    msg::RiskAssessment r = encode_risk(risk.value(), method_, o.step, o.tp_id);
+    r.source_timestamp_ns = wall_now_ns();
+    if (auto st = pub_->write(r); !st) health_.report_error("risk write: " + st.error().message, o.step);
+    health_.add_counter("risk_out");
+    health_.set_state("running", o.step);
+  }
+
+ private:
+  const BeliefConfig& cfg_;
+  HealthReporter& health_;
+  std::unique_ptr<transport::Publisher<msg::RiskAssessment>> pub_;
+  ShutdownWatcher& shutdown_;
+  bool active_ = false;
+  uint32_t run_id_ = 0;
+  belief::RiskMethod method_ = belief::RiskMethod::inverse_plausibility;
+  belief::RiskParams params_;
+  std::vector<int> candidates_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ShutdownWatcher shutdown;
+  CLI::App app{"bftsmpc-belief: fused opinion -> per-candidate risk parameters by method (DDS service)"};
+  ServiceArgs args;
+  add_service_options(app, args);
+  CLI11_PARSE(app, argc, argv);
+  auto cfg = load_config(args.config_path);
+  if (!cfg) {
+    fprintf(stderr, "bftsmpc-belief: invalid config:\n%s\n", cfg.error().message.c_str());
+    return kExitConfig;
+  }
+  if (auto st = setup_logging("belief", args.log_level.value_or(cfg->service.log_level)); !st) {
+    fprintf(stderr, "bftsmpc-belief: %s\n", st.error().message.c_str());
+    return kExitConfig;
+  }
+  auto conn = connect(cfg->service, args.transport, args.domain, "belief");
+  if (!conn) {
+    spdlog::error("{}", conn.error().message);
+    return kExitTransport;
+  }
+  auto& part = *conn->participant;
+  auto health = HealthReporter::create(part, "belief", std::string(transport::to_string(conn->backend)),
+                                       cfg->service.heartbeat_period_s);
+  auto pub = part.create_publisher(topics::risk_assessment);
+  if (!health || !pub) {
+    spdlog::error("{}", !health ? health.error().message : pub.error().message);
+    return kExitTransport;
+  }
+  BeliefService svc(cfg.value(), *health.value(), std::move(pub.value()), shutdown);
+  EventQueue queue;
+  shutdown.on_signal([&](int sig) {
+    spdlog::info("signal {}: shutting down", sig);
+    queue.wake();
+  });
+  auto rc_sub = part.create_subscriber(topics::run_control, [&](const msg::RunControl& m, const transport::SampleInfo&) {
+    queue.push([&svc, m] { svc.on_run_control(m); });
+  });
+  auto op_sub = part.create_subscriber(topics::opinion, [&](const msg::Opinion& m, const transport::SampleInfo&) {
+    queue.push([&svc, m] { svc.on_opinion(m); });
+  });
+  if (!rc_sub || !op_sub) {
+    spdlog::error("subscriber: {}", !rc_sub ? rc_sub.error().message : op_sub.error().message);
+    return kExitTransport;
+  }
+  spdlog::info("up on {} domain {}; waiting for run_control", transport::to_string(conn->backend), conn->domain_id);
+  health.value()->set_state("idle");
+  while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
+  health.value()->set_state("stopping");
+  rc_sub.value().reset();
+  op_sub.value().reset();
+  health.value()->stop("stopped");
+  spdlog::info("stopped");
+  return kExitOk;
+}

@@ -1,0 +1,229 @@
+// bftsmpc-fusion: the perception_fusion service. Per-source evidence of step k
+// (bftsmpc/evidence) -> one fused opinion per TP (bftsmpc/opinion), with the belief-function core
+// (MATH.md §2). Inputs, outputs, QoS and failure modes: docs/services.md.
+//
+//   bftsmpc-fusion --config deploy/config/fusion.yaml [--transport T] [--domain N] [--log-level L]
+
+#include <map>
+#include <set>
+#include <spdlog/spdlog.h>
+
+#include "bftsmpc/scenario/scenario.hpp"
+#include "bftsmpc/service/app.hpp"
+#include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/runtime.hpp"
+#include "fusion_core.hpp"
+
+using namespace bftsmpc;
+using namespace bftsmpc::service;
+
+namespace {
+
+struct FusionConfig {
+  CommonConfig service;
+  int max_pending_steps = 16;
+};
+
+Result<FusionConfig> load_config(const std::string& path) {
+  auto doc = load_yaml_file(path);
+  if (!doc) return make_error(doc.error().message);
+  ConfigReader r(path, doc.value());
+  FusionConfig c;
+  c.service = read_common_config(r);
+  r.push("fusion");
+  c.max_pending_steps = static_cast<int>(r.integer("max_pending_steps", 1, 1000));
+  r.pop();
+  if (auto st = r.finish(); !st) return make_error(st.error().message);
+  return c;
+}
+
+class FusionService {
+ public:
+  FusionService(const FusionConfig& cfg, HealthReporter& health,
+                std::unique_ptr<transport::Publisher<msg::Opinion>> pub, ShutdownWatcher& shutdown)
+      : cfg_(cfg), health_(health), pub_(std::move(pub)), shutdown_(shutdown) {}
+
+  void on_run_control(const msg::RunControl& rc) {
+    if (rc.command == "shutdown") {
+      spdlog::info("shutdown requested by run_control (run {})", rc.run_id);
+      shutdown_.request();
+      return;
+    }
+    if (rc.command == "stop") {
+      if (run_ && rc.run_id == run_id_) {
+        spdlog::info("run {} stopped", rc.run_id);
+        health_.set_state("ready");
+      }
+      return;
+    }
+    if (rc.command != "start") {
+      health_.report_error("run_control: unknown command '" + rc.command + "'", rc.step);
+      return;
+    }
+    if (run_ && rc.run_id == run_id_) return;
+    auto sc = scenario::load_scenario(rc.scenario);
+    if (!sc) {
+      health_.report_error("run " + std::to_string(rc.run_id) + ": cannot load scenario: " + sc.error().message);
+      health_.set_state("failed");
+      return;
+    }
+    scenario_ = std::make_unique<scenario::Scenario>(std::move(sc.value()));
+    auto core = fusion_service::FusionCore::create(*scenario_);
+    if (!core) {
+      health_.report_error("run " + std::to_string(rc.run_id) + ": " + core.error().message);
+      health_.set_state("failed");
+      return;
+    }
+    run_ = std::make_unique<fusion_service::FusionCore>(std::move(core.value()));
+    run_id_ = rc.run_id;
+    pending_.clear();
+    announced_.clear();
+    last_done_ = -1;
+    health_.set_counter("run_id", rc.run_id);
+    health_.set_counter("steps_fused", 0);
+    spdlog::info("run {}: scenario '{}' ({}), {} evidence streams per step", rc.run_id, scenario_->name, rc.scenario,
+                 run_->expected_pairs().size());
+    health_.set_state("ready");
+  }
+
+  void on_step(const msg::ScenarioStep& s) {
+    if (!run_ || s.run_id != run_id_) {
+      health_.add_counter("ignored_samples");
+      return;
+    }
+    announced_.insert(s.step);
+    try_fuse();
+  }
+
+  void on_evidence(const msg::Evidence& e) {
+    health_.add_counter("evidence_in");
+    if (!run_) {
+      health_.add_counter("ignored_samples");
+      return;
+    }
+    auto d = decode_evidence(e, *scenario_);
+    if (!d) {
+      health_.add_counter("malformed_samples");
+      health_.report_error(d.error().message, e.step);
+      return;
+    }
+    if (e.step <= last_done_) {
+      health_.add_counter("stale_samples");
+      return;
+    }
+    pending_[e.step][{d->source, d->tp}] = std::move(d.value());
+    while (static_cast<int>(pending_.size()) > cfg_.max_pending_steps) {
+      health_.report_error("dropping incomplete step " + std::to_string(pending_.begin()->first) +
+                               " (more than max_pending_steps=" + std::to_string(cfg_.max_pending_steps) + " pending)",
+                           pending_.begin()->first);
+      pending_.erase(pending_.begin());
+    }
+    try_fuse();
+  }
+
+ private:
+  void try_fuse() {
+    while (!announced_.empty()) {
+      const int64_t k = *announced_.begin();
+      if (k <= last_done_) {
+        announced_.erase(announced_.begin());
+        continue;
+      }
+      auto it = pending_.find(k);
+      if (it == pending_.end() || it->second.size() < run_->expected_pairs().size()) return;
+      for (const auto& p : run_->expected_pairs())
+        if (!it->second.count(p)) return;
+      std::vector<DecodedEvidence> ev;
+      for (auto& [key, d] : it->second) ev.push_back(std::move(d));
+      pending_.erase(pending_.begin(), std::next(it));
+      announced_.erase(announced_.begin());
+      last_done_ = k;
+      auto fused = run_->fuse(std::move(ev));
+      if (!fused) {
+        health_.report_error("step " + std::to_string(k) + ": " + fused.error().message, k);
+        continue;
+      }
+      for (std::size_t t = 0; t < fused->size(); ++t) {
+        const auto& f = (*fused)[t];
+        msg::Opinion o = encode_opinion(f.opinion, k, static_cast<int>(t), f.conflict, f.num_sources);
+        o.source_timestamp_ns = wall_now_ns();
+        if (auto st = pub_->write(o); !st) health_.report_error("opinion write: " + st.error().message, k);
+      }
+      health_.add_counter("steps_fused");
+      health_.set_state("running", k);
+    }
+  }
+
+  const FusionConfig& cfg_;
+  HealthReporter& health_;
+  std::unique_ptr<transport::Publisher<msg::Opinion>> pub_;
+  ShutdownWatcher& shutdown_;
+  std::unique_ptr<scenario::Scenario> scenario_;
+  std::unique_ptr<fusion_service::FusionCore> run_;
+  uint32_t run_id_ = 0;
+  std::map<int64_t, std::map<std::pair<std::size_t, std::size_t>, DecodedEvidence>> pending_;
+  std::set<int64_t> announced_;
+  int64_t last_done_ = -1;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ShutdownWatcher shutdown;  // first: blocks SIGINT/SIGTERM before DDS starts its threads
+  CLI::App app{"bftsmpc-fusion: per-source evidence -> fused opinion per TP (DDS service)"};
+  ServiceArgs args;
+  add_service_options(app, args);
+  CLI11_PARSE(app, argc, argv);
+  auto cfg = load_config(args.config_path);
+  if (!cfg) {
+    fprintf(stderr, "bftsmpc-fusion: invalid config:\n%s\n", cfg.error().message.c_str());
+    return kExitConfig;
+  }
+  if (auto st = setup_logging("perception_fusion", args.log_level.value_or(cfg->service.log_level)); !st) {
+    fprintf(stderr, "bftsmpc-fusion: %s\n", st.error().message.c_str());
+    return kExitConfig;
+  }
+  auto conn = connect(cfg->service, args.transport, args.domain, "perception_fusion");
+  if (!conn) {
+    spdlog::error("{}", conn.error().message);
+    return kExitTransport;
+  }
+  auto& part = *conn->participant;
+  auto health = HealthReporter::create(part, "perception_fusion", std::string(transport::to_string(conn->backend)),
+                                       cfg->service.heartbeat_period_s);
+  auto pub = part.create_publisher(topics::opinion);
+  if (!health || !pub) {
+    spdlog::error("{}", !health ? health.error().message : pub.error().message);
+    return kExitTransport;
+  }
+  FusionService svc(cfg.value(), *health.value(), std::move(pub.value()), shutdown);
+  EventQueue queue;
+  shutdown.on_signal([&](int sig) {
+    spdlog::info("signal {}: shutting down", sig);
+    queue.wake();
+  });
+  auto rc_sub = part.create_subscriber(topics::run_control, [&](const msg::RunControl& m, const transport::SampleInfo&) {
+    queue.push([&svc, m] { svc.on_run_control(m); });
+  });
+  auto step_sub = part.create_subscriber(topics::scenario_step, [&](const msg::ScenarioStep& m, const transport::SampleInfo&) {
+    queue.push([&svc, m] { svc.on_step(m); });
+  });
+  auto ev_sub = part.create_subscriber(topics::evidence, [&](const msg::Evidence& m, const transport::SampleInfo&) {
+    queue.push([&svc, m] { svc.on_evidence(m); });
+  });
+  if (!rc_sub || !step_sub || !ev_sub) {
+    spdlog::error("subscriber: {}", !rc_sub ? rc_sub.error().message
+                                            : (!step_sub ? step_sub.error().message : ev_sub.error().message));
+    return kExitTransport;
+  }
+  spdlog::info("up on {} domain {}; waiting for run_control", transport::to_string(conn->backend), conn->domain_id);
+  health.value()->set_state("idle");
+  while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
+  health.value()->set_state("stopping");
+  rc_sub.value().reset();
+  step_sub.value().reset();
+  ev_sub.value().reset();
+  health.value()->stop("stopped");
+  spdlog::info("stopped");
+  return kExitOk;
+}

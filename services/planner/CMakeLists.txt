@@ -1,0 +1,6 @@
+if(NOT TARGET bftsmpc_service)
+  return()
+endif()
+add_executable(bftsmpc-planner main.cpp)
+target_compile_options(bftsmpc-planner PRIVATE ${BFTSMPC_WARNINGS})
+target_link_libraries(bftsmpc-planner PRIVATE bftsmpc_service)

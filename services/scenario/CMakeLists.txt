@@ -1,0 +1,6 @@
+if(NOT TARGET bftsmpc_service)
+  return()
+endif()
+add_executable(bftsmpc-scenario main.cpp dds_pipeline.cpp)
+target_compile_options(bftsmpc-scenario PRIVATE ${BFTSMPC_WARNINGS})
+target_link_libraries(bftsmpc-scenario PRIVATE bftsmpc_service)

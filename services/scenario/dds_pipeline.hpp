@@ -1,0 +1,103 @@
+#pragma once
+// The scenario player's DecisionPipeline over DDS: for step k it publishes the candidates, the
+// evidence, the EV state and the tick of step k, then waits for the ControlCommand that answers
+// that EV state (matched by step and input_source_timestamp_ns), and collects the opinions and
+// risk assessments of step k for the recording.
+//
+//  - lockstep (default): waits up to step_timeout_s; a missing command fails the run with an
+//    error naming the step and the last heartbeat state of each stage service.
+//  - realtime: step k is published at t0 + k T (wall clock, T = the scenario's step); the command
+//    must arrive before t0 + (k+1) T, else the previous command is reused and counted.
+//
+// Thread-safety: decide() runs on one thread; the subscriber callbacks run on DDS threads and only
+// store samples under the mutex.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+
+#include "bftsmpc/scenario/pipeline.hpp"
+#include "bftsmpc/service/runtime.hpp"
+
+namespace bftsmpc::scenario_service {
+
+struct StepTiming {
+  double latency_ms = 0;        ///< first publish of step k -> receipt of its command
+  double fusion_hop_ms = 0;     ///< publish -> last opinion made (DDS hop + fusion)
+  double belief_hop_ms = 0;     ///< last opinion made -> last risk made (DDS hop + risk mapping)
+  double planner_in_ms = 0;     ///< last risk made -> solve start (DDS hop + planner bookkeeping)
+  double solve_ms = 0;          ///< the planner's solve (all initial guesses)
+  double command_hop_ms = 0;    ///< command made -> received here
+  bool complete = false;        ///< all timestamps known
+};
+
+class DdsPipeline final : public scenario::DecisionPipeline {
+ public:
+  struct Options {
+    bool realtime = false;
+    double step_timeout_s = 10.0;
+    bool progress = false;
+  };
+  /// Creates the endpoints. Errors: a publisher/subscriber could not be created.
+  static Result<std::unique_ptr<DdsPipeline>> create(transport::Participant& participant,
+                                                     const scenario::Scenario& scenario, uint32_t run_id,
+                                                     const Options& options, service::ShutdownWatcher& shutdown,
+                                                     service::HealthReporter& health);
+  ~DdsPipeline() override;
+
+  /// Waits until the stage services report "ready" for run_id (heartbeats) and the volatile topics
+  /// are matched. Error: timeout (names what is missing) or shutdown.
+  Status wait_ready(uint32_t run_id, std::chrono::milliseconds timeout);
+  /// Forgets everything received so far (stale transient-local samples of earlier runs).
+  void clear();
+  /// Wakes a waiting decide()/wait_ready() (call from the signal handler thread).
+  void wake() {
+    std::lock_guard<std::mutex> lk(mutex_);
+    cv_.notify_all();
+  }
+
+  Result<scenario::Decision> decide(const scenario::Observation& observation) override;
+
+  const std::vector<StepTiming>& timings() const { return timings_; }
+  int reused_commands() const { return reused_; }
+  /// Snapshot of the last heartbeat of every service, "name: state (last error)".
+  std::string services_state() const;
+
+ private:
+  DdsPipeline() = default;
+  struct Received {
+    std::optional<msg::ControlCommand> command;
+    int64_t command_rx_ns = 0;
+    std::map<int, msg::Opinion> opinions;
+    std::map<int, msg::RiskAssessment> risks;
+  };
+
+  const scenario::Scenario* scenario_ = nullptr;
+  Options options_;
+  uint32_t run_id_ = 0;
+  service::ShutdownWatcher* shutdown_ = nullptr;
+  service::HealthReporter* health_ = nullptr;
+  std::unique_ptr<transport::Publisher<msg::ScenarioStep>> step_pub_;
+  std::unique_ptr<transport::Publisher<msg::EgoState>> ego_pub_;
+  std::unique_ptr<transport::Publisher<msg::CandidateTrajectories>> cand_pub_;
+  std::unique_ptr<transport::Publisher<msg::Evidence>> ev_pub_;
+  std::unique_ptr<transport::Subscriber<msg::ControlCommand>> cmd_sub_;
+  std::unique_ptr<transport::Subscriber<msg::Opinion>> op_sub_;
+  std::unique_ptr<transport::Subscriber<msg::RiskAssessment>> risk_sub_;
+  std::unique_ptr<transport::Subscriber<msg::Heartbeat>> hb_sub_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::map<int64_t, Received> rx_;
+  std::map<std::string, msg::Heartbeat> heartbeats_;
+
+  scenario::Command last_command_{};
+  std::optional<scenario::Decision> last_decision_;
+  std::chrono::steady_clock::time_point t0_;
+  std::vector<StepTiming> timings_;
+  int reused_ = 0;
+};
+
+}  // namespace bftsmpc::scenario_service

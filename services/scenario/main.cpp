@@ -1,0 +1,274 @@
+// bftsmpc-scenario: the scenario player service. It owns the World (TP motion, sensors, EV
+// dynamics, metrics), publishes step k on DDS and applies the command the planner returns
+// (DdsPipeline), records every step and writes OUT/record.jsonl, OUT/summary.json and the plots.
+// Inputs, outputs, QoS and failure modes: docs/services.md.
+//
+//   bftsmpc-scenario --config deploy/config/scenario.yaml --out DIR [--scenario S] [--method M]
+//                    [--seed N] [--realtime] [--run-id ID] [--progress] [--no-plots]
+//                    [--transport T] [--domain N] [--log-level L]
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <spdlog/spdlog.h>
+
+#include "bftsmpc/scenario/runner.hpp"
+#include "bftsmpc/service/app.hpp"
+#include "bftsmpc/service/paths.hpp"
+#include "bftsmpc/service/runtime.hpp"
+#include "dds_pipeline.hpp"
+
+namespace fs = std::filesystem;
+using namespace bftsmpc;
+using namespace bftsmpc::service;
+
+namespace {
+
+struct ScenarioServiceConfig {
+  CommonConfig service;
+  std::string scenario;  ///< built-in name or path
+  std::string method;
+  int64_t seed = -1;     ///< -1: the scenario file's seed
+  std::string mode;      ///< lockstep | realtime
+  double step_timeout_s = 10.0;
+  double startup_timeout_s = 30.0;
+  bool record = true;
+  bool plots = true;
+};
+
+Result<ScenarioServiceConfig> load_config(const std::string& path) {
+  auto doc = load_yaml_file(path);
+  if (!doc) return make_error(doc.error().message);
+  ConfigReader r(path, doc.value());
+  ScenarioServiceConfig c;
+  c.service = read_common_config(r);
+  r.push("scenario");
+  c.scenario = r.string("scenario");
+  std::vector<std::string> methods;
+  for (auto m : belief::all_risk_methods()) methods.emplace_back(belief::to_string(m));
+  c.method = r.string("method", methods);
+  c.seed = r.integer("seed", -1, std::numeric_limits<int64_t>::max());
+  c.mode = r.string("mode", {"lockstep", "realtime"});
+  c.step_timeout_s = r.number("step_timeout_s", 0.01, 3600.0);
+  c.startup_timeout_s = r.number("startup_timeout_s", 0.1, 3600.0);
+  c.record = r.boolean("record");
+  c.plots = r.boolean("plots");
+  r.pop();
+  if (auto st = r.finish(); !st) return make_error(st.error().message);
+  return c;
+}
+
+nlohmann::json ms_stats(const std::vector<double>& xs) {
+  Summary s = summarize(xs);
+  return {{"median", s.median}, {"p99", s.p99}, {"max", s.max}, {"mean", s.mean}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ShutdownWatcher shutdown;
+  const auto t_start = std::chrono::steady_clock::now();
+  CLI::App app{"bftsmpc-scenario: the scenario player (world, sensors, EV, metrics, recording) over DDS"};
+  ServiceArgs args;
+  add_service_options(app, args);
+  std::string out = "out";
+  std::optional<std::string> scenario_arg, method_arg;
+  std::optional<uint64_t> seed_arg;
+  std::optional<uint32_t> run_id_arg;
+  bool realtime = false, progress = false, no_plots = false;
+  app.add_option("--out", out, "output directory (record.jsonl, summary.json, plots)");
+  app.add_option("--scenario", scenario_arg, "scenario file or built-in name (overrides the config)");
+  app.add_option("--method", method_arg, "risk method (overrides the config)");
+  app.add_option("--seed", seed_arg, "random seed (overrides the config)");
+  app.add_option("--run-id", run_id_arg, "run id (default: from the pid and the clock)")->check(CLI::Range(1u, 0xffffffffu));
+  app.add_flag("--realtime", realtime, "real-time mode (overrides the config's mode)");
+  app.add_flag("--progress", progress, "print the progress on stdout");
+  app.add_flag("--no-plots", no_plots, "do not make the plots");
+  CLI11_PARSE(app, argc, argv);
+
+  auto cfg = load_config(args.config_path);
+  if (!cfg) {
+    fprintf(stderr, "bftsmpc-scenario: invalid config:\n%s\n", cfg.error().message.c_str());
+    return kExitConfig;
+  }
+  if (auto st = setup_logging("scenario", args.log_level.value_or(cfg->service.log_level)); !st) {
+    fprintf(stderr, "bftsmpc-scenario: %s\n", st.error().message.c_str());
+    return kExitConfig;
+  }
+  const std::string scenario_name = scenario_arg.value_or(cfg->scenario);
+  auto path = resolve_scenario(scenario_name);
+  if (!path) {
+    spdlog::error("{}", path.error().message);
+    return kExitConfig;
+  }
+  auto sc = scenario::load_scenario(path.value());
+  if (!sc) {
+    spdlog::error("invalid scenario:\n{}", sc.error().message);
+    return kExitConfig;
+  }
+  auto method = belief::parse_risk_method(method_arg.value_or(cfg->method));
+  if (!method) {
+    spdlog::error("{}", method.error().message);
+    return kExitConfig;
+  }
+  const bool rt = realtime || cfg->mode == "realtime";
+  scenario::RunOptions opt;
+  opt.method = method.value();
+  opt.seed = seed_arg ? *seed_arg : (cfg->seed >= 0 ? static_cast<uint64_t>(cfg->seed) : sc->seed);
+  opt.size_law = sc->planner.size_law;
+  const uint32_t run_id =
+      run_id_arg.value_or(static_cast<uint32_t>((static_cast<uint64_t>(::getpid()) << 16) ^
+                                                static_cast<uint64_t>(wall_now_ns() / 1000)) | 1u);
+
+  auto conn = connect(cfg->service, args.transport, args.domain, "scenario");
+  if (!conn) {
+    spdlog::error("{}", conn.error().message);
+    return kExitTransport;
+  }
+  auto& part = *conn->participant;
+  const std::string transport_name(transport::to_string(conn->backend));
+  auto health = HealthReporter::create(part, "scenario", transport_name, cfg->service.heartbeat_period_s);
+  auto rc_pub = part.create_publisher(topics::run_control);
+  auto sum_pub = part.create_publisher(topics::run_summary);
+  if (!health || !rc_pub || !sum_pub) {
+    spdlog::error("could not create the scenario's publishers");
+    return kExitTransport;
+  }
+  health.value()->set_counter("run_id", run_id);
+  scenario_service::DdsPipeline::Options popt;
+  popt.realtime = rt;
+  popt.step_timeout_s = cfg->step_timeout_s;
+  popt.progress = progress;
+  auto pipeline = scenario_service::DdsPipeline::create(part, sc.value(), run_id, popt, shutdown, *health.value());
+  if (!pipeline) {
+    spdlog::error("{}", pipeline.error().message);
+    return kExitTransport;
+  }
+  auto& pl = *pipeline.value();
+  shutdown.on_signal([&pl](int sig) {
+    spdlog::info("signal {}: stopping the run", sig);
+    pl.wake();
+  });
+
+  msg::RunControl rc;
+  rc.run_id = run_id;
+  rc.command = "start";
+  rc.mode = rt ? "realtime" : "lockstep";
+  rc.scenario = path.value();
+  rc.method = std::string(belief::to_string(opt.method));
+  rc.seed = opt.seed;
+  rc.total_steps = sc->simulation.steps;
+  rc.step = -1;
+  rc.source_timestamp_ns = wall_now_ns();
+  if (auto st = rc_pub.value()->write(rc); !st) {
+    spdlog::error("run_control write: {}", st.error().message);
+    return kExitTransport;
+  }
+  spdlog::info("run {}: {} / {} / seed {} / {} on {} domain {}", run_id, sc->name, rc.method, opt.seed, rc.mode,
+               transport_name, conn->domain_id);
+  health.value()->set_state("starting");
+  const auto t_ready0 = std::chrono::steady_clock::now();
+  auto ready = pl.wait_ready(run_id, std::chrono::milliseconds(static_cast<int64_t>(cfg->startup_timeout_s * 1000)));
+  const double ready_wait_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ready0).count();
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  nlohmann::json summary;
+  scenario::RunSummary rs;
+  bool completed = false;
+  std::string reason;
+  if (!ready) {
+    reason = ready.error().message;
+  } else {
+    spdlog::info("services ready after {:.2f} s", ready_wait_s);
+    pl.clear();
+    std::ofstream rec;
+    if (cfg->record) rec.open(out + "/record.jsonl");
+    auto r = scenario::run_scenario(sc.value(), opt, pl, cfg->record ? &rec : nullptr);
+    if (r) {
+      rs = r.value();
+      completed = true;
+    } else {
+      reason = r.error().message;
+    }
+  }
+  const int exit_code = completed ? kExitOk : (shutdown.requested() ? kExitInterrupted : kExitRunFailed);
+  if (completed) {
+    summary = scenario::to_json(rs);
+  } else {
+    spdlog::error("run {} failed: {}", run_id, reason);
+    summary["scenario"] = sc->name;
+    summary["method"] = rc.method;
+    summary["seed"] = opt.seed;
+  }
+  std::vector<double> lat, solve, overhead, hop_f, hop_b, hop_p, hop_c;
+  for (const auto& t : pl.timings()) {
+    lat.push_back(t.latency_ms);
+    solve.push_back(t.solve_ms);
+    overhead.push_back(t.latency_ms - t.solve_ms);
+    if (!t.complete) continue;
+    hop_f.push_back(t.fusion_hop_ms);
+    hop_b.push_back(t.belief_hop_ms);
+    hop_p.push_back(t.planner_in_ms);
+    hop_c.push_back(t.command_hop_ms);
+  }
+  summary["transport"] = transport_name;
+  summary["mode"] = rc.mode;
+  summary["run_id"] = run_id;
+  summary["domain_id"] = conn->domain_id;
+  summary["completed"] = completed;
+  summary["reason"] = reason;
+  summary["step_latency_ms"] = ms_stats(lat);
+  summary["dds_overhead_ms"] = ms_stats(overhead);
+  summary["latency_breakdown_ms"] = {{"scenario_to_opinion", ms_stats(hop_f)},
+                                     {"opinion_to_risk", ms_stats(hop_b)},
+                                     {"risk_to_solve_start", ms_stats(hop_p)},
+                                     {"solve", ms_stats(solve)},
+                                     {"command_to_scenario", ms_stats(hop_c)}};
+  summary["reused_commands"] = pl.reused_commands();
+  summary["startup_wait_s"] = ready_wait_s;
+  summary["loop_wall_s"] = completed ? rs.wall_s : 0.0;
+  summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  summary["services"] = pl.services_state();
+  std::ofstream(out + "/summary.json") << summary.dump(2) << "\n";
+
+  msg::RunSummary m;
+  m.source_timestamp_ns = wall_now_ns();
+  m.step = completed ? rs.metrics.steps : -1;
+  m.run_id = run_id;
+  m.scenario = sc->name;
+  m.method = rc.method;
+  m.transport = transport_name;
+  m.seed = opt.seed;
+  m.steps = rs.metrics.steps;
+  m.j_sim = rs.metrics.j_sim;
+  m.collisions = rs.metrics.collisions;
+  m.safety_violations = rs.metrics.safety_violations;
+  m.min_safety_value = rs.metrics.min_safety_value;
+  m.min_distance_m = rs.metrics.min_distance_m;
+  m.mean_speed_mps = rs.metrics.mean_speed_mps;
+  m.degraded_steps = rs.degraded_steps;
+  m.solve_time_median_s = rs.solve_ms.median * 1e-3;
+  m.solve_time_p99_s = rs.solve_ms.p99 * 1e-3;
+  m.solve_time_max_s = rs.solve_ms.max * 1e-3;
+  m.step_latency_median_s = summarize(lat).median * 1e-3;
+  m.step_latency_p99_s = summarize(lat).p99 * 1e-3;
+  m.wall_s = summary["wall_s"].get<double>();
+  m.completed = completed;
+  m.reason = reason;
+  m.details_json = summary.dump();
+  (void)sum_pub.value()->write(m);
+  rc.command = "stop";
+  rc.source_timestamp_ns = wall_now_ns();
+  (void)rc_pub.value()->write(rc);
+
+  if (completed && cfg->plots && !no_plots) {
+    if (auto st = make_plots({out}, out); !st) spdlog::warn("{}", st.error().message);
+  }
+  if (completed)
+    spdlog::info("run {} done: J_sim {:.1f}, collisions {}, violations {}, {:.2f} s", run_id, rs.metrics.j_sim,
+                 rs.metrics.collisions, rs.metrics.safety_violations, summary["wall_s"].get<double>());
+  health.value()->stop(completed ? "stopped" : "failed");
+  pipeline.value().reset();
+  return exit_code;
+}
