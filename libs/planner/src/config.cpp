@@ -137,6 +137,8 @@ Status validate(const PlannerConfig& c) {
     p.add("probe_improvement", c.probe_improvement, "must be in [0, 1)");
   if (c.max_iterations < 1) p.add("max_iterations", c.max_iterations, "must be >= 1");
   if (!(finite(c.max_cpu_time_s) && c.max_cpu_time_s > 0.0)) p.add("max_cpu_time_s", c.max_cpu_time_s, "must be > 0");
+  if (!(finite(c.step_time_budget_s) && c.step_time_budget_s > 0.0))
+    p.add("step_time_budget_s", c.step_time_budget_s, "must be > 0");
   if (!(finite(c.tolerance) && c.tolerance > 0.0)) p.add("tolerance", c.tolerance, "must be > 0");
   if (p.str().empty()) return Ok{};
   return make_error("planner config: " + p.str());

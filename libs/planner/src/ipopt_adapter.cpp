@@ -161,7 +161,8 @@ IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<I
 
 IpoptSolver::~IpoptSolver() = default;
 
-SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem) {
+SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem,
+                               double max_cpu_time_s) {
   SolveResult out;
   if (!impl_->initialized) {
     out.ipopt_status = "Ipopt Initialize failed";
@@ -176,6 +177,7 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   auto opt = impl_->app->Options();
   opt->SetStringValue("jac_c_constant", ocp.has_equalities() && ocp.linear_equalities() ? "yes" : "no");
   opt->SetStringValue("warm_start_init_point", warm != nullptr ? "yes" : "no");
+  opt->SetNumericValue("max_cpu_time", max_cpu_time_s);
   // A warm start sits next to the solution: start the barrier small and keep it monotone (the
   // adaptive oracle would restart at mu ~ 1 and lose the warm start).
   opt->SetStringValue("mu_strategy", warm != nullptr ? "monotone" : "adaptive");

@@ -124,6 +124,10 @@ internal::Duals shift_duals(const WarmStart& w, const internal::Ocp& ocp) {
 
 }  // namespace
 
+// A probed basin counts as nearly feasible (worth an Ipopt safety-net solve) below this violation
+// in ellipse-function units; the penalty probe ends slightly inside binding ellipses.
+constexpr double kProbeNearFeasible = 0.05;
+
 struct Planner::Impl {
   PlannerConfig cfg;
   const Clock* clock = nullptr;
@@ -132,6 +136,7 @@ struct Planner::Impl {
   std::vector<Eigen::Vector2d> last_inputs;
   Eigen::Vector2d u_prev = Eigen::Vector2d::Zero();
   WarmStart warm;  // multipliers of the last winning solve (empty: none)
+  int64_t step_start_ns = 0;
 
   Eigen::Vector2d clamp_u(const Eigen::Vector2d& u) const {
     return {std::clamp(u(0), cfg.ax_min_mps2, cfg.ax_max_mps2), std::clamp(u(1), cfg.ay_min_mps2, cfg.ay_max_mps2)};
@@ -346,6 +351,7 @@ struct Planner::Impl {
 
   PlanResult plan(const EgoState& ego, const std::vector<TrafficParticipant>& tps, const PlanReference& ref) {
     const int64_t t0 = clock->now_ns();
+    step_start_ns = t0;
     PlanResult result = plan_impl(ego, tps, ref);
     result.solve_ms = static_cast<double>(clock->now_ns() - t0) * 1e-6;
     BFTSMPC_CHECK(result.u0.allFinite() && result.inputs.size() == static_cast<size_t>(cfg.horizon_steps),
@@ -428,12 +434,17 @@ struct Planner::Impl {
       if (!solver) solver = std::make_unique<internal::IpoptSolver>(cfg);
       std::vector<double> z0(static_cast<size_t>(ocp->n_vars()));
       double best_cost = std::numeric_limits<double>::infinity();
+      // Real-time budget of the whole step: no new solve starts after it, and each solve's CPU
+      // limit is cut to what is left (the first solve always runs).
+      auto elapsed_s = [&]() { return static_cast<double>(clock->now_ns() - step_start_ns) * 1e-9; };
+      auto over_budget = [&]() { return solved > 0 && elapsed_s() >= cfg.step_time_budget_s; };
       auto ipopt_from = [&](InitialGuess g, const std::vector<Eigen::Vector2d>& u) {
         ocp->initial_point(u, z0.data());
         internal::Duals warm_duals;
         const bool use_warm = g == InitialGuess::shifted && !warm.var_keys.empty();
         if (use_warm) warm_duals = shift_duals(warm, *ocp);
-        internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0);
+        const double cpu_limit = std::max(1e-3, std::min(cfg.max_cpu_time_s, cfg.step_time_budget_s - elapsed_s()));
+        internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0, cpu_limit);
         ++solved;
         iterations_total += sr.iterations;
         if (sr.z.size() != static_cast<size_t>(ocp->n_vars())) {
@@ -453,6 +464,9 @@ struct Planner::Impl {
       };
       auto score = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
       std::vector<bool> done(guesses.size(), false);
+      std::vector<std::pair<double, size_t>> ranked;
+      std::vector<std::vector<Eigen::Vector2d>> probed_u(guesses.size());
+      std::vector<double> probe_violation(guesses.size(), std::numeric_limits<double>::infinity());
       if (d.rows.empty() && !guesses.empty()) {
         ipopt_from(guesses[0].first, guesses[0].second);  // convex problem: one solve finds the optimum
         std::fill(done.begin(), done.end(), true);
@@ -462,28 +476,43 @@ struct Planner::Impl {
           done[0] = true;
         }
         const internal::BasinProbe probe(d);
-        std::vector<std::pair<double, size_t>> ranked;
-        std::vector<std::vector<Eigen::Vector2d>> probed_u(guesses.size());
+        ranked.clear();
+        probed_u.assign(guesses.size(), {});
         for (size_t gi = 0; gi < guesses.size(); ++gi) {
           if (done[gi]) continue;
           int its = 0;
           probed_u[gi] = probe.run(guesses[gi].second, &its);
           ++probed;
-          ranked.emplace_back(score(evaluate(d, guesses[gi].first, probed_u[gi])), gi);
+          const Candidate pc = evaluate(d, guesses[gi].first, probed_u[gi]);
+          probe_violation[gi] = std::max(pc.row_violation, pc.state_violation);
+          ranked.emplace_back(score(pc), gi);
         }
         std::sort(ranked.begin(), ranked.end());
         const double shifted_cost = best_cost;
         for (size_t i = 0; i < ranked.size() && static_cast<int>(i) < cfg.probe_polish_count; ++i) {
+          if (over_budget()) break;
           const size_t gi = ranked[i].second;
           if (std::isfinite(shifted_cost) && !(ranked[i].first < (1.0 - cfg.probe_improvement) * shifted_cost)) break;
           ipopt_from(guesses[gi].first, probed_u[gi]);
           done[gi] = true;
         }
       }
-      // ipopt_every_guess, or the safety net when nothing met the constraints yet.
+      if (cfg.multistart == MultistartMode::probe_then_ipopt) {
+        // Safety net when nothing met the constraints yet: Ipopt from the other probed basins in
+        // score order, but only from those the probe found (nearly) feasible; a step where no
+        // basin is feasible (a TP cutting in) is left degraded instead of burning the budget.
+        for (const auto& [sc, gi] : ranked) {
+          if (std::isfinite(best_cost) || over_budget()) break;
+          if (done[gi] || probe_violation[gi] > kProbeNearFeasible) continue;
+          ipopt_from(guesses[gi].first, probed_u[gi]);
+          done[gi] = true;
+        }
+        std::fill(done.begin(), done.end(), true);
+      }
+      // ipopt_every_guess.
       for (size_t gi = 0; gi < guesses.size(); ++gi) {
         if (done[gi]) continue;
-        if (cfg.multistart == MultistartMode::probe_then_ipopt && std::isfinite(best_cost)) break;
+        if (over_budget()) break;
         const auto& [g, u] = guesses[gi];
         if (std::isfinite(best_cost) && std::isfinite(cfg.guess_screening_factor)) {
           const Candidate crude = evaluate(d, g, u);

@@ -258,6 +258,7 @@ TEST(Planner, ConcurrentPlannersAreSerialisedAndAgree) {
   // Ipopt's max_cpu_time counts the whole process's CPU time, which grows faster while the other
   // thread works outside the solver lock: lift it so both runs take the same iterations.
   c.max_cpu_time_s = 100.0;
+  c.step_time_budget_s = 100.0;  // the wall-time budget would make results depend on the wait
   const auto tp = lane_vehicle(1, Eigen::Vector4d(25.0, 20.0, 1.75, 0.0), {1.75, 5.25}, 0.85, c.horizon_steps);
   auto run = [&](std::vector<double>* out) {
     Planner p = make_planner(c);

@@ -116,7 +116,10 @@ struct PlannerConfig {
   // --- solver ---
   Formulation formulation = Formulation::automatic;
   int max_iterations = 60;          ///< Ipopt max_iter per guess, >= 1
-  double max_cpu_time_s = 0.05;     ///< Ipopt max_cpu_time per guess, > 0
+  double max_cpu_time_s = 0.05;     ///< Ipopt max_cpu_time per guess (process CPU time), > 0
+  /// Wall-time budget of one plan() step [s]: no further guess is solved once it is used up,
+  /// and each solve's CPU limit is cut to the rest (the first solve always runs). > 0.
+  double step_time_budget_s = 0.1;
   double tolerance = 1e-6;          ///< Ipopt tol, > 0
 };
 
