@@ -485,7 +485,9 @@ struct Planner::Impl {
           ++probed;
           const Candidate pc = evaluate(d, guesses[gi].first, probed_u[gi]);
           probe_violation[gi] = std::max(pc.row_violation, pc.state_violation);
-          ranked.emplace_back(score(pc), gi);
+          // The penalty probe ends slightly inside binding ellipses: rank nearly feasible basins
+          // by their cost alone (Ipopt removes the small violation), the others with the penalty.
+          ranked.emplace_back(probe_violation[gi] <= kProbeNearFeasible ? pc.cost : score(pc), gi);
         }
         std::sort(ranked.begin(), ranked.end());
         const double shifted_cost = best_cost;
