@@ -4,6 +4,8 @@
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/common/stats.hpp"
 
+#include <vector>
+
 using namespace bftsmpc;
 
 TEST(Result, HoldsValueOrError) {
@@ -33,4 +35,11 @@ TEST(Stats, MedianAndP99) {
   EXPECT_DOUBLE_EQ(s.median, 51.0);
   EXPECT_DOUBLE_EQ(s.max, 101.0);
   EXPECT_DOUBLE_EQ(s.p99, 100.0);
+}
+
+TEST(Result, DerefOfTemporaryDoesNotDangle) {
+  auto make = [] { return Result<std::vector<int>>(std::vector<int>{1, 2, 3}); };
+  int sum = 0;
+  for (int x : *make()) sum += x;
+  EXPECT_EQ(sum, 6);
 }
