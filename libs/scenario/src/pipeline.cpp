@@ -105,6 +105,11 @@ planner::PlannerConfig planner_config(const Scenario& sc, SizeLaw size_law) {
                                                       : planner::SizeLaw::linearized_gaussian;
   c.footprint_enclosing_factor = sc.planner.footprint_factor;
   c.beta_cap = sc.planner.beta_cap;
+  // Determinism over real time: a CPU-time or wall-time limit that binds depends on the machine's load, and a
+  // different plan at one step changes the rest of the closed-loop run. The iteration limit
+  // (max_iterations) stays the bound on each solve.
+  c.max_cpu_time_s = 10.0;
+  c.step_time_budget_s = 60.0;  // the planner's wall-time budget per step: same reason
   return c;
 }
 

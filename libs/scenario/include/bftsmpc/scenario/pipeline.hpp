@@ -44,7 +44,10 @@ class FusionStage {
 };
 
 /// The planner config of a scenario: its T, N, reference, bounds, EV size and planner section;
-/// every other field is libs/planner's default. `size_law` overrides the scenario's.
+/// every other field is libs/planner's default, except max_cpu_time_s = 10 s and
+/// step_time_budget_s = 60 s (a binding CPU- or wall-time limit depends on the machine's load and
+/// would make runs non-deterministic; max_iterations still bounds each solve). `size_law`
+/// overrides the scenario's.
 planner::PlannerConfig planner_config(const Scenario& scenario, SizeLaw size_law);
 /// The risk mapping parameters of a scenario's method section.
 belief::RiskParams risk_params(const Scenario& scenario);
