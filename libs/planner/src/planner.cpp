@@ -127,6 +127,9 @@ internal::Duals shift_duals(const WarmStart& w, const internal::Ocp& ocp) {
 // A probed basin counts as nearly feasible (worth an Ipopt safety-net solve) below this violation
 // in ellipse-function units; the penalty probe ends slightly inside binding ellipses.
 constexpr double kProbeNearFeasible = 0.05;
+// A probed plan whose positions stay within this distance of the shifted solution's is taken to
+// be in the same basin and not polished again [m].
+constexpr double kSameBasinDistance_m = 0.5;
 
 struct Planner::Impl {
   PlannerConfig cfg;
@@ -491,12 +494,25 @@ struct Planner::Impl {
         }
         std::sort(ranked.begin(), ranked.end());
         const double shifted_cost = best_cost;
-        for (size_t i = 0; i < ranked.size() && static_cast<int>(i) < cfg.probe_polish_count; ++i) {
+        // The shifted solution's trajectory, to recognise probes that fell into its basin.
+        std::vector<Eigen::Vector4d> shifted_xi;
+        for (const auto& c : cands)
+          if (feasible(c) && c.cost == shifted_cost) shifted_xi = c.xi;
+        int polished = 0;
+        for (size_t i = 0; i < ranked.size() && polished < cfg.probe_polish_count; ++i) {
           if (over_budget()) break;
           const size_t gi = ranked[i].second;
           if (std::isfinite(shifted_cost) && !(ranked[i].first < (1.0 - cfg.probe_improvement) * shifted_cost)) break;
+          if (!shifted_xi.empty()) {
+            const auto xi = internal::rollout(d.xi0, probed_u[gi], d.t);
+            double dist = 0.0;
+            for (size_t k = 0; k < xi.size(); ++k)
+              dist = std::max(dist, std::hypot(xi[k](0) - shifted_xi[k](0), xi[k](2) - shifted_xi[k](2)));
+            if (dist < kSameBasinDistance_m) continue;  // same basin as the shifted solution
+          }
           ipopt_from(guesses[gi].first, probed_u[gi]);
           done[gi] = true;
+          ++polished;
         }
       }
       if (cfg.multistart == MultistartMode::probe_then_ipopt) {
