@@ -43,6 +43,12 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
   DdsPipeline* self = p.get();
   auto cs = part.create_subscriber(topics::control_command, [self](const msg::ControlCommand& c, const transport::SampleInfo&) {
     const int64_t now = service::wall_now_ns();
+    if (auto d = service::decode_command(c); !d) {
+      // A malformed command is reported and ignored; the step keeps waiting (and times out).
+      self->health_->add_counter("malformed_samples");
+      self->health_->report_error(d.error().message, c.step);
+      return;
+    }
     std::lock_guard<std::mutex> lk(self->mutex_);
     auto& r = self->rx_[c.step];
     r.command = c;
@@ -203,7 +209,13 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     return r.opinions.size() >= n_tps && r.risks.size() >= n_tps;
   };
   std::unique_lock<std::mutex> lk(mutex_);
-  cv_.wait_until(lk, deadline, [&] { return have_all() || shutdown_->requested(); });
+  cv_.wait_until(lk, deadline, [&] { return have_command() || shutdown_->requested(); });
+  if (have_command() && !have_all()) {
+    // The opinions and risks of step k are causally before its command and normally already here;
+    // they only feed the recording, so wait a short grace for them, never the full timeout.
+    const auto grace = std::min(deadline, steady_clock::now() + milliseconds(options_.realtime ? 0 : 500));
+    cv_.wait_until(lk, grace, [&] { return have_all() || shutdown_->requested(); });
+  }
   if (shutdown_->requested()) return make_error("interrupted by a signal");
   if (!have_command()) {
     if (!options_.realtime) {

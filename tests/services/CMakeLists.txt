@@ -1,0 +1,15 @@
+# Per-service integration tests: each starts the REAL service process and talks DDS to it.
+# Domain ids 50..59 (one per test).
+if(NOT TARGET bftsmpc_service)
+  return()
+endif()
+set(_svc_defs
+  BFTSMPC_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+  BFTSMPC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+foreach(t fusion belief planner scenario)
+  bftsmpc_gtest(test_${t}_service SOURCES test_${t}_service.cpp LIBS bftsmpc_service nlohmann_json::nlohmann_json TIMEOUT 120)
+  target_compile_definitions(test_${t}_service PRIVATE ${_svc_defs})
+  target_include_directories(test_${t}_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(test_${t}_service bftsmpc-fusion bftsmpc-belief bftsmpc-planner bftsmpc-scenario bftsmpc)
+endforeach()
