@@ -25,11 +25,13 @@ target_compile_definitions(bftsmpc-sim PRIVATE
   BFTSMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 bftsmpc_gtest(test_scenario_unit
-  SOURCES tests/test_geometry.cpp tests/test_loader.cpp tests/test_world.cpp
+  SOURCES tests/test_geometry.cpp tests/test_loader.cpp tests/test_world.cpp tests/test_pipeline.cpp
   LIBS bftsmpc_scenario)
+add_dependencies(test_scenario_unit bftsmpc-sim)
 target_compile_definitions(test_scenario_unit PRIVATE
   BFTSMPC_SCENARIO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
-  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+  BFTSMPC_SIM_PROGRAM="$<TARGET_FILE:bftsmpc-sim>")
 
 bftsmpc_gtest(test_scenario_e2e
   SOURCES tests/test_e2e.cpp

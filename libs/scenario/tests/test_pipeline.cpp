@@ -1,0 +1,183 @@
+// Decision pipeline stages: fusion of scripted and measurement evidence through libs/belief,
+// the planner config of a scenario, and one in-process step; the bftsmpc-sim program's outputs.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "bftsmpc/scenario/pipeline.hpp"
+#include "bftsmpc/scenario/runner.hpp"
+
+using namespace bftsmpc;
+using namespace bftsmpc::scenario;
+namespace fs = std::filesystem;
+
+namespace {
+
+Scenario minimal() {
+  auto r = load_scenario(std::string(BFTSMPC_SCENARIO_TEST_DATA) + "/minimal.yaml");
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+  return r.value();
+}
+
+EvidenceSource measurement_source(double discount) {
+  EvidenceSource m;
+  m.name = "lidar";
+  m.kind = EvidenceKind::measurement;
+  m.tps = {0};
+  m.position_noise_std_m = 0.05;
+  m.likelihood_std_m = 1.0;
+  m.discount_rate = discount;
+  m.perturbation_gain = 0.5;
+  m.perturbation_window_steps = 5;
+  return m;
+}
+
+}  // namespace
+
+TEST(Fusion, ScriptedSampleIsTheOpinion) {
+  Scenario sc = minimal();
+  auto f = FusionStage::create(sc);
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EvidenceSample e{0, 0, EvidenceKind::scripted, {0.3, 0.2}, 0.5, {}};
+  auto ops = f->fuse({e});
+  ASSERT_TRUE(ops.ok()) << ops.error().message;
+  ASSERT_EQ(ops->size(), 1u);
+  EXPECT_NEAR((*ops)[0].mass(belief::singleton(0)), 0.3, 1e-12);
+  EXPECT_NEAR((*ops)[0].mass(belief::singleton(1)), 0.2, 1e-12);
+  EXPECT_NEAR((*ops)[0].uncertainty(), 0.5, 1e-12);
+}
+
+TEST(Fusion, MeasurementFavoursTheCandidateTheTpIsOnAndDiscountingLeavesUncertainty) {
+  Scenario sc = minimal();
+  sc.evidence = {measurement_source(0.1)};
+  auto f = FusionStage::create(sc);
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  World w(sc, 3, CostWeights{});
+  belief::Opinion last = belief::MassFunction::vacuous(2);
+  for (int k = 0; k < 6; ++k) {
+    Observation o = w.observe();
+    ASSERT_EQ(o.evidence.size(), 1u);
+    EXPECT_EQ(o.evidence[0].kind, EvidenceKind::measurement);
+    ASSERT_EQ(o.evidence[0].candidate_offsets_m.size(), 2u);
+    EXPECT_NEAR(o.evidence[0].candidate_offsets_m[1], -3.5, 0.3);  // 3.5 m right of the change path
+    auto ops = f->fuse(o.evidence);
+    ASSERT_TRUE(ops.ok()) << ops.error().message;
+    last = (*ops)[0];
+    w.step({0, 0});
+  }
+  // On the keep path, 3.5 m (3.5 σ) from the change path: keep dominates; μ >= the discount rate.
+  EXPECT_GT(last.mass(belief::singleton(0)), 0.85);
+  EXPECT_LT(last.mass(belief::singleton(1)), 0.01);
+  EXPECT_GE(last.uncertainty(), 0.1 - 1e-12);
+}
+
+TEST(Fusion, TwoSourcesAreCumulativelyFusedAndTimeUpdateStartsFromIgnorance) {
+  Scenario sc = minimal();
+  sc.evidence.push_back(measurement_source(0.3));
+  auto f = FusionStage::create(sc);
+  ASSERT_TRUE(f.ok());
+  EvidenceSample scripted{0, 0, EvidenceKind::scripted, {0.3, 0.2}, 0.5, {}};
+  EvidenceSample measured{1, 0, EvidenceKind::measurement, {}, 0.0, {0.0, -3.5}};
+  auto ops = f->fuse({scripted, measured});
+  ASSERT_TRUE(ops.ok()) << ops.error().message;
+  // By hand: measured b = softmax(-d²/2) = [.99782, .00218], μ = 0 (first sample), discounted by .3
+  // → [.69847, .00153 | .3]; CBF with [.3, .2 | .5] → [.67575, .09348 | .23077]; the sources
+  // disagree (doc = .23529, α = .76471) → [.51671, .07148 | .41181].
+  EXPECT_NEAR((*ops)[0].mass(belief::singleton(0)), 0.5167093, 1e-6);
+  EXPECT_NEAR((*ops)[0].mass(belief::singleton(1)), 0.0714816, 1e-6);
+  EXPECT_NEAR((*ops)[0].uncertainty(), 0.4118091, 1e-6);
+
+  Scenario tu = minimal();
+  tu.fusion.time_update = true;
+  auto g = FusionStage::create(tu);
+  ASSERT_TRUE(g.ok());
+  EvidenceSample sure{0, 0, EvidenceKind::scripted, {0.8, 0.1}, 0.1, {}};
+  auto first = g->fuse({sure});
+  ASSERT_TRUE(first.ok());
+  // WBF of ω0 = [.05, .05 | .9] with [.8, .1 | .1]: pulled towards the new evidence, not equal to it.
+  double b0 = (*first)[0].mass(belief::singleton(0));
+  EXPECT_GT(b0, 0.5);
+  EXPECT_LT(b0, 0.8);
+  auto second = g->fuse({sure});
+  ASSERT_TRUE(second.ok());
+  EXPECT_GT((*second)[0].mass(belief::singleton(0)), b0);  // converging over time
+}
+
+TEST(Fusion, MissingEvidenceIsAnError) {
+  Scenario sc = minimal();
+  auto f = FusionStage::create(sc);
+  ASSERT_TRUE(f.ok());
+  auto ops = f->fuse({});
+  ASSERT_FALSE(ops.ok());
+  EXPECT_NE(ops.error().message.find("TP1"), std::string::npos);
+}
+
+TEST(PlannerConfig, TakesTheScenarioNumbers) {
+  Scenario sc = minimal();
+  auto c = planner_config(sc, SizeLaw::linearized_gaussian);
+  EXPECT_DOUBLE_EQ(c.sample_time_s, 0.2);
+  EXPECT_EQ(c.horizon_steps, 8);
+  EXPECT_DOUBLE_EQ(c.v_ref_mps, 25.0);
+  EXPECT_DOUBLE_EQ(c.lane_centre_y_m, 1.75);
+  ASSERT_EQ(c.lane_centres_m.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.y_max_m, 6.0);
+  EXPECT_DOUBLE_EQ(c.ax_min_mps2, -9.0);
+  EXPECT_EQ(c.size_law, planner::SizeLaw::linearized_gaussian);
+  EXPECT_TRUE(planner::validate(c).ok());
+  auto p = risk_params(sc);
+  EXPECT_DOUBLE_EQ(p.gamma, 0.5);
+  EXPECT_DOUBLE_EQ(p.beta_all, 0.85);
+}
+
+TEST(InProcess, ShortRunIsFiniteAndRecordsEveryStep) {
+  Scenario sc = minimal();
+  std::ostringstream rec;
+  auto r = run_in_process(sc, RunOptions{belief::RiskMethod::inverse_plausibility, 7, SizeLaw::confidence_region}, &rec);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->metrics.steps, 10);
+  EXPECT_EQ(r->metrics.collisions, 0);
+  EXPECT_TRUE(std::isfinite(r->metrics.j_sim));
+  EXPECT_GT(r->metrics.mean_speed_mps, 20.0);  // accelerating towards v_ref = 25 on a free lane
+  int lines = 0;
+  std::istringstream in(rec.str());
+  for (std::string l; std::getline(in, l);) ++lines;
+  EXPECT_EQ(lines, 12);  // header + 10 steps + summary
+  auto back = summary_from_json(to_json(r.value()));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_DOUBLE_EQ(back->metrics.j_sim, r->metrics.j_sim);
+  EXPECT_EQ(back->method, "inverse_plausibility");
+}
+
+TEST(SimProgram, WritesSummaryWithTheDocumentedFieldsAndRejectsBadFiles) {
+  fs::path out = fs::temp_directory_path() / ("bftsmpc-sim-test-" + std::to_string(::getpid()));
+  std::string sim = std::string(BFTSMPC_SIM_PROGRAM);
+  std::string cmd = sim + " " + BFTSMPC_SCENARIO_TEST_DATA + "/minimal.yaml --method tightening --seed 3 --no-plots --out " +
+                    out.string() + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out / "summary.json");
+  auto j = nlohmann::json::parse(in);
+  for (const char* k : {"scenario", "method", "seed", "steps", "j_sim", "collisions", "safety_violations",
+                        "min_safety_value", "min_distance_m", "mean_speed_mps", "progress_m", "degraded_steps",
+                        "solve_ms", "wall_s"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["method"], "tightening");
+  EXPECT_EQ(j["seed"], 3);
+  EXPECT_TRUE(j["solve_ms"].contains("median") && j["solve_ms"].contains("p99") && j["solve_ms"].contains("max"));
+  EXPECT_TRUE(fs::exists(out / "record.jsonl"));
+  std::string bad = sim + " " + BFTSMPC_SCENARIO_TEST_DATA + "/bad_many.yaml --method all --no-plots --out " +
+                    out.string() + " 2> " + (out / "err.txt").string();
+  int rc = std::system(bad.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  std::ifstream err(out / "err.txt");
+  std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("bad_many.yaml:"), std::string::npos) << text;
+  std::string badm = sim + " " + BFTSMPC_SCENARIO_TEST_DATA + "/minimal.yaml --method fastest --no-plots --out " +
+                     out.string() + " 2> /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(badm.c_str())), 2);
+  fs::remove_all(out);
+}
