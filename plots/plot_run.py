@@ -118,7 +118,10 @@ def trajectories(ax, run, title=None):
     xs = [e["x_m"] for e in ego] + [p["x_m"] for v in tps.values() for p in v]
     ys = [e["y_m"] for e in ego] + [p["y_m"] for v in tps.values() for p in v]
     ax.set_xlim(min(xs) - 10, max(xs) + 10)
-    ax.set_ylim(min(ys) - 4, max(ys) + 4)
+    if h["scenario"] == "highway":
+        ax.set_ylim(min(ys) - 4, max(ys) + 4)
+    else:  # the TPs' far approach and exit are not interesting
+        ax.set_ylim(max(min(ys) - 4, -25), min(max(ys) + 4, 25))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(title or f"{h['scenario']} / {h['method']} (seed {h['seed']}, {h['size_law']})", fontsize=9)
