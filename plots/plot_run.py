@@ -152,7 +152,7 @@ def beliefs(run, path):
 def single(run):
     d = run["dir"]
     h = run["header"]
-    fig, ax = plt.subplots(figsize=(11, 4) if h["scenario"] == "highway" else (8, 7))
+    fig, ax = plt.subplots(figsize=(11, 4) if h["scenario"] == "highway" else (11, 5))
     trajectories(ax, run)
     if h["scenario"] != "highway":
         ax.set_aspect("equal")
