@@ -192,9 +192,11 @@ Result_ run_ping(Backend ping, Backend pong, int domain, const std::string& payl
     T s = sample;
     s.step = kHandshakeStep;
     bool echoed = false;
+    // Never hold `m` while writing: with in-process delivery the echo's callback can run inside
+    // write() on this thread and takes `m`.
     for (int attempt = 0; attempt < 300 && !echoed; ++attempt) {
-      std::unique_lock<std::mutex> lk(m);
       (void)(*pub)->write(s);
+      std::unique_lock<std::mutex> lk(m);
       echoed = cv.wait_for(lk, std::chrono::milliseconds(100), [&] { return handshake_echo; });
     }
     if (!echoed) {
@@ -210,11 +212,11 @@ Result_ run_ping(Backend ping, Backend pong, int domain, const std::string& payl
       s.step = i;
       const auto t0 = Clock::now();
       s.source_timestamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();
-      std::unique_lock<std::mutex> lk(m);
       if (!(*pub)->write(s).ok()) {
         ++r.lost;
         continue;
       }
+      std::unique_lock<std::mutex> lk(m);
       const bool got = cv.wait_for(lk, std::chrono::seconds(1), [&] { return last >= i; });
       const auto t1 = Clock::now();
       if (!got) {

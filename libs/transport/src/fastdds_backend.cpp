@@ -130,6 +130,12 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
   Status create(fdds::Topic* t, const Qos& qos) {
     fdds::DataWriterQos q = core_->publisher->get_default_datawriter_qos();
     apply_qos(q, qos);
+    // A Cyclone reader that got a sample before this writer's first heartbeat only recovers it
+    // at the next heartbeat: the default period (3 s) made the first sample after discovery
+    // arrive ~3 s late at Cyclone readers (bench_transport "ready_ms"). Heartbeat at once on a
+    // match and every 100 ms while samples are unacknowledged.
+    q.reliable_writer_qos().times.initialHeartbeatDelay = eprosima::fastrtps::Duration_t(0, 0);
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
     std::lock_guard<std::mutex> lk(core_->mutex);
     writer_ = core_->publisher->create_datawriter(t, q, this, fdds::StatusMask::publication_matched());
     if (!writer_) return fail(topic_, "create_datawriter failed (QoS rejected or out of resources)");
