@@ -48,3 +48,4 @@ target_link_libraries(bftsmpc_wire_fastdds PUBLIC bftsmpc_msg fastrtps fastcdr)
 
 # --- Cyclone DDS: idlc through idlc_generate() (C, final extensibility by default).
 add_subdirectory(cyclone)
+add_subdirectory(tests)

@@ -114,7 +114,7 @@ def tokenize(text, path):
             continue
         if c == "#":
             raise IdlError("%s:%d: preprocessor directives are not supported by gen_msg.py" % (path, line))
-        m = re.match(r"@?[A-Za-z_][A-Za-z0-9_]*|\d+|::|[{}<>;\[\],()]", text[i:])
+        m = re.match(r"@?[A-Za-z_][A-Za-z0-9_]*|\d+|::|[{}<>;\[\],():]", text[i:])
         if not m:
             raise IdlError("%s:%d: unexpected character %r" % (path, line, c))
         doc = [b for (l, b) in pending_doc] if pending_doc and pending_doc[-1][0] == line - 1 else []
