@@ -83,7 +83,7 @@ ClaimResult claim(const std::string& scenario_name, const std::string& claim_nam
 
 }  // namespace
 
-TEST(HighwayE2E, EveryMethodRunsToTheEndWithFiniteResults) {
+TEST(ScenarioHighwayE2E, EveryMethodRunsToTheEndWithFiniteResults) {
   for (const auto& [m, s] : all_methods("highway")) {
     EXPECT_EQ(s.metrics.steps, shipped("highway").simulation.steps) << m;
     EXPECT_TRUE(std::isfinite(s.metrics.j_sim)) << m;
@@ -92,32 +92,32 @@ TEST(HighwayE2E, EveryMethodRunsToTheEndWithFiniteResults) {
   }
 }
 
-TEST(HighwayE2E, InversePlausibilityNoCollisionNoSafetyViolation) {
+TEST(ScenarioHighwayE2E, InversePlausibilityNoCollisionNoSafetyViolation) {
   auto c = claim("highway", "ip_safe");
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(HighwayE2E, TighteningNoCollisionNoSafetyViolation) {
+TEST(ScenarioHighwayE2E, TighteningNoCollisionNoSafetyViolation) {
   auto c = claim("highway", "ct_safe");
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(HighwayE2E, AllIsMarkedlySlowerThanBothNewMethods) {
+TEST(ScenarioHighwayE2E, AllIsMarkedlySlowerThanBothNewMethods) {
   auto c = claim("highway", "all_slower");
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(HighwayE2E, AllCostsMoreThanBothNewMethods) {
+TEST(ScenarioHighwayE2E, AllCostsMoreThanBothNewMethods) {
   auto c = claim("highway", "all_costlier");
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(HighwayE2E, MostLikelyViolatesTheSafetyDistanceOfTp2) {
+TEST(ScenarioHighwayE2E, MostLikelyViolatesTheSafetyDistanceOfTp2) {
   auto c = claim("highway", "most_likely_violates_tp2");
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(IntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
+TEST(ScenarioIntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
   for (const auto& [m, s] : all_methods("intersection")) {
     EXPECT_EQ(s.metrics.steps, shipped("intersection").simulation.steps) << m;
     EXPECT_TRUE(std::isfinite(s.metrics.j_sim)) << m;
@@ -130,17 +130,17 @@ TEST(IntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
 // most_likely (1604.6) and all (1326.6) but above probability (584.5), and it holds in 0 of 8
 // seed x size-law runs (docs/benchmarks/scenario.md). The assertion is the issue's, unchanged;
 // it is disabled rather than bent. Run it with --gtest_also_run_disabled_tests.
-TEST(IntersectionE2E, DISABLED_InversePlausibilityCheaperThanEachComparisonMethod) {
+TEST(ScenarioIntersectionE2E, DISABLED_InversePlausibilityCheaperThanEachComparisonMethod) {
   auto c = claim("intersection", "ip_cheapest");
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(IntersectionE2E, TighteningCheaperThanEachComparisonMethod) {
+TEST(ScenarioIntersectionE2E, TighteningCheaperThanEachComparisonMethod) {
   auto c = claim("intersection", "ct_cheapest");
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(Recording, RecordAndPlotsExistAfterARun) {
+TEST(ScenarioRecording, RecordAndPlotsExistAfterARun) {
   // A run writes its JSON Lines record; plots/plot_run.py turns it into the four PNGs.
   Scenario sc = shipped("highway");
   sc.simulation.steps = 10;

@@ -8,7 +8,7 @@
 
 using namespace bftsmpc::scenario;
 
-TEST(Path, StraightProjectionAndOffsetSign) {
+TEST(ScenarioPath, StraightProjectionAndOffsetSign) {
   Path p({{0, 1.75}, {100, 1.75}});
   FrenetPoint f = p.project({30, 3.0});
   EXPECT_NEAR(f.s_m, 30.0, 1e-12);
@@ -22,7 +22,7 @@ TEST(Path, StraightProjectionAndOffsetSign) {
   EXPECT_NEAR(w.y, 3.0, 1e-12);
 }
 
-TEST(Path, CornerArcLengthAndTangent) {
+TEST(ScenarioPath, CornerArcLengthAndTangent) {
   Path p({{0, 0}, {10, 0}, {10, 10}});  // east, then north
   EXPECT_NEAR(p.length_m(), 20.0, 1e-12);
   Vec2 q = p.point_at(15.0);
@@ -42,7 +42,7 @@ TEST(Path, CornerArcLengthAndTangent) {
   }
 }
 
-TEST(Footprint, AxisAlignedOverlapAndTouching) {
+TEST(ScenarioFootprint, AxisAlignedOverlapAndTouching) {
   OrientedRect a{{0, 0}, 0.0, 5.0, 2.0};
   OrientedRect b{{4.9, 0}, 0.0, 5.0, 2.0};
   EXPECT_TRUE(overlap(a, b));
@@ -59,7 +59,7 @@ TEST(Footprint, AxisAlignedOverlapAndTouching) {
   EXPECT_NEAR(distance(a, b), 5.0, 1e-12);
 }
 
-TEST(Footprint, RotatedRectangles) {
+TEST(ScenarioFootprint, RotatedRectangles) {
   // A 2x2 square rotated by 45° reaches sqrt(2) from its centre along x.
   OrientedRect a{{0, 0}, 0.0, 2.0, 2.0};
   OrientedRect b{{2.3, 0}, M_PI / 4, 2.0, 2.0};
@@ -74,7 +74,7 @@ TEST(Footprint, RotatedRectangles) {
   EXPECT_GT(distance(c, d), 0.0);
 }
 
-TEST(Footprint, AxisAlignedExtent) {
+TEST(ScenarioFootprint, AxisAlignedExtent) {
   Vec2 e = axis_aligned_extent({{0, 0}, M_PI / 2, 2.0, 1.0});
   EXPECT_NEAR(e.x, 1.0, 1e-12);
   EXPECT_NEAR(e.y, 2.0, 1e-12);

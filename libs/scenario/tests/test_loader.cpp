@@ -22,7 +22,7 @@ std::string error_of(const std::string& file) {
 
 }  // namespace
 
-TEST(Loader, ShippedHighwayLoads) {
+TEST(ScenarioLoader, ShippedHighwayLoads) {
   auto r = load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/highway.yaml");
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->name, "highway");
@@ -34,7 +34,7 @@ TEST(Loader, ShippedHighwayLoads) {
   EXPECT_DOUBLE_EQ(r->ego.v_ref_mps, 30.0);
 }
 
-TEST(Loader, ShippedIntersectionLoads) {
+TEST(ScenarioLoader, ShippedIntersectionLoads) {
   auto r = load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/intersection.yaml");
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->tps.size(), 3u);
@@ -44,7 +44,7 @@ TEST(Loader, ShippedIntersectionLoads) {
   EXPECT_EQ(r->tps[2].candidates.size(), 2u);
 }
 
-TEST(Loader, MinimalLoadsWithEveryValue) {
+TEST(ScenarioLoader, MinimalLoadsWithEveryValue) {
   auto r = load_scenario(data("minimal.yaml"));
   ASSERT_TRUE(r.ok()) << r.error().message;
   const Scenario& s = r.value();
@@ -60,36 +60,36 @@ TEST(Loader, MinimalLoadsWithEveryValue) {
   EXPECT_EQ(s.planner.size_law, SizeLaw::confidence_region);
 }
 
-TEST(Loader, MissingFileNamesIt) {
+TEST(ScenarioLoader, MissingFileNamesIt) {
   auto r = load_scenario(data("no_such_file.yaml"));
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("no_such_file.yaml"), std::string::npos);
 }
 
-TEST(Loader, MissingKeyNamesFileKeyAndLine) {
+TEST(ScenarioLoader, MissingKeyNamesFileKeyAndLine) {
   std::string e = error_of("bad_missing_key.yaml");
   EXPECT_NE(e.find("bad_missing_key.yaml:6:"), std::string::npos) << e;  // the simulation map's line
   EXPECT_NE(e.find("simulation.steps: missing key"), std::string::npos) << e;
 }
 
-TEST(Loader, UnknownKeyNamesFileKeyAndLine) {
+TEST(ScenarioLoader, UnknownKeyNamesFileKeyAndLine) {
   std::string e = error_of("bad_unknown_key.yaml");
   EXPECT_NE(e.find("bad_unknown_key.yaml:19: ego.v_reff_mps: unknown key"), std::string::npos) << e;
 }
 
-TEST(Loader, WrongTypeNamesFileKeyAndLine) {
+TEST(ScenarioLoader, WrongTypeNamesFileKeyAndLine) {
   std::string e = error_of("bad_wrong_type.yaml");
   EXPECT_NE(e.find("bad_wrong_type.yaml:36: traffic_participants[0].length_m: expected a number, got 'long'"),
             std::string::npos)
       << e;
 }
 
-TEST(Loader, OutOfRangeNamesValueAndRange) {
+TEST(ScenarioLoader, OutOfRangeNamesValueAndRange) {
   std::string e = error_of("bad_out_of_range.yaml");
   EXPECT_NE(e.find("bad_out_of_range.yaml:59: method.gamma: value 1.5 is out of range (0, 1)"), std::string::npos) << e;
 }
 
-TEST(Loader, MalformedYamlNamesFileAndLine) {
+TEST(ScenarioLoader, MalformedYamlNamesFileAndLine) {
   std::string e = error_of("bad_malformed.yaml");
   EXPECT_NE(e.find("bad_malformed.yaml:"), std::string::npos) << e;
   EXPECT_NE(e.find("malformed YAML"), std::string::npos) << e;
@@ -98,29 +98,29 @@ TEST(Loader, MalformedYamlNamesFileAndLine) {
   EXPECT_NE(e2.find("malformed YAML"), std::string::npos) << e2;
 }
 
-TEST(Loader, TopLevelNotAMap) {
+TEST(ScenarioLoader, TopLevelNotAMap) {
   std::string e = error_of("bad_top_level.yaml");
   EXPECT_NE(e.find("bad_top_level.yaml:1:"), std::string::npos) << e;
   EXPECT_NE(e.find("expected a map"), std::string::npos) << e;
 }
 
-TEST(Loader, UnknownCandidateReference) {
+TEST(ScenarioLoader, UnknownCandidateReference) {
   std::string e = error_of("bad_unknown_candidate.yaml");
   EXPECT_NE(e.find("traffic_participants[0].behaviour[0].candidate: unknown candidate 'turn'"), std::string::npos) << e;
 }
 
-TEST(Loader, MassesMustSumToOne) {
+TEST(ScenarioLoader, MassesMustSumToOne) {
   std::string e = error_of("bad_masses_sum.yaml");
   EXPECT_NE(e.find("evidence.sources[0].profiles[0].keyframes[1]: masses + uncertainty sum to 1.2"), std::string::npos)
       << e;
 }
 
-TEST(Loader, DuplicateLane) {
+TEST(ScenarioLoader, DuplicateLane) {
   std::string e = error_of("bad_duplicate_lane.yaml");
   EXPECT_NE(e.find("road.lanes[1].name: duplicate lane name 'right'"), std::string::npos) << e;
 }
 
-TEST(Loader, ReportsAllErrorsAtOnce) {
+TEST(ScenarioLoader, ReportsAllErrorsAtOnce) {
   std::string e = error_of("bad_many.yaml");
   EXPECT_NE(e.find("simulation.steps: missing key"), std::string::npos) << e;
   EXPECT_NE(e.find("ego.colour: unknown key"), std::string::npos) << e;
@@ -131,7 +131,7 @@ TEST(Loader, ReportsAllErrorsAtOnce) {
   EXPECT_GE(std::count(e.begin(), e.end(), '\n'), 3) << e;
 }
 
-TEST(Loader, GarbageNeverCrashes) {
+TEST(ScenarioLoader, GarbageNeverCrashes) {
   // Every prefix of a valid file is either valid or a clean error.
   std::string text =
       "name: x\ndescription: d\nseed: 1\nsimulation: {step_s: 0.2, steps: 3}\nroad: {lanes: [{name: a, centre_y_m: 0}], "
@@ -148,7 +148,7 @@ TEST(Loader, GarbageNeverCrashes) {
   }
 }
 
-TEST(Loader, SizeLawNames) {
+TEST(ScenarioLoader, SizeLawNames) {
   EXPECT_EQ(parse_size_law("confidence_region").value(), SizeLaw::confidence_region);
   EXPECT_EQ(parse_size_law("linearized_gaussian").value(), SizeLaw::linearized_gaussian);
   auto bad = parse_size_law("box");

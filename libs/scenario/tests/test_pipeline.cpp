@@ -39,7 +39,7 @@ EvidenceSource measurement_source(double discount) {
 
 }  // namespace
 
-TEST(Fusion, ScriptedSampleIsTheOpinion) {
+TEST(ScenarioFusion, ScriptedSampleIsTheOpinion) {
   Scenario sc = minimal();
   auto f = FusionStage::create(sc);
   ASSERT_TRUE(f.ok()) << f.error().message;
@@ -52,7 +52,7 @@ TEST(Fusion, ScriptedSampleIsTheOpinion) {
   EXPECT_NEAR((*ops)[0].uncertainty(), 0.5, 1e-12);
 }
 
-TEST(Fusion, MeasurementFavoursTheCandidateTheTpIsOnAndDiscountingLeavesUncertainty) {
+TEST(ScenarioFusion, MeasurementFavoursTheCandidateTheTpIsOnAndDiscountingLeavesUncertainty) {
   Scenario sc = minimal();
   sc.evidence = {measurement_source(0.1)};
   auto f = FusionStage::create(sc);
@@ -76,7 +76,7 @@ TEST(Fusion, MeasurementFavoursTheCandidateTheTpIsOnAndDiscountingLeavesUncertai
   EXPECT_GE(last.uncertainty(), 0.1 - 1e-12);
 }
 
-TEST(Fusion, TwoSourcesAreCumulativelyFusedAndTimeUpdateStartsFromIgnorance) {
+TEST(ScenarioFusion, TwoSourcesAreCumulativelyFusedAndTimeUpdateStartsFromIgnorance) {
   Scenario sc = minimal();
   sc.evidence.push_back(measurement_source(0.3));
   auto f = FusionStage::create(sc);
@@ -108,7 +108,7 @@ TEST(Fusion, TwoSourcesAreCumulativelyFusedAndTimeUpdateStartsFromIgnorance) {
   EXPECT_GT((*second)[0].mass(belief::singleton(0)), b0);  // converging over time
 }
 
-TEST(Fusion, MissingEvidenceIsAnError) {
+TEST(ScenarioFusion, MissingEvidenceIsAnError) {
   Scenario sc = minimal();
   auto f = FusionStage::create(sc);
   ASSERT_TRUE(f.ok());
@@ -117,7 +117,7 @@ TEST(Fusion, MissingEvidenceIsAnError) {
   EXPECT_NE(ops.error().message.find("TP1"), std::string::npos);
 }
 
-TEST(PlannerConfig, TakesTheScenarioNumbers) {
+TEST(ScenarioPlannerConfig, TakesTheScenarioNumbers) {
   Scenario sc = minimal();
   auto c = planner_config(sc, SizeLaw::linearized_gaussian);
   EXPECT_DOUBLE_EQ(c.sample_time_s, 0.2);
@@ -134,7 +134,7 @@ TEST(PlannerConfig, TakesTheScenarioNumbers) {
   EXPECT_DOUBLE_EQ(p.beta_all, 0.85);
 }
 
-TEST(InProcess, ShortRunIsFiniteAndRecordsEveryStep) {
+TEST(ScenarioInProcess, ShortRunIsFiniteAndRecordsEveryStep) {
   Scenario sc = minimal();
   std::ostringstream rec;
   auto r = run_in_process(sc, RunOptions{belief::RiskMethod::inverse_plausibility, 7, SizeLaw::confidence_region}, &rec);
@@ -153,7 +153,7 @@ TEST(InProcess, ShortRunIsFiniteAndRecordsEveryStep) {
   EXPECT_EQ(back->method, "inverse_plausibility");
 }
 
-TEST(SimProgram, WritesSummaryWithTheDocumentedFieldsAndRejectsBadFiles) {
+TEST(ScenarioSimProgram, WritesSummaryWithTheDocumentedFieldsAndRejectsBadFiles) {
   fs::path out = fs::temp_directory_path() / ("bftsmpc-sim-test-" + std::to_string(::getpid()));
   std::string sim = std::string(BFTSMPC_SIM_PROGRAM);
   std::string cmd = sim + " " + BFTSMPC_SCENARIO_TEST_DATA + "/minimal.yaml --method tightening --seed 3 --no-plots --out " +

@@ -26,7 +26,7 @@ CostWeights weights_of(const Scenario& sc) {
 
 }  // namespace
 
-TEST(EgoDynamics, DoubleIntegratorExact) {
+TEST(ScenarioEgoDynamics, DoubleIntegratorExact) {
   EgoState n = ego_dynamics({0.0, 10.0, 1.0, 0.0}, {1.0, -2.0}, 0.2);
   EXPECT_NEAR(n.x_m, 2.02, 1e-12);
   EXPECT_NEAR(n.vx_mps, 10.2, 1e-12);
@@ -34,7 +34,7 @@ TEST(EgoDynamics, DoubleIntegratorExact) {
   EXPECT_NEAR(n.vy_mps, -0.4, 1e-12);
 }
 
-TEST(Metrics, JSimHandComputedOnThreeSteps) {
+TEST(ScenarioMetrics, JSimHandComputedOnThreeSteps) {
   Scenario sc = minimal();
   World w(sc, 7, weights_of(sc));
   // ξ0 = (0, 20, 1.75, 0), v_ref 25, y_lane 1.75, Q = diag(0,1,1,1), R = diag(.1,.1), S = diag(.1,10), u_{-1} = 0.
@@ -57,7 +57,7 @@ TEST(Metrics, JSimHandComputedOnThreeSteps) {
   EXPECT_NEAR(s.min_speed_mps, 20.2, 1e-12);
 }
 
-TEST(Metrics, StageCostFormula) {
+TEST(ScenarioMetrics, StageCostFormula) {
   CostWeights w;
   w.v_ref_mps = 30.0;
   w.y_lane_m = 1.75;
@@ -65,12 +65,12 @@ TEST(Metrics, StageCostFormula) {
   EXPECT_NEAR(stage_cost(w, {0.0, 28.0, 2.75, 0.5}, {2.0, 1.0}, {1.0, 0.0}), 5.25 + 0.5 + 0.1 + 10.0, 1e-12);
 }
 
-TEST(Metrics, SafetyValue) {
+TEST(ScenarioMetrics, SafetyValue) {
   EXPECT_NEAR(safety_value({0, 0}, {7.0, 0}, 7.0, 2.0), 1.0, 1e-12);
   EXPECT_NEAR(safety_value({0, 0}, {3.5, 1.0}, 7.0, 2.0), 0.5, 1e-12);
 }
 
-TEST(Metrics, CollisionAndSafetyViolationCounted) {
+TEST(ScenarioMetrics, CollisionAndSafetyViolationCounted) {
   Scenario sc = minimal();
   sc.tps[0].initial_position = {4.5, 2.5};  // overlapping the EV after one step at equal speed
   World w(sc, 7, weights_of(sc));
@@ -87,7 +87,7 @@ TEST(Metrics, CollisionAndSafetyViolationCounted) {
   EXPECT_EQ(s.tp_collisions.at(0), 1);
 }
 
-TEST(Metrics, FarTpNoCollisionDistanceBetweenFootprints) {
+TEST(ScenarioMetrics, FarTpNoCollisionDistanceBetweenFootprints) {
   Scenario sc = minimal();
   World w(sc, 7, weights_of(sc));
   StepMetrics m = w.step({0.0, 0.0});  // EV x=4, TP x=64, same lane: bumper gap 60 − 5 = 55
@@ -98,7 +98,7 @@ TEST(Metrics, FarTpNoCollisionDistanceBetweenFootprints) {
   EXPECT_NEAR(m.tps[0].safety_value, (60.0 / a0) * (60.0 / a0), 1e-6);
 }
 
-TEST(World, DeterministicForASeedAndSeedMatters) {
+TEST(ScenarioWorld, DeterministicForASeedAndSeedMatters) {
   Scenario sc = minimal();
   sc.observation = {0.2, 0.2};
   sc.tps[0].noise_along_mps2 = 0.3;
@@ -121,7 +121,7 @@ TEST(World, DeterministicForASeedAndSeedMatters) {
   EXPECT_NE(run(3), run(4));
 }
 
-TEST(World, TpMotionDoesNotDependOnEgoCommands) {
+TEST(ScenarioWorld, TpMotionDoesNotDependOnEgoCommands) {
   Scenario sc = minimal();
   sc.tps[0].noise_along_mps2 = 0.3;
   sc.tps[0].noise_across_mps2 = 0.1;
@@ -136,7 +136,7 @@ TEST(World, TpMotionDoesNotDependOnEgoCommands) {
   }
 }
 
-TEST(World, BehaviourSwitchStartsTheLaneChange) {
+TEST(ScenarioWorld, BehaviourSwitchStartsTheLaneChange) {
   Scenario sc = minimal();
   sc.simulation.steps = 20;
   sc.tps[0].behaviour.push_back({1.0, 1});  // keep, then change from t = 1 s
@@ -152,7 +152,7 @@ TEST(World, BehaviourSwitchStartsTheLaneChange) {
   EXPECT_NEAR(w.tps()[0].velocity_mps.x, 20.0, 1e-9);
 }
 
-TEST(World, ScriptedProfileInterpolatedAndHeld) {
+TEST(ScenarioWorld, ScriptedProfileInterpolatedAndHeld) {
   Scenario sc = minimal();
   World w(sc, 1, weights_of(sc));
   std::vector<std::array<double, 3>> seen;
@@ -171,7 +171,7 @@ TEST(World, ScriptedProfileInterpolatedAndHeld) {
   EXPECT_NEAR(seen[7][2], 0.1, 1e-12);
 }
 
-TEST(World, NoisyProfileStaysAnOpinion) {
+TEST(ScenarioWorld, NoisyProfileStaysAnOpinion) {
   Scenario sc = minimal();
   sc.evidence[0].mass_noise_std = 0.3;
   sc.simulation.steps = 200;
@@ -189,7 +189,7 @@ TEST(World, NoisyProfileStaysAnOpinion) {
   }
 }
 
-TEST(Anchoring, KeepLaneOnLaneCentreChangeFromMeasuredState) {
+TEST(ScenarioAnchoring, KeepLaneOnLaneCentreChangeFromMeasuredState) {
   Scenario sc = minimal();
   const TpSpec& tp = sc.tps[0];
   std::vector<Path> paths;
@@ -211,7 +211,7 @@ TEST(Anchoring, KeepLaneOnLaneCentreChangeFromMeasuredState) {
   EXPECT_NEAR(pred[0].position_covariance_m2[0](0, 0), 0.25911, 1e-4);
 }
 
-TEST(Anchoring, ProgressAnchorPutsUntakenBranchWhereTheTpWouldBe) {
+TEST(ScenarioAnchoring, ProgressAnchorPutsUntakenBranchWhereTheTpWouldBe) {
   TpSpec tp;
   tp.type = TpType::cyclist;
   tp.candidates = {{"straight", Anchor::progress, 4.0, {{0, -20}, {0, 20}}},
