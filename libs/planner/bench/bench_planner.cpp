@@ -90,7 +90,7 @@ TrafficParticipant observe(const SimTp& s, int n_cand, int horizon, double t, co
     TpCandidate cand;
     const bool have = c < static_cast<int>(targets.size());
     const double y = have ? targets[static_cast<size_t>(c)] : s.lane_y;
-    const double v = have ? s.speed : 0.8 * s.speed;
+    const double v = have ? s.state(1) : 0.8 * s.state(1);
     cand.prediction = predict_lane_candidate(s.state, s.type, y, v, t, horizon);
     cand.risk.beta = std::clamp((c == 0 ? 0.85 : 0.3) + jitter(rng), 0.0, 1.0);
     tp.candidates.push_back(cand);
@@ -111,15 +111,20 @@ struct CaseResult {
   double ev_distance_m = 0;
 };
 
-void tp_step(SimTp& s, double t) {
-  // Track the lane/speed like the prediction model's nominal (K of MATH.md §5), no noise.
+void tp_step(SimTp& s, const EgoState& ev, double t) {
+  // Track the lane/speed like the prediction model's nominal (K of MATH.md §5), no noise. A
+  // vehicle closing in on the EV from behind in the same lane does not go faster than the EV
+  // (the EV cannot avoid a rear-end collision by itself).
+  double speed = s.speed;
+  if (!s.crossing && std::abs(s.state(2) - ev.y_m) < 2.5 && s.state(0) < ev.x_m && s.state(0) > ev.x_m - 40.0)
+    speed = std::min(speed, ev.vx_mps - 0.1 * (ev.x_m - s.state(0) < 15.0 ? 10.0 : 0.0));
   const Eigen::Vector4d ref = s.crossing ? Eigen::Vector4d(s.state(0), 0.0, s.state(2), s.state(3))
-                                         : Eigen::Vector4d(s.state(0), s.speed, s.lane_y, 0.0);
+                                         : Eigen::Vector4d(s.state(0), speed, s.lane_y, 0.0);
   const Eigen::Vector2d u = default_feedback_gain() * (s.state - ref);
   s.state = double_integrator_a(t) * s.state + double_integrator_b(t) * u;
 }
 
-CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsigned seed) {
+CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsigned seed, std::FILE* trace) {
   const bool urban = cs.tps == 3 && cs.candidates == 3;
   PlannerConfig cfg = base;
   cfg.horizon_steps = cs.horizon;
@@ -202,10 +207,14 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
       rows.push_back(r.constraint_rows);
       res.statuses[to_string(r.status)]++;
     }
+    if (trace != nullptr)
+      std::fprintf(trace, "%d,%d,%d,%d,%.4f,%.4f,%d,%d,%d,%d,%s,%s\n", cs.tps, cs.candidates, cs.horizon, i, r.solve_ms, cpu,
+                   r.iterations_total, r.guesses_solved, r.guesses_probed, r.constraint_rows, to_string(r.status),
+                   to_string(r.winning_guess));
     ev = EgoState{ev.x_m + t * ev.vx_mps + 0.5 * t * t * r.u0(0), ev.vx_mps + t * r.u0(0),
                   ev.y_m + t * ev.vy_mps + 0.5 * t * t * r.u0(1), ev.vy_mps + t * r.u0(1)};
     for (auto& s : sims) {
-      tp_step(s, t);
+      tp_step(s, ev, t);
       if (urban) {
         // Crossers re-enter ahead of the EV once they have crossed or the EV has passed them.
         if (s.state(0) < ev.x_m - 10.0 || s.state(2) > 12.0 || s.state(2) < -5.0) s = spawn_urban(s.id, ev.x_m + 30.0 + 20.0 * uni(rng));
@@ -246,7 +255,11 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of the traffic and belief jitter");
   app.add_option("--only", only, "run only the case named TPSxCANDxN, e.g. 2x2x8");
   app.add_flag("--no-prune", no_prune, "keep collision rows the EV cannot reach");
+  std::string trace_path;
+  app.add_option("--trace", trace_path, "write one CSV line per step to this file");
   std::string multistart = "probe";
+  double probe_improvement = PlannerConfig{}.probe_improvement;
+  app.add_option("--probe-improvement", probe_improvement, "PlannerConfig::probe_improvement");
   app.add_option("--multistart", multistart, "probe (probe_then_ipopt) | every (ipopt_every_guess)")
       ->check(CLI::IsMember({"probe", "every"}));
   CLI11_PARSE(app, argc, argv);
@@ -258,6 +271,7 @@ int main(int argc, char** argv) {
   base.size_law = size_law == "confidence_region" ? SizeLaw::confidence_region : SizeLaw::linearized_gaussian;
   base.guess_screening_factor = screening;
   base.prune_unreachable = !no_prune;
+  base.probe_improvement = probe_improvement;
   base.multistart = multistart == "probe" ? MultistartMode::probe_then_ipopt : MultistartMode::ipopt_every_guess;
 
   const std::vector<Case> cases = {{2, 2, 8}, {3, 3, 8}, {10, 3, 8}, {20, 3, 8}, {2, 2, 20}, {3, 3, 20}, {10, 3, 20}, {20, 3, 20}};
@@ -265,6 +279,8 @@ int main(int argc, char** argv) {
               formulation.c_str(), size_law.c_str(), to_string(base.multistart), steps, no_prune ? "no" : "yes", screening);
   std::printf("%-4s %-4s %-3s %5s | %9s %9s %9s | %8s %8s | %5s %7s %4s | %8s | %s\n", "TPs", "cand", "N", "steps",
               "median_ms", "p99_ms", "max_ms", "cpu_med", "cpu_p99", "iters", "solves", "rows", "cold_ms", "statuses");
+  std::FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
+  if (trace != nullptr) std::fprintf(trace, "tps,candidates,horizon,step,solve_ms,cpu_ms,iterations,solves,probed,rows,status,winner\n");
   nlohmann::json j;
   j["machine"] = {{"cpu", machine_name()}, {"nproc", std::thread::hardware_concurrency()}};
   j["config"] = {{"formulation", formulation}, {"size_law", size_law}, {"multistart", to_string(base.multistart)},
@@ -274,7 +290,7 @@ int main(int argc, char** argv) {
   for (const Case& cs : cases) {
     const std::string name = std::to_string(cs.tps) + "x" + std::to_string(cs.candidates) + "x" + std::to_string(cs.horizon);
     if (!only.empty() && only != name) continue;
-    const CaseResult r = run_case(cs, steps, base, seed);
+    const CaseResult r = run_case(cs, steps, base, seed, trace);
     std::string st;
     for (const auto& [k, v] : r.statuses) st += k + ":" + std::to_string(v) + " ";
     std::printf("%-4d %-4d %-3d %5d | %9.3f %9.3f %9.3f | %8.3f %8.3f | %5.0f %7.0f %4.0f | %8.3f | %s\n", cs.tps,
@@ -294,6 +310,7 @@ int main(int argc, char** argv) {
                           {"statuses", r.statuses},
                           {"ev_distance_m", r.ev_distance_m}});
   }
+  if (trace != nullptr) std::fclose(trace);
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     f << j.dump(2) << "\n";
