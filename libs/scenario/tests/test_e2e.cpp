@@ -140,42 +140,54 @@ TEST(ScenarioIntersectionE2E, TighteningCheaperThanEachComparisonMethod) {
   EXPECT_TRUE(c.holds) << c.detail;
 }
 
-TEST(ScenarioRecording, RecordAndPlotsExistAfterARun) {
-  // A run writes its JSON Lines record; plots/plot_run.py turns it into the four PNGs.
-  Scenario sc = shipped("highway");
-  sc.simulation.steps = 10;
-  fs::path dir = fs::path(BFTSMPC_E2E_CACHE_DIR) / ("plots-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  {
-    std::ofstream rec(dir / "record.jsonl");
-    auto r = run_in_process(sc, RunOptions{belief::RiskMethod::tightening, 1, SizeLaw::confidence_region}, &rec);
-    ASSERT_TRUE(r.ok()) << r.error().message;
-  }
-  std::ifstream in(dir / "record.jsonl");
-  std::string line;
-  int steps = 0;
-  bool header = false, summary = false;
-  while (std::getline(in, line)) {
-    auto j = nlohmann::json::parse(line);
-    std::string type = j.at("type");
-    header |= type == "header";
-    summary |= type == "summary";
-    if (type == "step") {
-      ++steps;
-      ASSERT_EQ(j.at("tps").size(), 2u);
-      EXPECT_EQ(j.at("tps")[0].at("predictions").size(), 2u);
-      EXPECT_EQ(j.at("tps")[0].at("risk").size(), 2u);
-      EXPECT_TRUE(j.at("tps")[1].at("opinion").contains("uncertainty"));
+TEST(ScenarioRecording, RecordAndPlotsExistAfterARunOfEachScenario) {
+  // A run writes its JSON Lines record; plots/plot_run.py turns it into the four PNGs, and two runs
+  // into the comparison PNGs as well.
+  for (const std::string name : {"highway", "intersection"}) {
+    Scenario sc = shipped(name);
+    sc.simulation.steps = 10;
+    fs::path base = fs::path(BFTSMPC_E2E_CACHE_DIR) / ("plots-" + name + "-" + std::to_string(::getpid()));
+    std::vector<fs::path> dirs;
+    for (auto method : {belief::RiskMethod::tightening, belief::RiskMethod::most_likely}) {
+      fs::path dir = base / std::string(belief::to_string(method));
+      fs::create_directories(dir);
+      {
+        std::ofstream rec(dir / "record.jsonl");
+        auto r = run_in_process(sc, RunOptions{method, 1, SizeLaw::confidence_region}, &rec);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+      }
+      std::ifstream in(dir / "record.jsonl");
+      std::string line;
+      int steps = 0;
+      bool header = false, summary = false;
+      while (std::getline(in, line)) {
+        auto j = nlohmann::json::parse(line);
+        std::string type = j.at("type");
+        header |= type == "header";
+        summary |= type == "summary";
+        if (type == "step") {
+          ++steps;
+          ASSERT_EQ(j.at("tps").size(), sc.tps.size());
+          EXPECT_EQ(j.at("tps")[0].at("predictions").size(), sc.tps[0].candidates.size());
+          EXPECT_EQ(j.at("tps")[0].at("risk").size(), sc.tps[0].candidates.size());
+          EXPECT_TRUE(j.at("tps")[1].at("opinion").contains("uncertainty"));
+        }
+      }
+      EXPECT_TRUE(header) << name;
+      EXPECT_TRUE(summary) << name;
+      EXPECT_EQ(steps, 10) << name;
+      dirs.push_back(dir);
     }
+    std::string cmd = "/usr/bin/python3 " + std::string(BFTSMPC_SOURCE_DIR) + "/plots/plot_run.py --out '" + base.string() + "'";
+    for (const auto& d : dirs) cmd += " '" + d.string() + "'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    for (const auto& d : dirs)
+      for (const char* png : {"trajectories.png", "beliefs.png", "speed.png", "cost.png"}) {
+        ASSERT_TRUE(fs::exists(d / png)) << d << " " << png;
+        EXPECT_GT(fs::file_size(d / png), 5000u) << png;
+      }
+    for (const char* png : {"compare_trajectories.png", "compare_speed.png", "compare_cost.png"})
+      EXPECT_TRUE(fs::exists(base / png)) << name << " " << png;
+    fs::remove_all(base);
   }
-  EXPECT_TRUE(header);
-  EXPECT_TRUE(summary);
-  EXPECT_EQ(steps, 10);
-  std::string cmd = "/usr/bin/python3 " + std::string(BFTSMPC_SOURCE_DIR) + "/plots/plot_run.py '" + dir.string() + "'";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  for (const char* png : {"trajectories.png", "beliefs.png", "speed.png", "cost.png"}) {
-    ASSERT_TRUE(fs::exists(dir / png)) << png;
-    EXPECT_GT(fs::file_size(dir / png), 5000u) << png;
-  }
-  fs::remove_all(dir);
 }
