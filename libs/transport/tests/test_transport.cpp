@@ -396,6 +396,7 @@ TEST(Errors, QosProfileNames) {
   EXPECT_EQ(qos_of(QosProfile::latched_command), (Qos{Reliability::reliable, Durability::transient_local, 1}));
   // transient_local on purpose (Cyclone volatile readers can drop a Fast DDS writer's first sample).
   EXPECT_EQ(qos_of(QosProfile::reliable), (Qos{Reliability::reliable, Durability::transient_local, 32}));
+  EXPECT_EQ(Qos{}, qos_of(QosProfile::reliable));
 }
 
 void endpoint_errors(Backend b, int domain) {

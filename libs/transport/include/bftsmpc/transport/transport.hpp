@@ -77,9 +77,10 @@ enum class Durability { volatile_, transient_local };
 
 /// The QoS used for one topic endpoint. History is always KEEP_LAST(history_depth) per instance
 /// (per key value for keyed types).
+/// A default-constructed Qos equals qos_of(QosProfile::reliable).
 struct Qos {
   Reliability reliability = Reliability::reliable;
-  Durability durability = Durability::volatile_;
+  Durability durability = Durability::transient_local;
   /// Samples kept per instance, 1..10000.
   int32_t history_depth = 32;
 
@@ -94,8 +95,8 @@ enum class QosProfile {
   /// RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 32: every sample matters (e.g. lockstep inputs).
   /// Transient-local on purpose: a Cyclone 0.10 *volatile* reader drops a DATA from a Fast DDS
   /// writer that arrives before the writer's first HEARTBEAT (the first sample written right
-  /// after discovery; 3 of 88 fresh Fast DDS -> Cyclone matches here, 0 of 275 with this; known issue
-  /// ros2/rmw_cyclonedds#367); a transient-local reader re-requests it. Consequence: a reader
+  /// after discovery; 3 of 88 fresh Fast DDS -> Cyclone matches here, 0 of 275 with this;
+  /// known issue ros2/rmw_cyclonedds#367); a transient-local reader re-requests it. Consequence: a reader
   /// that joins late receives up to the 32 newest samples per instance; filter on `step`.
   reliable,
   /// RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: the last command is kept and delivered to late joiners.
