@@ -44,6 +44,17 @@ TEST(ScenarioLoader, ShippedIntersectionLoads) {
   EXPECT_EQ(r->tps[2].candidates.size(), 2u);
 }
 
+TEST(ScenarioLoader, ShippedHighwaySensorsLoads) {
+  auto r = load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/highway_sensors.yaml");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->evidence.size(), 2u);
+  EXPECT_EQ(r->evidence[0].kind, EvidenceKind::measurement);
+  EXPECT_EQ(r->evidence[1].tps.size(), 2u);
+  EXPECT_DOUBLE_EQ(r->evidence[1].discount_rate, 0.2);
+  EXPECT_EQ(r->evidence[0].perturbation_window_steps, 10);
+  EXPECT_TRUE(r->fusion.time_update);
+}
+
 TEST(ScenarioLoader, MinimalLoadsWithEveryValue) {
   auto r = load_scenario(data("minimal.yaml"));
   ASSERT_TRUE(r.ok()) << r.error().message;
