@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   bool json = false;
   std::string echo;
   std::vector<std::string> topic_list;
-  std::string qos_name = "monitor";
+  std::string qos_name = "canonical";
   std::string log_level = "info";
   app.add_option("--transport", transport_name,
                  "DDS backend: fastdds | cyclonedds (default: $BFTSMPC_TRANSPORT, else fastdds)");
@@ -102,8 +102,9 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "one JSON object per period instead of the table");
   auto* echo_opt = app.add_option("--echo", echo, "print every sample of TOPIC as one JSON line (no reports)");
   app.add_option("--topics", topic_list, "report only these topics (comma-separated)")->delimiter(',')->excludes(echo_opt);
-  app.add_option("--qos", qos_name, "reader QoS: monitor (best effort, volatile; matches every writer) | "
-                                    "canonical (each topic's own profile, gets transient-local history)");
+  app.add_option("--qos", qos_name, "reader QoS: canonical (default; each topic's own profile, reliable, gets the "
+                                    "transient-local history) | monitor (best effort, volatile: least impact, "
+                                    "loses samples sent right after discovery)");
   app.add_option("--stale-after", stale_after_s, "flag a service whose last heartbeat is older than S seconds");
   app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off");
   try {

@@ -35,15 +35,19 @@ class Waker {
   bool pending_ = false;
 };
 
-/// Which QoS the monitor's readers use.
+/// Which QoS the monitor's readers use (docs/monitor.md, "Reader QoS", has the measurements).
 enum class QosMode {
-  /// BEST_EFFORT, VOLATILE, KEEP_LAST 64: matches every writer whatever its profile (a best-effort
-  /// volatile reader is compatible with reliable and transient-local writers) and never slows a
-  /// writer down; sees only samples written after it matched.
-  monitor,
-  /// Each topic's own profile of topics.hpp: also receives the transient-local history (latched
-  /// commands, newest heartbeat per service) on joining, but would not match a best-effort writer.
+  /// Each topic's own profile of topics.hpp (all RELIABLE + TRANSIENT_LOCAL): the default. Receives
+  /// every sample, including those a writer sends right after discovery, and on joining the
+  /// writers' history (latched commands, newest heartbeat per service), which is counted as
+  /// history and kept out of rate and latency. Would not match a BEST_EFFORT writer (none of the
+  /// canonical topics has one).
   canonical,
+  /// BEST_EFFORT, VOLATILE, KEEP_LAST 64: matches every writer whatever its profile and adds no
+  /// acknowledgement traffic, but loses what a writer sends before this reader has discovered it
+  /// (measured here: all 5 samples written right after the writer's match lost in 4 of 16 fresh
+  /// matches, on every backend route); use it to watch a running system with the least impact.
+  monitor,
 };
 
 /// "monitor" or "canonical"; parse error names the value and lists both.
@@ -53,7 +57,7 @@ Result<QosMode> parse_qos_mode(std::string_view name);
 struct MonitorOptions {
   transport::Backend backend = transport::Backend::fastdds;
   int domain_id = 0;
-  QosMode qos = QosMode::monitor;
+  QosMode qos = QosMode::canonical;
   /// Full canonical names of the topics to report; empty = all. The heartbeat topic is always
   /// subscribed (for the services table) but is reported as a topic only if selected.
   std::vector<std::string> topics;

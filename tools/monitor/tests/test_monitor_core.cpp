@@ -1,0 +1,263 @@
+// Unit tests of the monitor's DDS-free core and of the generated JSON conversions.
+
+#include <gtest/gtest.h>
+
+#include <concepts>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "bftsmpc/monitor/canonical_topics.hpp"
+#include "bftsmpc/monitor/msg_json.hpp"
+#include "monitor_core.hpp"
+
+namespace {
+
+using namespace bftsmpc;
+using namespace bftsmpc::monitor;
+
+template <typename S>
+concept Visitable = requires(S& s) { msg::visit_fields(s, [](std::string_view, auto&) {}); };
+
+/// Fills every field (nested structs and sequences too) with seeded random values.
+struct Filler {
+  std::mt19937_64& rng;
+  template <typename F>
+  void operator()(std::string_view, F& f) {
+    fill(f);
+  }
+  void fill(bool& b) { b = (rng() & 1u) != 0; }
+  template <std::integral I>
+    requires(!std::same_as<I, bool>)
+  void fill(I& i) {
+    i = static_cast<I>(rng());
+  }
+  void fill(double& d) {
+    const double scale[] = {1e-300, 1e-6, 1.0, 1e3, 1e300};
+    d = std::uniform_real_distribution<double>(-1.0, 1.0)(rng) * scale[rng() % 5];
+  }
+  void fill(std::string& s) {
+    s.clear();
+    const size_t n = rng() % 12;
+    for (size_t i = 0; i < n; ++i) s.push_back(static_cast<char>(' ' + rng() % 95));
+    if (rng() % 2) s += "\"\\\n\t\xc3\xa9";  // JSON escapes and a UTF-8 character
+  }
+  template <typename T, size_t N>
+  void fill(std::array<T, N>& a) {
+    for (auto& x : a) fill(x);
+  }
+  template <typename T>
+  void fill(std::vector<T>& v) {
+    v.resize(rng() % 4);
+    for (auto& x : v) fill(x);
+  }
+  template <Visitable S>
+  void fill(S& s) {
+    msg::visit_fields(s, *this);
+  }
+};
+
+TEST(MonitorCore, GeneratedJsonRoundTripsEveryCanonicalTopicType) {
+  size_t types = 0;
+  for_each_canonical_topic([&](const auto& topic) {
+    using T = typename std::decay_t<decltype(topic)>::value_type;
+    std::mt19937_64 rng(1234 + types++);
+    for (int rep = 0; rep < 20; ++rep) {
+      T in{};
+      Filler{rng}.fill(in);
+      const nlohmann::ordered_json j = in;
+      const T out = nlohmann::ordered_json::parse(j.dump()).get<T>();
+      EXPECT_TRUE(out == in) << topic.name << ": " << j.dump();
+      const T out2 = nlohmann::json::parse(j.dump()).get<T>();
+      EXPECT_TRUE(out2 == in) << topic.name;
+    }
+  });
+  EXPECT_EQ(types, kNumCanonicalTopics);
+  EXPECT_EQ(types, 11u);
+}
+
+TEST(MonitorCore, JsonFieldsAreTheIdlFieldsInIdlOrder) {
+  msg::Heartbeat hb;
+  hb.service_name = "planner";
+  hb.counters = {{"solves", 3}};
+  const nlohmann::ordered_json j = hb;
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"source_timestamp_ns", "step", "service_name", "state", "transport", "pid",
+                                            "uptime_s", "counters", "last_error", "last_error_step"}));
+  EXPECT_EQ(j["counters"][0]["name"], "solves");
+  EXPECT_EQ(j["counters"][0]["value"], 3);
+  EXPECT_THROW(nlohmann::json::object({{"step", 1}}).get<msg::Heartbeat>(), nlohmann::json::out_of_range);
+}
+
+TEST(MonitorCore, CdrSizeFollowsXcdr1Alignment) {
+  // Counter: string (4 + len + NUL) then int64 aligned to 8; plus the 4-byte encapsulation.
+  msg::Heartbeat hb{};
+  // 2 x int64 = 16; service_name "ab": 16 + 4 + 3 = 23; state "": 23 -> 24 + 4 + 1 = 29;
+  // transport "": 29 -> 32 + 5 = 37; pid: 37 -> 40 + 4 = 44; uptime_s: 44 -> 48 + 8 = 56;
+  // counters (empty): 56 + 4 = 60; last_error "": 60 + 5 = 65; last_error_step: 65 -> 72 + 8 = 80.
+  hb.service_name = "ab";
+  EXPECT_EQ(cdr_size(hb), 4u + 80u);
+  // One counter {"x", 1}: count 56 -> 60, name 60 + 4 + 2 = 66, value 66 -> 72 + 8 = 80,
+  // last_error 80 + 5 = 85, last_error_step 85 -> 88 + 8 = 96.
+  hb.counters = {{"x", 1}};
+  EXPECT_EQ(cdr_size(hb), 4u + 96u);
+  msg::TpObservation obs{};  // 2 x int64, 2 x int32, double, string "", 5 doubles, double[4], 2 doubles
+  // 16 + 8 = 24; time_s 24 + 8 = 32; tp_kind 32 + 5 = 37; x_m 37 -> 40 + 5*8 = 80; cov 80 + 32 = 112;
+  // length_m, width_m 112 + 16 = 128.
+  EXPECT_EQ(cdr_size(obs), 4u + 128u);
+}
+
+TEST(MonitorCore, KeyTextNamesEveryKeyField) {
+  msg::TpObservation obs{};
+  obs.tp_id = 3;
+  obs.source_id = 1;
+  EXPECT_EQ(key_text(obs), "tp_id=3,source_id=1");
+  msg::Heartbeat hb{};
+  hb.service_name = "belief";
+  EXPECT_EQ(key_text(hb), "service_name=belief");
+  EXPECT_EQ(key_text(msg::EgoState{}), "");
+}
+
+TEST(MonitorCore, TopicStatsRateLatencyAndHistory) {
+  const int64_t start = 1'000'000'000'000;
+  TopicStats stats("bftsmpc/evidence", "bftsmpc::wire::Evidence", "keyed_latest", start);
+  // One sample of late-join history (stamped before the start), then 10 live ones over 2 s with
+  // 1 ms .. 10 ms latency, two keys.
+  stats.record({start - 5'000'000'000, 3, start + 1'000, 100, "tp_id=1,source_id=0"});
+  for (int i = 1; i <= 10; ++i) {
+    const int64_t src = start + i * 100'000'000;
+    stats.record({src, 10 + i, src + i * 1'000'000, 200, i % 2 ? "tp_id=1,source_id=0" : "tp_id=2,source_id=0"});
+  }
+  const auto r = stats.take_report(start + 2'000'000'000, 2, 1, 0);
+  EXPECT_EQ(r.samples, 11u);
+  EXPECT_EQ(r.history_samples, 1u);
+  EXPECT_EQ(r.samples_period, 10u);
+  EXPECT_DOUBLE_EQ(r.period_s, 2.0);
+  EXPECT_DOUBLE_EQ(r.rate_hz, 5.0);
+  EXPECT_DOUBLE_EQ(r.bytes_per_s, 1000.0);
+  EXPECT_EQ(r.latency_s.count, 10u);
+  EXPECT_NEAR(r.latency_s.median, 5.5e-3, 1e-12);
+  EXPECT_NEAR(r.latency_s.max, 10e-3, 1e-12);
+  EXPECT_EQ(r.last_step, 20);
+  EXPECT_EQ(r.instances, 2u);
+  EXPECT_EQ(r.matched_writers, 2);
+  EXPECT_EQ(r.lost, 1u);
+  ASSERT_TRUE(r.last_sample_age_s);
+  EXPECT_NEAR(*r.last_sample_age_s, 2.0 - 1.01, 1e-9);
+
+  // The next period starts empty but keeps the totals.
+  const auto r2 = stats.take_report(start + 3'000'000'000, 2, 1, 0);
+  EXPECT_EQ(r2.samples, 11u);
+  EXPECT_EQ(r2.samples_period, 0u);
+  EXPECT_DOUBLE_EQ(r2.rate_hz, 0.0);
+  EXPECT_EQ(r2.latency_s.count, 0u);
+  EXPECT_EQ(r2.last_step, 20);
+}
+
+TEST(MonitorCore, SampleWithoutSourceTimestampHasNoLatency) {
+  TopicStats stats("bftsmpc/ego_state", "bftsmpc::wire::EgoState", "reliable", 1000);
+  stats.record({0, 1, 2000, 50, ""});
+  const auto r = stats.take_report(1'000'001'000, 0, 0, 0);
+  EXPECT_EQ(r.samples_period, 1u);
+  EXPECT_EQ(r.latency_s.count, 0u);
+}
+
+TEST(MonitorCore, ServiceTableKeepsNewestHeartbeatAndFlagsStale) {
+  ServiceTable table;
+  msg::Heartbeat hb{};
+  hb.service_name = "planner";
+  hb.state = "starting";
+  table.update(hb, 1'000'000'000);
+  hb.state = "running";
+  table.update(hb, 2'000'000'000);
+  hb.service_name = "belief";
+  table.update(hb, 500'000'000);
+  const auto r = table.report(4'000'000'000, 3.0);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].heartbeat.service_name, "belief");  // sorted by name
+  EXPECT_TRUE(r[0].stale);                           // 3.5 s old
+  EXPECT_DOUBLE_EQ(r[0].age_s, 3.5);
+  EXPECT_EQ(r[1].heartbeat.state, "running");
+  EXPECT_FALSE(r[1].stale);
+  EXPECT_EQ(r[1].heartbeats, 2u);
+}
+
+TEST(MonitorCore, ResolveTopicNameAcceptsFullAndShortNames) {
+  const std::vector<std::string> names{"bftsmpc/ego_state", "bftsmpc/heartbeat"};
+  EXPECT_EQ(*resolve_topic_name("bftsmpc/ego_state", names), "bftsmpc/ego_state");
+  EXPECT_EQ(*resolve_topic_name("heartbeat", names), "bftsmpc/heartbeat");
+  auto bad = resolve_topic_name("ego", names);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "unknown topic 'ego' (canonical topics: bftsmpc/ego_state, bftsmpc/heartbeat)");
+}
+
+Report sample_report() {
+  Report r;
+  r.transport = "cyclonedds";
+  r.domain_id = 3;
+  r.qos = "monitor";
+  r.period_s = 1.0;
+  r.elapsed_s = 5.0;
+  r.stale_after_s = 3.0;
+  TopicReport t;
+  t.topic = "bftsmpc/ego_state";
+  t.type_name = "bftsmpc::wire::EgoState";
+  t.profile = "reliable";
+  t.samples = 25;
+  t.samples_period = 5;
+  t.rate_hz = 5.0;
+  t.bytes_per_s = 480.0;
+  t.latency_s = summarize({0.0002, 0.0003});
+  t.last_step = 24;
+  t.instances = 1;
+  t.matched_writers = 1;
+  r.topics.push_back(t);
+  TopicReport empty;
+  empty.topic = "bftsmpc/opinion";
+  empty.type_name = "bftsmpc::wire::Opinion";
+  empty.profile = "keyed_latest";
+  r.topics.push_back(empty);
+  ServiceReport s;
+  s.heartbeat.service_name = "planner";
+  s.heartbeat.state = "degraded";
+  s.heartbeat.transport = "fastdds";
+  s.heartbeat.counters = {{"solves", 25}, {"fallbacks", 2}};
+  s.heartbeat.last_error = "infeasible\nat step 20";
+  s.heartbeat.last_error_step = 20;
+  s.age_s = 4.2;
+  s.stale = true;
+  r.services.push_back(s);
+  return r;
+}
+
+TEST(MonitorCore, JsonReportSchema) {
+  const auto j = to_json(sample_report());
+  EXPECT_EQ(j["monitor"]["transport"], "cyclonedds");
+  EXPECT_EQ(j["monitor"]["domain_id"], 3);
+  ASSERT_EQ(j["topics"].size(), 2u);
+  EXPECT_EQ(j["topics"][0]["samples"], 25);
+  EXPECT_EQ(j["topics"][0]["rate_hz"], 5.0);
+  EXPECT_NEAR(j["topics"][0]["latency_s"]["median"].get<double>(), 0.00025, 1e-12);
+  EXPECT_EQ(j["topics"][0]["latency_s"]["count"], 2);
+  EXPECT_EQ(j["topics"][0]["last_step"], 24);
+  EXPECT_TRUE(j["topics"][1]["latency_s"].is_null());
+  EXPECT_TRUE(j["topics"][1]["last_step"].is_null());
+  EXPECT_TRUE(j["topics"][1]["last_sample_age_s"].is_null());
+  EXPECT_EQ(j["services"][0]["counters"]["fallbacks"], 2);
+  EXPECT_EQ(j["services"][0]["stale"], true);
+  EXPECT_EQ(j["services"][0]["last_error"], "infeasible\nat step 20");
+}
+
+TEST(MonitorCore, TableRendersRowsAndFlagsStaleServices) {
+  const auto text = render_table(sample_report());
+  EXPECT_NE(text.find("bftsmpc/ego_state                EgoState"), std::string::npos) << text;
+  EXPECT_NE(text.find("0.25ms"), std::string::npos) << text;
+  EXPECT_NE(text.find("4.2 STALE"), std::string::npos) << text;
+  EXPECT_NE(text.find("solves=25 fallbacks=2"), std::string::npos) << text;
+  EXPECT_NE(text.find("[step 20] infeasible at step 20"), std::string::npos) << "newline flattened:\n" << text;
+  EXPECT_EQ(text.back(), '\n');
+}
+
+}  // namespace
