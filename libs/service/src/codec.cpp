@@ -1,5 +1,6 @@
 #include "bftsmpc/service/codec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -247,7 +248,8 @@ Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectori
       if (!finite_all({p.x_m, p.y_m, p.vx_mps, p.vy_mps, cv[0], cv[1], cv[2], cv[3]}))
         return make_error(where + "candidate " + std::to_string(i) + " point " + std::to_string(k) +
                           " has a non-finite value");
-      if (cv[1] != cv[2])
+      // Rounding of the world's rotation leaves ~1e-17 asymmetry; the planner accepts that.
+      if (std::abs(cv[1] - cv[2]) > 1e-9 * std::max({1.0, std::abs(cv[0]), std::abs(cv[3])}))
         return make_error(where + "candidate " + std::to_string(i) + " point " + std::to_string(k) +
                           ": covariance not symmetric (xy " + std::to_string(cv[1]) + ", yx " + std::to_string(cv[2]) +
                           ")");

@@ -83,7 +83,7 @@ Result<scenario::EgoState> decode_ego(const msg::EgoState& e);
 msg::CandidateTrajectories encode_candidates(const scenario::TpObservation& tp, const scenario::Scenario& scenario,
                                              int64_t step);
 /// Errors: unknown tp_id, a candidate count differing from the scenario's, fewer than N+1 points,
-/// non-finite numbers, a covariance that is not symmetric.
+/// non-finite numbers, a covariance that is not symmetric (beyond 1e-9 relative).
 Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectories& c,
                                                   const scenario::Scenario& scenario);
 

@@ -1,0 +1,12 @@
+# End-to-end tests: the bftsmpc launcher with the four service processes vs the in-process run.
+# Domain ids 60..99.
+if(NOT TARGET bftsmpc_service)
+  return()
+endif()
+bftsmpc_gtest(test_e2e_services SOURCES test_e2e_services.cpp
+  LIBS bftsmpc_service bftsmpc_scenario nlohmann_json::nlohmann_json TIMEOUT 300)
+target_compile_definitions(test_e2e_services PRIVATE
+  BFTSMPC_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+target_include_directories(test_e2e_services PRIVATE ${CMAKE_SOURCE_DIR}/tests/services)
+add_dependencies(test_e2e_services bftsmpc-fusion bftsmpc-belief bftsmpc-planner bftsmpc-scenario bftsmpc)

@@ -1,0 +1,210 @@
+// End-to-end: `bftsmpc run` (the launcher, four service processes over DDS) gives exactly the
+// metrics and the recording of the in-process run with the same seed, for both built-in scenarios,
+// all five methods, on Fast DDS, on Cyclone DDS and mixed (fusion and planner on Cyclone DDS,
+// scenario and belief on Fast DDS, so that every hop of the pipeline crosses vendors).
+// Domain ids 60..99, one per test.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "bftsmpc/scenario/runner.hpp"
+#include "service_test_support.hpp"
+
+using namespace bftsmpc;
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+namespace {
+
+struct InProcess {
+  json summary;
+  std::vector<json> steps;  // record lines of type "step"
+};
+
+std::vector<json> step_lines(std::istream& in) {
+  std::vector<json> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    json j = json::parse(line);
+    if (j["type"] == "step") {
+      j.erase("solve_ms");  // wall time of the solve: the only field allowed to differ
+      out.push_back(j);
+    }
+  }
+  return out;
+}
+
+const InProcess& in_process(const std::string& scenario, const std::string& method) {
+  static std::map<std::string, InProcess> cache;
+  const std::string key = scenario + "/" + method;
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+  auto sc = scenario::load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/" + scenario + ".yaml");
+  EXPECT_TRUE(sc.ok()) << (sc.ok() ? "" : sc.error().message);
+  scenario::RunOptions opt{belief::parse_risk_method(method).value(), sc->seed, sc->planner.size_law};
+  std::stringstream rec;
+  auto r = scenario::run_in_process(sc.value(), opt, &rec);
+  EXPECT_TRUE(r.ok());
+  InProcess ip;
+  ip.summary = scenario::to_json(r.value());
+  ip.steps = step_lines(rec);
+  return cache[key] = ip;
+}
+
+const char* const kMetricKeys[] = {"scenario",       "method",       "seed",          "steps",
+                                   "j_sim",          "collisions",   "safety_violations", "min_safety_value",
+                                   "min_distance_m", "mean_speed_mps", "progress_m",  "min_speed_mps",
+                                   "tp_collisions",  "tp_safety_violations", "degraded_steps", "status_counts",
+                                   "overtake_time_s"};
+
+struct Case {
+  std::string scenario;
+  std::string method;
+  std::string mode;  // fastdds | cyclonedds | mixed
+  int domain;
+};
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.method << "/" << c.mode << " (domain " << c.domain << ")"; }
+
+std::string case_name(const testing::TestParamInfo<Case>& i) {
+  return i.param.scenario + "_" + i.param.method + "_" + i.param.mode;
+}
+
+std::vector<Case> all_cases() {
+  std::vector<Case> cases;
+  int domain = 60;
+  for (const char* sc : {"highway", "intersection"})
+    for (const char* m : {"most_likely", "all", "probability", "inverse_plausibility", "tightening"})
+      for (const char* mode : {"fastdds", "cyclonedds", "mixed"}) cases.push_back({sc, m, mode, domain++});
+  return cases;
+}
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  json j;
+  if (in) in >> j;
+  return j;
+}
+
+}  // namespace
+
+class BftsmpcRun : public testing::TestWithParam<Case> {};
+
+TEST_P(BftsmpcRun, EqualsTheInProcessRun) {
+  const Case& c = GetParam();
+  const std::string dir = test::temp_dir("e2e-" + case_name({c, 0}));
+  std::vector<std::string> argv = {test::bin("bftsmpc"), "run", c.scenario, "--method", c.method,
+                                   "--domain", std::to_string(c.domain), "--no-plots", "--out", dir + "/out"};
+  if (c.mode == "mixed") {
+    for (const char* a : {"--transport", "fastdds", "--transport-of", "fusion=cyclonedds", "--transport-of",
+                          "planner=cyclonedds"})
+      argv.emplace_back(a);
+  } else {
+    argv.insert(argv.end(), {"--transport", c.mode});
+  }
+  test::Process p(argv, dir + "/launcher.log");
+  ASSERT_TRUE(p.wait_exit(180s)) << "launcher did not finish; " << dir;
+  ASSERT_EQ(p.exit_code(), 0) << "see " << dir << "/launcher.log and " << dir << "/out/logs";
+  const json got = read_json(dir + "/out/summary.json");
+  ASSERT_TRUE(got.value("completed", false)) << got.dump(2);
+  const InProcess& want = in_process(c.scenario, c.method);
+  for (const char* k : kMetricKeys) EXPECT_EQ(got[k], want.summary[k]) << "summary key " << k;  // exact doubles
+  // The summary fields the issue asks for.
+  for (const char* k : {"transport", "solve_ms", "step_latency_ms", "wall_s", "dds_overhead_ms"})
+    EXPECT_TRUE(got.contains(k)) << k;
+  EXPECT_EQ(got["service_exits"]["fusion"], "exit code 0");
+  EXPECT_EQ(got["service_exits"]["belief"], "exit code 0");
+  EXPECT_EQ(got["service_exits"]["planner"], "exit code 0");
+  if (c.mode == "mixed") {
+    EXPECT_EQ(got["transports"]["fusion"], "cyclonedds");
+    EXPECT_EQ(got["transports"]["scenario"], "fastdds");
+  }
+  // The recording equals the in-process one step by step (opinions, risk, plan, metrics, states).
+  std::ifstream rec(dir + "/out/record.jsonl");
+  ASSERT_TRUE(rec.good());
+  const auto steps = step_lines(rec);
+  ASSERT_EQ(steps.size(), want.steps.size());
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (steps[i] != want.steps[i]) {
+      ADD_FAILURE() << "record step " << i << " differs:\n  dds:        " << steps[i].dump().substr(0, 600)
+                    << "\n  in-process: " << want.steps[i].dump().substr(0, 600);
+      break;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Matrix, BftsmpcRun, testing::ValuesIn(all_cases()), case_name);
+
+TEST(BftsmpcCompare, RunsAllFiveMethodsAndWritesTheComparison) {
+  const std::string dir = test::temp_dir("e2e-compare");
+  test::Process p({test::bin("bftsmpc"), "compare", "highway", "--seed", "4", "--domain", "90", "--no-plots", "--out",
+                   dir + "/out"},
+                  dir + "/launcher.log");
+  ASSERT_TRUE(p.wait_exit(300s));
+  ASSERT_EQ(p.exit_code(), 0) << dir;
+  const json all = read_json(dir + "/out/comparison.json");
+  EXPECT_EQ(all["scenario"], "highway");
+  ASSERT_EQ(all["runs"].size(), 5u);
+  auto sc = scenario::load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/highway.yaml");
+  ASSERT_TRUE(sc.ok());
+  std::size_t i = 0;
+  for (belief::RiskMethod m : belief::all_risk_methods()) {
+    const json& run = all["runs"][i++];
+    EXPECT_EQ(run["method"], belief::to_string(m));
+    EXPECT_EQ(run["seed"], 4);
+    auto r = scenario::run_in_process(sc.value(), {m, 4, sc->planner.size_law}, nullptr);
+    ASSERT_TRUE(r.ok());
+    const json want = scenario::to_json(r.value());
+    for (const char* k : {"j_sim", "collisions", "safety_violations", "min_safety_value", "mean_speed_mps", "steps"})
+      EXPECT_EQ(run[k], want[k]) << belief::to_string(m) << " " << k;
+  }
+  std::ifstream log(dir + "/launcher.log");
+  std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("inverse_plausibility"), std::string::npos);
+  EXPECT_NE(text.find("J_sim"), std::string::npos) << "the paper-style table";
+}
+
+TEST(BftsmpcRun, RealtimeModeRunsAtTheControlRate) {
+  const std::string dir = test::temp_dir("e2e-realtime");
+  test::Process p({test::bin("bftsmpc"), "run", "highway", "--realtime", "--domain", "91", "--no-plots", "--out",
+                   dir + "/out"},
+                  dir + "/launcher.log");
+  ASSERT_TRUE(p.wait_exit(120s));
+  ASSERT_EQ(p.exit_code(), 0) << dir;
+  const json s = read_json(dir + "/out/summary.json");
+  ASSERT_TRUE(s.value("completed", false)) << s.dump(2);
+  EXPECT_EQ(s["mode"], "realtime");
+  const int steps = s["steps"].get<int>();
+  EXPECT_EQ(steps, 75);
+  // 5 Hz: the stepping loop takes at least (steps - 1) periods of wall time.
+  EXPECT_GE(s["loop_wall_s"].get<double>(), (steps - 1) * 0.2);
+  EXPECT_GE(s["reused_commands"].get<int>(), 0);
+  EXPECT_LE(s["reused_commands"].get<int>(), steps);
+}
+
+TEST(BftsmpcRun, UnknownScenarioAndBackendGiveClearErrors) {
+  const std::string dir = test::temp_dir("e2e-errors");
+  {
+    test::Process p({test::bin("bftsmpc"), "run", "no_such_scenario", "--domain", "92"}, dir + "/a.log");
+    ASSERT_TRUE(p.wait_exit(30s));
+    EXPECT_EQ(p.exit_code(), 2);
+    std::ifstream in(dir + "/a.log");
+    std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(t.find("scenario 'no_such_scenario' is neither a file nor a built-in scenario"), std::string::npos) << t;
+    EXPECT_NE(t.find("highway"), std::string::npos) << "lists the built-in ones: " << t;
+  }
+  {
+    test::Process p({test::bin("bftsmpc"), "run", "highway", "--transport-of", "planner=zenoh", "--domain", "92"},
+                    dir + "/b.log");
+    ASSERT_TRUE(p.wait_exit(30s));
+    EXPECT_EQ(p.exit_code(), 2);
+    std::ifstream in(dir + "/b.log");
+    std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(t.find("zenoh"), std::string::npos) << t;
+    EXPECT_NE(t.find("cyclonedds"), std::string::npos) << "lists the available backends: " << t;
+  }
+}
