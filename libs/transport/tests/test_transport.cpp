@@ -130,7 +130,7 @@ BFTSMPC_DOMAIN(Heartbeat, 20)
 #undef BFTSMPC_DOMAIN
 
 template <typename T>
-class EveryType : public ::testing::Test {};
+class TransportEveryType : public ::testing::Test {};
 using AllTypes = ::testing::Types<msg::ScenarioStep, msg::RunControl, msg::RunSummary, msg::EgoState,
                                   msg::TpObservation, msg::CandidateTrajectories, msg::Evidence, msg::Opinion,
                                   msg::RiskAssessment, msg::ControlCommand, msg::Heartbeat>;
@@ -142,9 +142,9 @@ class TypeNames {
     return n.substr(n.rfind(':') + 1);
   }
 };
-TYPED_TEST_SUITE(EveryType, AllTypes, TypeNames);
+TYPED_TEST_SUITE(TransportEveryType, AllTypes, TypeNames);
 
-TYPED_TEST(EveryType, RoundTripsThroughEachBackendAndAcross) {
+TYPED_TEST(TransportEveryType, RoundTripsThroughEachBackendAndAcross) {
   using T = TypeParam;
   static_assert(msg::kNumTypes == 11, "a new topic type needs a DomainOf entry and a place in AllTypes");
   const int domain = DomainOf<T>::value;
@@ -217,13 +217,13 @@ void keep_last_per_key(Backend wb, Backend rb, int domain) {
   EXPECT_TRUE(again.value().empty());
 }
 
-TEST(KeepLastPerKey, FastddsToFastdds) { keep_last_per_key(Backend::fastdds, Backend::fastdds, 22); }
-TEST(KeepLastPerKey, CycloneToCyclone) { keep_last_per_key(Backend::cyclonedds, Backend::cyclonedds, 23); }
-TEST(KeepLastPerKey, FastddsToCyclone) { keep_last_per_key(Backend::fastdds, Backend::cyclonedds, 24); }
-TEST(KeepLastPerKey, CycloneToFastdds) { keep_last_per_key(Backend::cyclonedds, Backend::fastdds, 25); }
+TEST(TransportKeepLastPerKey, FastddsToFastdds) { keep_last_per_key(Backend::fastdds, Backend::fastdds, 22); }
+TEST(TransportKeepLastPerKey, CycloneToCyclone) { keep_last_per_key(Backend::cyclonedds, Backend::cyclonedds, 23); }
+TEST(TransportKeepLastPerKey, FastddsToCyclone) { keep_last_per_key(Backend::fastdds, Backend::cyclonedds, 24); }
+TEST(TransportKeepLastPerKey, CycloneToFastdds) { keep_last_per_key(Backend::cyclonedds, Backend::fastdds, 25); }
 
 // String key (Heartbeat.service_name) across backends: instances are told apart by the string.
-TEST(KeepLastPerKey, StringKeyAcrossBackends) {
+TEST(TransportKeepLastPerKey, StringKeyAcrossBackends) {
   for (auto [wb, rb, base] : {std::tuple{Backend::fastdds, Backend::cyclonedds, "keyed/hb_fc"},
                               std::tuple{Backend::cyclonedds, Backend::fastdds, "keyed/hb_cf"}}) {
     const std::string topic = unique_topic(base);
@@ -262,7 +262,7 @@ TEST(KeepLastPerKey, StringKeyAcrossBackends) {
 // ---------------------------------------------------------------------------------------------
 // latched_command: a late-joining reader gets the last command (and only it), on every route.
 
-TEST(LatchedCommand, LateJoinerGetsTheLastCommandOnEveryRoute) {
+TEST(TransportLatchedCommand, LateJoinerGetsTheLastCommandOnEveryRoute) {
   const int domain = 27;
   for (auto [wb, rb] : {std::pair{Backend::fastdds, Backend::fastdds}, std::pair{Backend::cyclonedds, Backend::cyclonedds},
                         std::pair{Backend::fastdds, Backend::cyclonedds}, std::pair{Backend::cyclonedds, Backend::fastdds}}) {
@@ -339,16 +339,16 @@ void callback_mode(Backend wb, Backend rb, int domain) {
   EXPECT_TRUE(polled.value().empty()) << "callback mode takes the samples itself";
 }
 
-TEST(Callback, FastddsDeliversInOrderAndContainsExceptions) { callback_mode(Backend::fastdds, Backend::fastdds, 28); }
-TEST(Callback, CycloneDeliversInOrderAndContainsExceptions) {
+TEST(TransportCallback, FastddsDeliversInOrderAndContainsExceptions) { callback_mode(Backend::fastdds, Backend::fastdds, 28); }
+TEST(TransportCallback, CycloneDeliversInOrderAndContainsExceptions) {
   callback_mode(Backend::cyclonedds, Backend::cyclonedds, 29);
 }
-TEST(Callback, AcrossBackendsRunsOnABackendThread) { callback_mode(Backend::fastdds, Backend::cyclonedds, 30); }
+TEST(TransportCallback, AcrossBackendsRunsOnABackendThread) { callback_mode(Backend::fastdds, Backend::cyclonedds, 30); }
 
 // ---------------------------------------------------------------------------------------------
 // Errors
 
-TEST(Errors, UnknownBackendListsTheAvailableOnes) {
+TEST(TransportErrors, UnknownBackendListsTheAvailableOnes) {
   auto p = make_participant("zenoh", 31);
   ASSERT_FALSE(p.ok());
   const std::string& m = p.error().message;
@@ -361,7 +361,7 @@ TEST(Errors, UnknownBackendListsTheAvailableOnes) {
   EXPECT_NE(b.error().message.find("available: fastdds, cyclonedds"), std::string::npos) << b.error().message;
 }
 
-TEST(Errors, ResolveBackendPrecedenceOptionThenEnvThenDefault) {
+TEST(TransportErrors, ResolveBackendPrecedenceOptionThenEnvThenDefault) {
   EXPECT_EQ(resolve_backend(std::nullopt, nullptr).value(), Backend::fastdds);
   EXPECT_EQ(resolve_backend(std::string(""), "").value(), Backend::fastdds);
   EXPECT_EQ(resolve_backend(std::nullopt, "cyclonedds").value(), Backend::cyclonedds);
@@ -376,7 +376,7 @@ TEST(Errors, ResolveBackendPrecedenceOptionThenEnvThenDefault) {
   EXPECT_NE(bad_opt.error().message.find("--transport"), std::string::npos) << bad_opt.error().message;
 }
 
-TEST(Errors, DomainIdOutsideRangeIsRejected) {
+TEST(TransportErrors, DomainIdOutsideRangeIsRejected) {
   for (auto b : {Backend::fastdds, Backend::cyclonedds})
     for (int d : {-1, 102, 250}) {
       auto p = make_participant(b, d);
@@ -386,7 +386,7 @@ TEST(Errors, DomainIdOutsideRangeIsRejected) {
     }
 }
 
-TEST(Errors, QosProfileNames) {
+TEST(TransportErrors, QosProfileNames) {
   for (auto p : {QosProfile::state_stream, QosProfile::reliable, QosProfile::latched_command, QosProfile::keyed_latest})
     EXPECT_EQ(parse_qos_profile(to_string(p)).value(), p);
   auto bad = parse_qos_profile("fast");
@@ -422,13 +422,13 @@ void endpoint_errors(Backend b, int domain) {
   EXPECT_TRUE(same_type.ok());
 }
 
-TEST(Errors, EndpointCreationFastdds) { endpoint_errors(Backend::fastdds, 32); }
-TEST(Errors, EndpointCreationCyclone) { endpoint_errors(Backend::cyclonedds, 33); }
+TEST(TransportErrors, EndpointCreationFastdds) { endpoint_errors(Backend::fastdds, 32); }
+TEST(TransportErrors, EndpointCreationCyclone) { endpoint_errors(Backend::cyclonedds, 33); }
 
 // ---------------------------------------------------------------------------------------------
 // Status, canonical topics, lifetime
 
-TEST(Status, EndpointsListTopicsTypesMatchesAndCounters) {
+TEST(TransportStatus, EndpointsListTopicsTypesMatchesAndCounters) {
   auto f = participant(Backend::fastdds, 34, "f");
   auto c = participant(Backend::cyclonedds, 34, "c");
   auto sub = c->create_subscriber(topics::ego_state);
@@ -475,7 +475,7 @@ TEST(Status, EndpointsListTopicsTypesMatchesAndCounters) {
   EXPECT_TRUE(c->endpoints().empty()) << "destroyed endpoints leave the list";
 }
 
-TEST(Status, BestEffortReaderMatchesReliableWriterAcrossBackends) {
+TEST(TransportStatus, BestEffortReaderMatchesReliableWriterAcrossBackends) {
   auto f = participant(Backend::fastdds, 35, "f");
   auto c = participant(Backend::cyclonedds, 35, "c");
   const std::string topic = unique_topic("be/ego");
@@ -497,7 +497,7 @@ TEST(Status, BestEffortReaderMatchesReliableWriterAcrossBackends) {
       std::chrono::steady_clock::now() + kDelivery));
 }
 
-TEST(Lifetime, ParticipantMayBeDestroyedBeforeItsEndpoints) {
+TEST(TransportLifetime, ParticipantMayBeDestroyedBeforeItsEndpoints) {
   for (auto b : {Backend::fastdds, Backend::cyclonedds}) {
     auto p = participant(b, 36, "p");
     const std::string topic = unique_topic("life/ego");
@@ -514,7 +514,7 @@ TEST(Lifetime, ParticipantMayBeDestroyedBeforeItsEndpoints) {
   }
 }
 
-TEST(Topics, EveryCanonicalTopicMatchesAcrossBackends) {
+TEST(TransportTopics, EveryCanonicalTopicMatchesAcrossBackends) {
   auto f = participant(Backend::fastdds, 37, "f");
   auto c = participant(Backend::cyclonedds, 37, "c");
   auto check = [&](const auto& topic) {
