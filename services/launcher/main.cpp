@@ -10,6 +10,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -76,6 +77,7 @@ Result<pid_t> spawn(const std::vector<std::string>& argv, const std::string& log
   pid_t pid = fork();
   if (pid < 0) return make_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // the services end with the launcher, even if it is killed
     sigset_t all;
     sigemptyset(&all);
     sigaddset(&all, SIGINT);
@@ -104,6 +106,7 @@ Result<pid_t> spawn_scenario(const std::vector<std::string>& argv, const std::st
   ::dup2(STDERR_FILENO, STDOUT_FILENO);
   pid_t pid = fork();
   if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     ::close(saved);
     sigset_t all;
     sigemptyset(&all);
@@ -332,6 +335,9 @@ class Session {
   /// SIGTERM to every stage service, then wait (5 s grace, then SIGKILL). Returns their exit states.
   json stop_services() {
     json st;
+    // Signal all first so that their DDS teardowns overlap, then reap each.
+    for (auto& c : children_)
+      if (!c->exited && c->pid > 0) ::kill(c->pid, SIGTERM);
     for (auto& c : children_) {
       stop_child(*c, std::chrono::milliseconds(5000));
       st[c->name] = describe_status(c->status);

@@ -169,21 +169,15 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     rx_.erase(rx_.begin(), rx_.lower_bound(k));
   }
 
+  // Publish order = the order the stages need the data: the fusion's evidence and the tick first
+  // (the fusion starts on them), then what only the planner needs (it waits for the risk anyway).
   const int64_t t_pub = service::wall_now_ns();
-  for (const auto& tp : obs.tps) {
-    msg::CandidateTrajectories c = service::encode_candidates(tp, sc, k);
-    c.source_timestamp_ns = service::wall_now_ns();
-    if (auto st = cand_pub_->write(c); !st) return make_error("candidate_trajectories write: " + st.error().message);
-  }
   for (const auto& e : obs.evidence) {
     auto m = service::encode_evidence(e, sc, k);
     if (!m) return make_error(m.error().message);
     m->source_timestamp_ns = service::wall_now_ns();
     if (auto st = ev_pub_->write(m.value()); !st) return make_error("evidence write: " + st.error().message);
   }
-  msg::EgoState ego = service::encode_ego(obs.ego, last_command_, k, obs.time_s, sc);
-  ego.source_timestamp_ns = service::wall_now_ns();
-  if (auto st = ego_pub_->write(ego); !st) return make_error("ego_state write: " + st.error().message);
   msg::ScenarioStep tick;
   tick.source_timestamp_ns = service::wall_now_ns();
   tick.step = k;
@@ -192,21 +186,36 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   tick.total_steps = sc.simulation.steps;
   tick.run_id = run_id_;
   tick.scenario = sc.name;
-  tick.method = "";
+  tick.method = options_.method;
   for (const auto& tp : obs.tps) tick.tp_ids.push_back(static_cast<int32_t>(tp.tp));
   for (std::size_t s = 0; s < sc.evidence.size(); ++s) tick.source_ids.push_back(static_cast<int32_t>(s));
   tick.final_step = k + 1 == sc.simulation.steps;
   if (auto st = step_pub_->write(tick); !st) return make_error("scenario_step write: " + st.error().message);
+  for (const auto& tp : obs.tps) {
+    msg::CandidateTrajectories c = service::encode_candidates(tp, sc, k);
+    c.source_timestamp_ns = service::wall_now_ns();
+    if (auto st = cand_pub_->write(c); !st) return make_error("candidate_trajectories write: " + st.error().message);
+  }
+  msg::EgoState ego = service::encode_ego(obs.ego, last_command_, k, obs.time_s, sc);
+  ego.source_timestamp_ns = service::wall_now_ns();
+  if (auto st = ego_pub_->write(ego); !st) return make_error("ego_state write: " + st.error().message);
 
   const std::size_t n_tps = obs.tps.size();
   auto have_command = [&] {
     auto it = rx_.find(k);
     return it != rx_.end() && it->second.command && it->second.command->input_source_timestamp_ns == ego.source_timestamp_ns;
   };
+  // Opinions and risks made before this step was published are stale (e.g. the newest samples of an
+  // earlier run, delivered by transient-local durability to this process's late-joining readers).
+  auto fresh = [t_pub](const auto& samples) {
+    std::size_t n = 0;
+    for (const auto& [id, m] : samples) n += m.source_timestamp_ns >= t_pub ? 1 : 0;
+    return n;
+  };
   auto have_all = [&] {
     if (!have_command()) return false;
     const auto& r = rx_.at(k);
-    return r.opinions.size() >= n_tps && r.risks.size() >= n_tps;
+    return fresh(r.opinions) >= n_tps && fresh(r.risks) >= n_tps;
   };
   std::unique_lock<std::mutex> lk(mutex_);
   cv_.wait_until(lk, deadline, [&] { return have_command() || shutdown_->requested(); });
@@ -241,14 +250,14 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   for (std::size_t i = 0; i < n_tps; ++i) {
     const int tp = static_cast<int>(obs.tps[i].tp);
     scenario::TpDecision td;
-    if (auto it = r.opinions.find(tp); it != r.opinions.end()) {
+    if (auto it = r.opinions.find(tp); it != r.opinions.end() && it->second.source_timestamp_ns >= t_pub) {
       auto op = service::decode_opinion(it->second);
       if (op) {
         td.masses = op->singleton_masses();
         td.uncertainty = op->uncertainty();
       }
     }
-    if (auto it = r.risks.find(tp); it != r.risks.end()) {
+    if (auto it = r.risks.find(tp); it != r.risks.end() && it->second.source_timestamp_ns >= t_pub) {
       auto rk = service::decode_risk(it->second);
       if (rk) td.risk = rk.value();
     }
@@ -259,7 +268,7 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   t.latency_ms = ms_between(t_pub, r.command_rx_ns);
   t.solve_ms = r.command->solve_time_s * 1e3;
   t.command_hop_ms = ms_between(r.command->source_timestamp_ns, r.command_rx_ns);
-  if (r.opinions.size() >= n_tps && r.risks.size() >= n_tps) {
+  if (fresh(r.opinions) >= n_tps && fresh(r.risks) >= n_tps) {
     int64_t op_ts = 0, risk_ts = 0;
     for (const auto& [id, o] : r.opinions) op_ts = std::max(op_ts, o.source_timestamp_ns);
     for (const auto& [id, x] : r.risks) risk_ts = std::max(risk_ts, x.source_timestamp_ns);

@@ -39,6 +39,7 @@ class DdsPipeline final : public scenario::DecisionPipeline {
     bool realtime = false;
     double step_timeout_s = 10.0;
     bool progress = false;
+    std::string method;  ///< for ScenarioStep.method
   };
   /// Creates the endpoints. Errors: a publisher/subscriber could not be created.
   static Result<std::unique_ptr<DdsPipeline>> create(transport::Participant& participant,

@@ -140,6 +140,7 @@ int main(int argc, char** argv) {
   popt.realtime = rt;
   popt.step_timeout_s = cfg->step_timeout_s;
   popt.progress = progress;
+  popt.method = std::string(belief::to_string(opt.method));
   auto pipeline = scenario_service::DdsPipeline::create(part, sc.value(), run_id, popt, shutdown, *health.value());
   if (!pipeline) {
     spdlog::error("{}", pipeline.error().message);
