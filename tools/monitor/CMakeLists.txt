@@ -40,3 +40,8 @@ target_compile_options(bftsmpc-monitor PRIVATE ${BFTSMPC_WARNINGS})
 target_link_libraries(bftsmpc-monitor PRIVATE bftsmpc_monitor_core bftsmpc_transport CLI11::CLI11 Threads::Threads)
 
 add_subdirectory(tests)
+
+# Measurement behind the --qos default (docs/monitor.md): not a test.
+add_executable(bench_monitor_qos bench/qos_matrix.cpp)
+target_compile_options(bench_monitor_qos PRIVATE ${BFTSMPC_WARNINGS})
+target_link_libraries(bench_monitor_qos PRIVATE bftsmpc_transport)

@@ -126,6 +126,7 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
                                                       1e-9)
                              : nlohmann::ordered_json(nullptr);
         j["key"] = key_text(s);
+        j["history"] = s.source_timestamp_ns != 0 && s.source_timestamp_ns < self->start_ns_;
         j["data"] = s;
         std::string line = j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
         {

@@ -239,6 +239,7 @@ TEST(MonitorProcess, EchoPrintsEverySampleWithAllFields) {
         EXPECT_EQ((*j)["topic"], "bftsmpc/ego_state");
         EXPECT_EQ((*j)["type"], "bftsmpc::wire::EgoState");
         EXPECT_TRUE((*j)["latency_s"].is_number());
+        EXPECT_EQ((*j)["history"], false);
         echoed.push_back((*j)["data"].get<msg::EgoState>());  // every field present, or this throws
         return echoed.size() == sent.size();
       },
@@ -323,7 +324,7 @@ TEST(MonitorProcess, DurationEndsTheRunWithAFinalReport) {
 
 TEST(MonitorProcess, TopicsFilterAndStaleServiceFlag) {
   ChildProcess mon(monitor_args({"--transport", "fastdds", "--domain", "6", "--json", "--period", "0.2",
-                                 "--topics", "ego_state,bftsmpc/risk_assessment", "--stale-after", "0.6"}));
+                                 "--topics", "ego_state,bftsmpc/risk_assessment", "--stale-after", "1.5"}));
   auto part = participant(transport::Backend::cyclonedds, 6);
   ASSERT_TRUE(part);
   auto hb_pub = publisher(*part, topics::heartbeat);
@@ -341,7 +342,7 @@ TEST(MonitorProcess, TopicsFilterAndStaleServiceFlag) {
   EXPECT_EQ(j["topics"][0]["topic"], "bftsmpc/ego_state");
   EXPECT_EQ(j["topics"][1]["topic"], "bftsmpc/risk_assessment");
   EXPECT_EQ((*find_service(j, "test_belief"))["state"], "degraded");
-  // No more heartbeats: the service turns stale after 0.6 s.
+  // No more heartbeats: the service turns stale after 1.5 s.
   auto stale = mon.read_until(
       [&](const std::string& l) {
         auto j2 = parse(l);
@@ -349,7 +350,7 @@ TEST(MonitorProcess, TopicsFilterAndStaleServiceFlag) {
       },
       kReportTimeout);
   ASSERT_TRUE(stale) << mon.stderr_text();
-  EXPECT_GT((*find_service(*parse(*stale), "test_belief"))["age_s"].get<double>(), 0.6);
+  EXPECT_GT((*find_service(*parse(*stale), "test_belief"))["age_s"].get<double>(), 1.5);
 }
 
 TEST(MonitorProcess, TableShowsTopicsAndServices) {
