@@ -18,6 +18,7 @@ void TopicStats::record(const SampleRecord& r) {
   std::lock_guard<std::mutex> lk(mutex_);
   ++samples_;
   last_step_ = r.step;
+  if (!first_step_) first_step_ = r.step;
   last_reception_ns_ = r.reception_ns;
   ++instances_[r.key];
   // A sample stamped before the monitor started was written before we subscribed: transient-local
@@ -48,6 +49,7 @@ TopicReport TopicStats::take_report(int64_t now_ns, int32_t matched_writers, uin
   }
   t.latency_s = summarize(latencies_s_);
   t.last_step = last_step_;
+  t.first_step = first_step_;
   t.instances = instances_.size();
   t.matched_writers = matched_writers;
   t.lost = lost;
@@ -75,7 +77,8 @@ std::vector<ServiceReport> ServiceTable::report(int64_t now_ns, double stale_aft
     ServiceReport r;
     r.heartbeat = e.hb;
     r.age_s = static_cast<double>(now_ns - e.reception_ns) * 1e-9;
-    r.stale = r.age_s > stale_after_s;
+    // A service that announced "stopped" is expected to be silent: old, not stale.
+    r.stale = r.age_s > stale_after_s && e.hb.state != "stopped";
     r.heartbeats = e.count;
     out.push_back(std::move(r));
   }
@@ -137,6 +140,7 @@ nlohmann::ordered_json to_json(const Report& report) {
                         {"count", t.latency_s.count}};
     else
       o["latency_s"] = nullptr;
+    o["first_step"] = opt_json(t.first_step);
     o["last_step"] = opt_json(t.last_step);
     o["instances"] = t.instances;
     o["matched_writers"] = t.matched_writers;

@@ -119,6 +119,7 @@ struct TopicReport {
   double bytes_per_s = 0;        ///< live XCDR1 bytes in this period / period_s
   Summary latency_s;             ///< reception - source_timestamp_ns of this period's live samples
   std::optional<int64_t> last_step;
+  std::optional<int64_t> first_step;  ///< step of the first sample received (shows a late match)
   size_t instances = 0;  ///< distinct key values seen (keyed types), 1 if any sample of an unkeyed type
   int32_t matched_writers = 0;
   uint64_t lost = 0;  ///< samples lost as reported by DDS
@@ -149,7 +150,7 @@ class TopicStats {
   int64_t period_start_ns_;
   uint64_t samples_ = 0, history_ = 0, samples_period_ = 0, bytes_period_ = 0;
   std::vector<double> latencies_s_;
-  std::optional<int64_t> last_step_;
+  std::optional<int64_t> last_step_, first_step_;
   std::optional<int64_t> last_reception_ns_;
   std::map<std::string, uint64_t> instances_;
 };
@@ -160,7 +161,7 @@ class TopicStats {
 struct ServiceReport {
   msg::Heartbeat heartbeat;  ///< the newest heartbeat of the service
   double age_s = 0;          ///< now - reception of that heartbeat
-  bool stale = false;        ///< age_s > stale_after_s
+  bool stale = false;        ///< age_s > stale_after_s, and the service did not say "stopped"
   uint64_t heartbeats = 0;   ///< heartbeats received from it since start
 };
 

@@ -141,6 +141,7 @@ TEST(MonitorCore, TopicStatsRateLatencyAndHistory) {
   EXPECT_NEAR(r.latency_s.median, 5.5e-3, 1e-12);
   EXPECT_NEAR(r.latency_s.max, 10e-3, 1e-12);
   EXPECT_EQ(r.last_step, 20);
+  EXPECT_EQ(r.first_step, 3);
   EXPECT_EQ(r.instances, 2u);
   EXPECT_EQ(r.matched_writers, 2);
   EXPECT_EQ(r.lost, 1u);
@@ -174,8 +175,14 @@ TEST(MonitorCore, ServiceTableKeepsNewestHeartbeatAndFlagsStale) {
   table.update(hb, 2'000'000'000);
   hb.service_name = "belief";
   table.update(hb, 500'000'000);
-  const auto r = table.report(4'000'000'000, 3.0);
-  ASSERT_EQ(r.size(), 2u);
+  hb.service_name = "launcher";
+  hb.state = "stopped";
+  table.update(hb, 500'000'000);
+  const auto all = table.report(4'000'000'000, 3.0);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[1].heartbeat.service_name, "launcher");
+  EXPECT_FALSE(all[1].stale) << "a stopped service is silent on purpose";
+  std::vector<ServiceReport> r{all[0], all[2]};
   EXPECT_EQ(r[0].heartbeat.service_name, "belief");  // sorted by name
   EXPECT_TRUE(r[0].stale);                           // 3.5 s old
   EXPECT_DOUBLE_EQ(r[0].age_s, 3.5);
