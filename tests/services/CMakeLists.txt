@@ -13,3 +13,6 @@ foreach(t fusion belief planner scenario)
   target_include_directories(test_${t}_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(test_${t}_service bftsmpc-fusion bftsmpc-belief bftsmpc-planner bftsmpc-scenario bftsmpc)
 endforeach()
+
+bftsmpc_gtest(test_service_lib SOURCES test_service_lib.cpp LIBS bftsmpc_service TIMEOUT 60)
+target_compile_definitions(test_service_lib PRIVATE ${_svc_defs})
