@@ -387,7 +387,9 @@ void print_summary(const json& s, const Plan& p, const Options& o, const std::st
     std::cout << "  FAILED: " << s.value("reason", "") << "\n";
     return;
   }
-  std::cout << "  steps              " << s.value("steps", 0) << " in " << num(s, "wall_s", 2)
+  std::cout << "  result             " << (s.value("collisions", 0) == 0 ? "no collision" : "COLLISION")
+            << (s.value("safety_violations", 0) == 0 ? ", safety distance kept" : ", safety distance violated") << "\n"
+            << "  steps              " << s.value("steps", 0) << " in " << num(s, "wall_s", 2)
             << " s wall (services ready after " << num(s, "startup_wait_s", 2) << " s)\n"
             << "  J_sim              " << num(s, "j_sim", 1) << "   (closed-loop cost, eq. 11; lower is better)\n"
             << "  collisions         " << s.value("collisions", 0) << "\n"
@@ -396,7 +398,8 @@ void print_summary(const json& s, const Plan& p, const Options& o, const std::st
             << "  min distance       " << num(s, "min_distance_m", 2) << " m\n"
             << "  mean speed         " << num(s, "mean_speed_mps", 2) << " m/s   (progress " << num(s, "progress_m", 1)
             << " m)\n"
-            << "  degraded steps     " << s.value("degraded_steps", 0) << "\n"
+            << "  degraded steps     " << s.value("degraded_steps", 0)
+            << "   (plans that could not meet every constraint)\n"
             << "  solve time         median " << sub(s, "solve_ms", "median", 2) << " ms, p99 "
             << sub(s, "solve_ms", "p99", 2) << " ms, max " << sub(s, "solve_ms", "max", 2) << " ms\n"
             << "  step latency       median " << sub(s, "step_latency_ms", "median", 2) << " ms, p99 "
