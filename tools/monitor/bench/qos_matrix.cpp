@@ -26,8 +26,8 @@ struct Outcome {
   std::vector<size_t> received;
 };
 
-Outcome run(transport::Backend wb, transport::Backend rb, const transport::Qos& reader_qos, int trials, int domain,
-            int& topic_counter) {
+Outcome run(transport::Backend wb, transport::Backend rb, const transport::Qos& reader_qos, int trials,
+            int domain, int& topic_counter) {
   Outcome o;
   for (int t = 0; t < trials; ++t) {
     // Fresh participants per trial: the situation of a service starting next to the monitor
@@ -39,7 +39,8 @@ Outcome run(transport::Backend wb, transport::Backend rb, const transport::Qos& 
       std::exit(1);
     }
     const std::string topic = "bftsmpc_qos_matrix/t" + std::to_string(topic_counter++);
-    auto pub = (*w)->create_publisher<msg::EgoState>(topic, transport::qos_of(transport::QosProfile::reliable));
+    auto pub =
+        (*w)->create_publisher<msg::EgoState>(topic, transport::qos_of(transport::QosProfile::reliable));
     auto sub = (*r)->create_subscriber<msg::EgoState>(topic, reader_qos);
     if (!pub || !sub) {
       std::fprintf(stderr, "endpoint: %s\n", (!pub ? pub.error() : sub.error()).message.c_str());
@@ -88,7 +89,9 @@ int main(int argc, char** argv) {
                                                         {Backend::cyclonedds, Backend::fastdds},
                                                         {Backend::cyclonedds, Backend::cyclonedds}};
   int counter = 0;
-  std::printf("| reader QoS | Fast->Fast | Fast->Cyclone | Cyclone->Fast | Cyclone->Cyclone |\n|---|---|---|---|---|\n");
+  std::printf(
+      "| reader QoS | Fast->Fast | Fast->Cyclone | Cyclone->Fast | Cyclone->Cyclone "
+      "|\n|---|---|---|---|---|\n");
   for (const auto& [name, q] : qos) {
     std::printf("| %s |", name);
     for (const auto& [wb, rb] : routes) {

@@ -5,7 +5,10 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -13,10 +16,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "bftsmpc/transport/transport.hpp"
 #include "monitor.hpp"
@@ -43,22 +42,23 @@ int usage_error(const std::string& message) {
 /// Waits for SIGINT/SIGTERM (blocked in every thread) on its own thread.
 class SignalThread {
  public:
-  SignalThread(std::atomic<bool>& stop, Waker& waker) : thread_([this, &stop, &waker] {
-      sigset_t set;
-      sigemptyset(&set);
-      sigaddset(&set, SIGINT);
-      sigaddset(&set, SIGTERM);
-      const timespec poll{0, 100'000'000};
-      while (!done_.load()) {
-        const int sig = sigtimedwait(&set, nullptr, &poll);
-        if (sig == SIGINT || sig == SIGTERM) {
-          spdlog::info("signal {}: shutting down", sig);
-          stop.store(true);
-          waker.notify();
-          return;
-        }
-      }
-    }) {}
+  SignalThread(std::atomic<bool>& stop, Waker& waker)
+      : thread_([this, &stop, &waker] {
+          sigset_t set;
+          sigemptyset(&set);
+          sigaddset(&set, SIGINT);
+          sigaddset(&set, SIGTERM);
+          const timespec poll{0, 100'000'000};
+          while (!done_.load()) {
+            const int sig = sigtimedwait(&set, nullptr, &poll);
+            if (sig == SIGINT || sig == SIGTERM) {
+              spdlog::info("signal {}: shutting down", sig);
+              stop.store(true);
+              waker.notify();
+              return;
+            }
+          }
+        }) {}
   ~SignalThread() {
     done_.store(true);
     thread_.join();
@@ -100,12 +100,17 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "exit after S seconds; 0 = until SIGINT/SIGTERM");
   app.add_option("--period", period_s, "report period in seconds");
   app.add_flag("--json", json, "one JSON object per period instead of the table");
-  auto* echo_opt = app.add_option("--echo", echo, "print every sample of TOPIC as one JSON line (no reports)");
-  app.add_option("--topics", topic_list, "report only these topics (comma-separated)")->delimiter(',')->excludes(echo_opt);
-  app.add_option("--qos", qos_name, "reader QoS: canonical (default; each topic's own profile, reliable, gets the "
-                                    "transient-local history) | monitor (best effort, volatile: least impact, "
-                                    "loses samples sent right after discovery)");
-  app.add_option("--stale-after", stale_after_s, "flag a service whose last heartbeat is older than S seconds");
+  auto* echo_opt =
+      app.add_option("--echo", echo, "print every sample of TOPIC as one JSON line (no reports)");
+  app.add_option("--topics", topic_list, "report only these topics (comma-separated)")
+      ->delimiter(',')
+      ->excludes(echo_opt);
+  app.add_option("--qos", qos_name,
+                 "reader QoS: canonical (default; each topic's own profile, reliable, gets the "
+                 "transient-local history) | monitor (best effort, volatile: least impact, "
+                 "loses samples sent right after discovery)");
+  app.add_option("--stale-after", stale_after_s,
+                 "flag a service whose last heartbeat is older than S seconds");
   app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off");
   try {
     app.parse(argc, argv);
@@ -115,7 +120,8 @@ int main(int argc, char** argv) {
 
   const auto level = spdlog::level::from_str(log_level);
   if (level == spdlog::level::off && log_level != "off")
-    return usage_error("unknown --log-level '" + log_level + "' (available: trace, debug, info, warn, error, off)");
+    return usage_error("unknown --log-level '" + log_level +
+                       "' (available: trace, debug, info, warn, error, off)");
   spdlog::set_level(level);
 
   MonitorOptions options;
@@ -125,10 +131,12 @@ int main(int argc, char** argv) {
   options.backend = *backend;
   if (domain_id < transport::kMinDomainId || domain_id > transport::kMaxDomainId)
     return usage_error("bad --domain " + std::to_string(domain_id) + ": DDS domain ids are " +
-                       std::to_string(transport::kMinDomainId) + ".." + std::to_string(transport::kMaxDomainId));
+                       std::to_string(transport::kMinDomainId) + ".." +
+                       std::to_string(transport::kMaxDomainId));
   options.domain_id = domain_id;
   if (!(period_s > 0.0)) return usage_error("bad --period " + std::to_string(period_s) + ": must be > 0 s");
-  if (!(duration_s >= 0.0)) return usage_error("bad --duration " + std::to_string(duration_s) + ": must be >= 0 s");
+  if (!(duration_s >= 0.0))
+    return usage_error("bad --duration " + std::to_string(duration_s) + ": must be >= 0 s");
   if (!(stale_after_s > 0.0))
     return usage_error("bad --stale-after " + std::to_string(stale_after_s) + ": must be > 0 s");
   options.stale_after_s = stale_after_s;
@@ -159,9 +167,10 @@ int main(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(period_s));
-  const auto deadline = duration_s > 0.0 ? start + std::chrono::duration_cast<clock::duration>(
-                                                       std::chrono::duration<double>(duration_s))
-                                         : clock::time_point::max();
+  const auto deadline =
+      duration_s > 0.0
+          ? start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(duration_s))
+          : clock::time_point::max();
   auto next_report = start + period;
   const bool echo_mode = options.echo_topic.has_value();
   auto print_report = [&](bool final) {

@@ -1,9 +1,9 @@
 #include "monitor.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <type_traits>
-
-#include <spdlog/spdlog.h>
 
 #include "bftsmpc/common/clock.hpp"
 #include "bftsmpc/monitor/canonical_topics.hpp"
@@ -65,7 +65,8 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
   for (const auto& t : options.topics)
     if (std::find(canonical.begin(), canonical.end(), t) == canonical.end())
       return make_error("unknown topic '" + t + "'");
-  if (options.echo_topic && std::find(canonical.begin(), canonical.end(), *options.echo_topic) == canonical.end())
+  if (options.echo_topic &&
+      std::find(canonical.begin(), canonical.end(), *options.echo_topic) == canonical.end())
     return make_error("unknown --echo topic '" + *options.echo_topic + "'");
 
   std::unique_ptr<Monitor> m(new Monitor(options, waker));
@@ -83,8 +84,8 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
     if (failure) return;
     const std::string name(topic.name);
     const bool is_heartbeat = name == topics::heartbeat.name;
-    bool reported = options.topics.empty() || std::find(options.topics.begin(), options.topics.end(), name) !=
-                                                  options.topics.end();
+    bool reported = options.topics.empty() ||
+                    std::find(options.topics.begin(), options.topics.end(), name) != options.topics.end();
     const bool echo = options.echo_topic && *options.echo_topic == name;
     if (options.echo_topic)
       reported = echo;  // echo mode: that topic only
@@ -94,8 +95,10 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
 
     auto slot = std::make_unique<Slot>();
     slot->reported = reported;
-    slot->stats = std::make_shared<TopicStats>(name, std::string(msg::TypeTraits<T>::type_name),
-                                               std::string(transport::to_string(topic.profile)), self->start_ns_);
+    slot->stats =
+        std::make_shared<TopicStats>(name, std::string(msg::TypeTraits<T>::type_name),
+                                     std::string(transport::to_string(topic.profile)), self->start_ns_,
+                                     /*track_step_gaps=*/!is_heartbeat);
     const transport::Qos qos = options.qos == QosMode::canonical
                                    ? transport::qos_of(topic.profile)
                                    : transport::Qos{transport::Reliability::best_effort,
@@ -120,11 +123,11 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
         j["type"] = msg::TypeTraits<T>::type_name;
         j["reception_timestamp_ns"] = info.reception_timestamp_ns;
         j["dds_source_timestamp_ns"] = info.dds_source_timestamp_ns;
-        j["latency_s"] = s.source_timestamp_ns != 0
-                             ? nlohmann::ordered_json(static_cast<double>(info.reception_timestamp_ns -
-                                                                          s.source_timestamp_ns) *
-                                                      1e-9)
-                             : nlohmann::ordered_json(nullptr);
+        j["latency_s"] =
+            s.source_timestamp_ns != 0
+                ? nlohmann::ordered_json(
+                      static_cast<double>(info.reception_timestamp_ns - s.source_timestamp_ns) * 1e-9)
+                : nlohmann::ordered_json(nullptr);
         j["key"] = key_text(s);
         j["history"] = s.source_timestamp_ns != 0 && s.source_timestamp_ns < self->start_ns_;
         j["data"] = s;

@@ -1,17 +1,18 @@
 #include "monitor_core.hpp"
 
-#include <algorithm>
-
 #include <spdlog/fmt/fmt.h>
 
+#include <algorithm>
 
 namespace bftsmpc::monitor {
 
-TopicStats::TopicStats(std::string topic, std::string type_name, std::string profile, int64_t monitor_start_ns)
+TopicStats::TopicStats(std::string topic, std::string type_name, std::string profile,
+                       int64_t monitor_start_ns, bool track_step_gaps)
     : topic_(std::move(topic)),
       type_name_(std::move(type_name)),
       profile_(std::move(profile)),
       monitor_start_ns_(monitor_start_ns),
+      track_step_gaps_(track_step_gaps),
       period_start_ns_(monitor_start_ns) {}
 
 void TopicStats::record(const SampleRecord& r) {
@@ -20,7 +21,13 @@ void TopicStats::record(const SampleRecord& r) {
   last_step_ = r.step;
   if (!first_step_) first_step_ = r.step;
   last_reception_ns_ = r.reception_ns;
-  ++instances_[r.key];
+  auto [it, first_of_key] = last_step_per_key_.try_emplace(r.key, r.step);
+  if (!first_of_key) {
+    // A new run restarts at step 0 (new < old): a new baseline, not a gap.
+    if (track_step_gaps_ && it->second >= 0 && r.step > it->second + 1)
+      step_gaps_ += static_cast<uint64_t>(r.step - it->second - 1);
+    it->second = r.step;
+  }
   // A sample stamped before the monitor started was written before we subscribed: transient-local
   // history handed to a late joiner. Its "latency" is its age, and it says nothing about the rate.
   if (r.source_timestamp_ns != 0 && r.source_timestamp_ns < monitor_start_ns_) {
@@ -33,7 +40,8 @@ void TopicStats::record(const SampleRecord& r) {
     latencies_s_.push_back(static_cast<double>(r.reception_ns - r.source_timestamp_ns) * 1e-9);
 }
 
-TopicReport TopicStats::take_report(int64_t now_ns, int32_t matched_writers, uint64_t lost, uint64_t callback_errors) {
+TopicReport TopicStats::take_report(int64_t now_ns, int32_t matched_writers, uint64_t lost,
+                                    uint64_t callback_errors) {
   std::lock_guard<std::mutex> lk(mutex_);
   TopicReport t;
   t.topic = topic_;
@@ -50,7 +58,8 @@ TopicReport TopicStats::take_report(int64_t now_ns, int32_t matched_writers, uin
   t.latency_s = summarize(latencies_s_);
   t.last_step = last_step_;
   t.first_step = first_step_;
-  t.instances = instances_.size();
+  t.instances = last_step_per_key_.size();
+  t.step_gaps = step_gaps_;
   t.matched_writers = matched_writers;
   t.lost = lost;
   t.callback_errors = callback_errors;
@@ -118,10 +127,14 @@ std::string short_type_name(std::string_view dds_type_name) {
 
 nlohmann::ordered_json to_json(const Report& report) {
   nlohmann::ordered_json j;
-  j["monitor"] = {{"transport", report.transport},     {"domain_id", report.domain_id},
-                  {"qos", report.qos},                 {"unix_time_ns", report.unix_time_ns},
-                  {"elapsed_s", report.elapsed_s},     {"period_s", report.period_s},
-                  {"final", report.final},             {"stale_after_s", report.stale_after_s}};
+  j["monitor"] = {{"transport", report.transport},
+                  {"domain_id", report.domain_id},
+                  {"qos", report.qos},
+                  {"unix_time_ns", report.unix_time_ns},
+                  {"elapsed_s", report.elapsed_s},
+                  {"period_s", report.period_s},
+                  {"final", report.final},
+                  {"stale_after_s", report.stale_after_s}};
   auto topics = nlohmann::ordered_json::array();
   for (const auto& t : report.topics) {
     nlohmann::ordered_json o;
@@ -143,6 +156,7 @@ nlohmann::ordered_json to_json(const Report& report) {
     o["first_step"] = opt_json(t.first_step);
     o["last_step"] = opt_json(t.last_step);
     o["instances"] = t.instances;
+    o["step_gaps"] = t.step_gaps;
     o["matched_writers"] = t.matched_writers;
     o["lost"] = t.lost;
     o["callback_errors"] = t.callback_errors;
@@ -176,11 +190,12 @@ nlohmann::ordered_json to_json(const Report& report) {
 
 std::string render_table(const Report& report) {
   std::string out;
-  out += fmt::format("bftsmpc-monitor  {} domain {}  qos {}  t={:.1f} s  period {:.2f} s{}\n", report.transport,
-                     report.domain_id, report.qos, report.elapsed_s, report.period_s,
+  out += fmt::format("bftsmpc-monitor  {} domain {}  qos {}  t={:.1f} s  period {:.2f} s{}\n",
+                     report.transport, report.domain_id, report.qos, report.elapsed_s, report.period_s,
                      report.final ? "  (final)" : "");
-  out += fmt::format("{:<32} {:<21} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5}\n", "topic", "type",
-                     "samples", "rate_Hz", "kB/s", "lat_med", "lat_p99", "last_step", "keys", "writers", "lost");
+  out += fmt::format("{:<32} {:<21} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5} {:>5}\n", "topic",
+                     "type", "samples", "rate_Hz", "kB/s", "lat_med", "lat_p99", "last_step", "keys",
+                     "writers", "lost", "gaps");
   for (const auto& t : report.topics) {
     std::string lat_med = "-", lat_p99 = "-";
     if (t.latency_s.count > 0) {
@@ -189,25 +204,26 @@ std::string render_table(const Report& report) {
     }
     std::string samples = std::to_string(t.samples);
     if (t.history_samples > 0) samples += "h";  // part of them late-join history, see JSON
-    out += fmt::format("{:<32} {:<21} {:>8} {:>8.2f} {:>9.2f} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5}\n", t.topic,
-                       short_type_name(t.type_name), samples, t.rate_hz, t.bytes_per_s / 1e3, lat_med, lat_p99,
-                       t.last_step ? std::to_string(*t.last_step) : "-", t.instances, t.matched_writers, t.lost);
+    out += fmt::format("{:<32} {:<21} {:>8} {:>8.2f} {:>9.2f} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5} {:>5}\n",
+                       t.topic, short_type_name(t.type_name), samples, t.rate_hz, t.bytes_per_s / 1e3,
+                       lat_med, lat_p99, t.last_step ? std::to_string(*t.last_step) : "-", t.instances,
+                       t.matched_writers, t.lost, t.step_gaps);
   }
   out += fmt::format("services (bftsmpc/heartbeat, stale after {:.1f} s): {}\n", report.stale_after_s,
                      report.services.empty() ? "none seen" : std::to_string(report.services.size()));
   if (!report.services.empty()) {
-    out += fmt::format("{:<18} {:<9} {:<10} {:>7} {:>9} {:>6} {:>11}  {:<40} {}\n", "service", "state", "transport",
-                       "pid", "uptime_s", "step", "age_s", "counters", "last_error");
+    out += fmt::format("{:<18} {:<9} {:<10} {:>7} {:>9} {:>6} {:>11}  {:<40} {}\n", "service", "state",
+                       "transport", "pid", "uptime_s", "step", "age_s", "counters", "last_error");
     for (const auto& s : report.services) {
       const auto& hb = s.heartbeat;
       std::string err = hb.last_error.empty()
                             ? "-"
                             : (hb.last_error_step >= 0 ? fmt::format("[step {}] ", hb.last_error_step) : "") +
                                   one_line(hb.last_error, 80);
-      out += fmt::format("{:<18} {:<9} {:<10} {:>7} {:>9.1f} {:>6} {:>11}  {:<40} {}\n", hb.service_name, hb.state,
-                         hb.transport, hb.pid, hb.uptime_s, hb.step,
-                         fmt::format("{:.1f}{}", s.age_s, s.stale ? " STALE" : ""), one_line(counters_text(hb), 60),
-                         err);
+      out += fmt::format("{:<18} {:<9} {:<10} {:>7} {:>9.1f} {:>6} {:>11}  {:<40} {}\n", hb.service_name,
+                         hb.state, hb.transport, hb.pid, hb.uptime_s, hb.step,
+                         fmt::format("{:.1f}{}", s.age_s, s.stale ? " STALE" : ""),
+                         one_line(counters_text(hb), 60), err);
     }
   }
   return out;
@@ -216,7 +232,8 @@ std::string render_table(const Report& report) {
 Result<std::string> resolve_topic_name(std::string_view given, const std::vector<std::string>& canonical) {
   for (const auto& name : canonical) {
     if (name == given) return name;
-    if (name.size() > 8 && name.rfind("bftsmpc/", 0) == 0 && std::string_view(name).substr(8) == given) return name;
+    if (name.size() > 8 && name.rfind("bftsmpc/", 0) == 0 && std::string_view(name).substr(8) == given)
+      return name;
   }
   std::string list;
   for (const auto& name : canonical) list += (list.empty() ? "" : ", ") + name;

@@ -11,13 +11,12 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/common/stats.hpp"
@@ -39,7 +38,7 @@ struct CdrSizer {
     add(f);
   }
   template <typename N>
-    requires std::is_arithmetic_v<N>
+  requires std::is_arithmetic_v<N>
   void add(const N&) {
     align(sizeof(N) < 8 ? sizeof(N) : 8);
     offset += sizeof(N);
@@ -59,10 +58,7 @@ struct CdrSizer {
     for (const auto& x : v) add(x);
   }
   template <typename S>
-    requires(!std::is_arithmetic_v<S>)
-  void add(const S& s) {
-    msg::visit_fields(s, *this);
-  }
+  requires(!std::is_arithmetic_v<S>) void add(const S& s) { msg::visit_fields(s, *this); }
 };
 }  // namespace detail
 
@@ -109,18 +105,21 @@ struct SampleRecord {
 /// One topic's line of a report.
 struct TopicReport {
   std::string topic;
-  std::string type_name;  ///< DDS type name, e.g. "bftsmpc::wire::EgoState"
-  std::string profile;    ///< the topic's QoS profile (topics.hpp)
-  uint64_t samples = 0;   ///< since start, history included
+  std::string type_name;         ///< DDS type name, e.g. "bftsmpc::wire::EgoState"
+  std::string profile;           ///< the topic's QoS profile (topics.hpp)
+  uint64_t samples = 0;          ///< since start, history included
   uint64_t history_samples = 0;  ///< since start, written before the monitor started (late-join history)
   uint64_t samples_period = 0;   ///< live samples in this period
   double period_s = 0;
-  double rate_hz = 0;            ///< live samples_period / period_s
-  double bytes_per_s = 0;        ///< live XCDR1 bytes in this period / period_s
-  Summary latency_s;             ///< reception - source_timestamp_ns of this period's live samples
+  double rate_hz = 0;      ///< live samples_period / period_s
+  double bytes_per_s = 0;  ///< live XCDR1 bytes in this period / period_s
+  Summary latency_s;       ///< reception - source_timestamp_ns of this period's live samples
   std::optional<int64_t> last_step;
   std::optional<int64_t> first_step;  ///< step of the first sample received (shows a late match)
   size_t instances = 0;  ///< distinct key values seen (keyed types), 1 if any sample of an unkeyed type
+  /// Steps skipped between consecutive samples of one key (both steps >= 0, new > old + 1): lost,
+  /// overwritten in a keep-last history, or never published. Not tracked on the heartbeat topic.
+  uint64_t step_gaps = 0;
   int32_t matched_writers = 0;
   uint64_t lost = 0;  ///< samples lost as reported by DDS
   uint64_t callback_errors = 0;
@@ -132,8 +131,10 @@ struct TopicReport {
 class TopicStats {
  public:
   /// monitor_start_ns: samples whose source_timestamp_ns is older are late-join history and are
-  /// kept out of rate, bandwidth and latency.
-  TopicStats(std::string topic, std::string type_name, std::string profile, int64_t monitor_start_ns);
+  /// kept out of rate, bandwidth and latency. track_step_gaps: the topic has one sample per key
+  /// and step (every topic but the heartbeat).
+  TopicStats(std::string topic, std::string type_name, std::string profile, int64_t monitor_start_ns,
+             bool track_step_gaps = true);
 
   void record(const SampleRecord& r);
   /// The report of the period since the previous call (or construction) ending at now_ns; resets
@@ -147,12 +148,14 @@ class TopicStats {
   mutable std::mutex mutex_;
   std::string topic_, type_name_, profile_;
   int64_t monitor_start_ns_;
+  bool track_step_gaps_;
   int64_t period_start_ns_;
+  uint64_t step_gaps_ = 0;
   uint64_t samples_ = 0, history_ = 0, samples_period_ = 0, bytes_period_ = 0;
   std::vector<double> latencies_s_;
   std::optional<int64_t> last_step_, first_step_;
   std::optional<int64_t> last_reception_ns_;
-  std::map<std::string, uint64_t> instances_;
+  std::map<std::string, int64_t> last_step_per_key_;
 };
 
 // ---------------------------------------------------------------------------------------------

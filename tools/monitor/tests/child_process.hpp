@@ -101,7 +101,8 @@ class ChildProcess {
  private:
   /// Waits for data on the open pipes until the deadline; false at the deadline.
   bool pump(std::chrono::steady_clock::time_point deadline) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return false;
     pollfd fds[2];
     int n = 0;

@@ -18,7 +18,9 @@ using namespace bftsmpc;
 using namespace bftsmpc::monitor;
 
 template <typename S>
-concept Visitable = requires(S& s) { msg::visit_fields(s, [](std::string_view, auto&) {}); };
+concept Visitable = requires(S& s) {
+  msg::visit_fields(s, [](std::string_view, auto&) {});
+};
 
 /// Fills every field (nested structs and sequences too) with seeded random values.
 struct Filler {
@@ -29,10 +31,7 @@ struct Filler {
   }
   void fill(bool& b) { b = (rng() & 1u) != 0; }
   template <std::integral I>
-    requires(!std::same_as<I, bool>)
-  void fill(I& i) {
-    i = static_cast<I>(rng());
-  }
+  requires(!std::same_as<I, bool>) void fill(I& i) { i = static_cast<I>(rng()); }
   void fill(double& d) {
     const double scale[] = {1e-300, 1e-6, 1.0, 1e3, 1e300};
     d = std::uniform_real_distribution<double>(-1.0, 1.0)(rng) * scale[rng() % 5];
@@ -84,8 +83,9 @@ TEST(MonitorCore, JsonFieldsAreTheIdlFieldsInIdlOrder) {
   const nlohmann::ordered_json j = hb;
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"source_timestamp_ns", "step", "service_name", "state", "transport", "pid",
-                                            "uptime_s", "counters", "last_error", "last_error_step"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"source_timestamp_ns", "step", "service_name", "state", "transport",
+                                      "pid", "uptime_s", "counters", "last_error", "last_error_step"}));
   EXPECT_EQ(j["counters"][0]["name"], "solves");
   EXPECT_EQ(j["counters"][0]["value"], 3);
   EXPECT_THROW(nlohmann::json::object({{"step", 1}}).get<msg::Heartbeat>(), nlohmann::json::out_of_range);
@@ -128,7 +128,8 @@ TEST(MonitorCore, TopicStatsRateLatencyAndHistory) {
   stats.record({start - 5'000'000'000, 3, start + 1'000, 100, "tp_id=1,source_id=0"});
   for (int i = 1; i <= 10; ++i) {
     const int64_t src = start + i * 100'000'000;
-    stats.record({src, 10 + i, src + i * 1'000'000, 200, i % 2 ? "tp_id=1,source_id=0" : "tp_id=2,source_id=0"});
+    stats.record(
+        {src, 10 + i, src + i * 1'000'000, 200, i % 2 ? "tp_id=1,source_id=0" : "tp_id=2,source_id=0"});
   }
   const auto r = stats.take_report(start + 2'000'000'000, 2, 1, 0);
   EXPECT_EQ(r.samples, 11u);
@@ -155,6 +156,26 @@ TEST(MonitorCore, TopicStatsRateLatencyAndHistory) {
   EXPECT_DOUBLE_EQ(r2.rate_hz, 0.0);
   EXPECT_EQ(r2.latency_s.count, 0u);
   EXPECT_EQ(r2.last_step, 20);
+}
+
+TEST(MonitorCore, StepGapsPerKeyIgnoreNewRunsAndUntrackedTopics) {
+  TopicStats stats("bftsmpc/opinion", "bftsmpc::wire::Opinion", "keyed_latest", 0);
+  auto rec = [&](int64_t step, const char* key) { stats.record({1, step, 2, 10, key}); };
+  rec(0, "tp_id=1");
+  rec(1, "tp_id=1");
+  rec(4, "tp_id=1");  // 2 and 3 missing
+  rec(0, "tp_id=2");  // another key: its own baseline
+  rec(1, "tp_id=2");
+  rec(0, "tp_id=1");  // a new run
+  rec(1, "tp_id=1");
+  rec(1, "tp_id=1");  // a duplicate is no gap
+  EXPECT_EQ(stats.take_report(1'000'000'000, 1, 0, 0).step_gaps, 2u);
+
+  TopicStats hb("bftsmpc/heartbeat", "bftsmpc::wire::Heartbeat", "keyed_latest", 0,
+                /*track_step_gaps=*/false);
+  hb.record({1, 0, 2, 10, "service_name=planner"});
+  hb.record({1, 9, 2, 10, "service_name=planner"});
+  EXPECT_EQ(hb.take_report(1'000'000'000, 1, 0, 0).step_gaps, 0u);
 }
 
 TEST(MonitorCore, SampleWithoutSourceTimestampHasNoLatency) {
@@ -197,7 +218,8 @@ TEST(MonitorCore, ResolveTopicNameAcceptsFullAndShortNames) {
   EXPECT_EQ(*resolve_topic_name("heartbeat", names), "bftsmpc/heartbeat");
   auto bad = resolve_topic_name("ego", names);
   ASSERT_FALSE(bad.ok());
-  EXPECT_EQ(bad.error().message, "unknown topic 'ego' (canonical topics: bftsmpc/ego_state, bftsmpc/heartbeat)");
+  EXPECT_EQ(bad.error().message,
+            "unknown topic 'ego' (canonical topics: bftsmpc/ego_state, bftsmpc/heartbeat)");
 }
 
 Report sample_report() {
@@ -263,7 +285,8 @@ TEST(MonitorCore, TableRendersRowsAndFlagsStaleServices) {
   EXPECT_NE(text.find("0.25ms"), std::string::npos) << text;
   EXPECT_NE(text.find("4.2 STALE"), std::string::npos) << text;
   EXPECT_NE(text.find("solves=25 fallbacks=2"), std::string::npos) << text;
-  EXPECT_NE(text.find("[step 20] infeasible at step 20"), std::string::npos) << "newline flattened:\n" << text;
+  EXPECT_NE(text.find("[step 20] infeasible at step 20"), std::string::npos) << "newline flattened:\n"
+                                                                             << text;
   EXPECT_EQ(text.back(), '\n');
 }
 

@@ -7,10 +7,9 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "bftsmpc/common/clock.hpp"
 #include "bftsmpc/monitor/msg_json.hpp"
@@ -62,7 +61,8 @@ std::unique_ptr<transport::Participant> participant(transport::Backend backend, 
 }
 
 template <typename T>
-std::unique_ptr<transport::Publisher<T>> publisher(transport::Participant& part, const transport::Topic<T>& topic) {
+std::unique_ptr<transport::Publisher<T>> publisher(transport::Participant& part,
+                                                   const transport::Topic<T>& topic) {
   auto pub = part.create_publisher(topic);
   if (!pub) {
     ADD_FAILURE() << pub.error().message;
@@ -72,7 +72,8 @@ std::unique_ptr<transport::Publisher<T>> publisher(transport::Participant& part,
   return std::move(*pub);
 }
 
-msg::Heartbeat heartbeat(const std::string& name, const std::string& state, const std::string& transport_name) {
+msg::Heartbeat heartbeat(const std::string& name, const std::string& state,
+                         const std::string& transport_name) {
   msg::Heartbeat hb;
   hb.source_timestamp_ns = wall_now_ns();
   hb.step = 4;
@@ -89,9 +90,11 @@ msg::Heartbeat heartbeat(const std::string& name, const std::string& state, cons
 
 /// The monitor on `monitor_backend`, the test publishing on `publisher_backend`: the JSON report
 /// shows each topic's sample count, last step, instances and writer, and the heartbeat's service.
-void check_cross_backend(transport::Backend monitor_backend, transport::Backend publisher_backend, int domain) {
-  ChildProcess mon(monitor_args({"--transport", std::string(transport::to_string(monitor_backend)), "--domain",
-                                 std::to_string(domain), "--json", "--period", "0.2", "--duration", "60"}));
+void check_cross_backend(transport::Backend monitor_backend, transport::Backend publisher_backend,
+                         int domain) {
+  ChildProcess mon(
+      monitor_args({"--transport", std::string(transport::to_string(monitor_backend)), "--domain",
+                    std::to_string(domain), "--json", "--period", "0.2", "--duration", "60"}));
   auto part = participant(publisher_backend, domain);
   ASSERT_TRUE(part);
   auto step_pub = publisher(*part, topics::scenario_step);
@@ -157,6 +160,8 @@ void check_cross_backend(transport::Backend monitor_backend, transport::Backend 
   EXPECT_EQ(step["matched_writers"], 1);
   EXPECT_EQ(step["lost"], 0);
   EXPECT_EQ(step["instances"], 1);
+  EXPECT_EQ(step["step_gaps"], 0);
+  EXPECT_EQ(step["first_step"], 0);
 
   const json& ego = *find_topic(j, "bftsmpc/ego_state");
   EXPECT_EQ(ego["last_step"], kSteps - 1);
@@ -244,7 +249,8 @@ TEST(MonitorProcess, EchoPrintsEverySampleWithAllFields) {
         return echoed.size() == sent.size();
       },
       kReportTimeout);
-  ASSERT_TRUE(done) << "echoed " << echoed.size() << " of " << sent.size() << "\nstderr:\n" << mon.stderr_text();
+  ASSERT_TRUE(done) << "echoed " << echoed.size() << " of " << sent.size() << "\nstderr:\n"
+                    << mon.stderr_text();
   EXPECT_EQ(echoed, sent);  // field-for-field, doubles bit-exact through JSON
   ASSERT_NE(done->find("\"x_m\":14.345678901234567"), std::string::npos) << *done;
   mon.signal(SIGINT);
@@ -260,11 +266,13 @@ TEST(MonitorProcess, EchoPrintsEverySampleWithAllFields) {
 }
 
 TEST(MonitorProcess, UnknownEchoTopicIsAClearError) {
-  ChildProcess mon(monitor_args({"--transport", "fastdds", "--domain", "4", "--echo", "bftsmpc/no_such_topic"}));
+  ChildProcess mon(
+      monitor_args({"--transport", "fastdds", "--domain", "4", "--echo", "bftsmpc/no_such_topic"}));
   auto code = mon.wait_exit(kExitTimeout);
   ASSERT_TRUE(code);
   EXPECT_NE(*code, 0);
-  EXPECT_NE(mon.stderr_text().find("unknown topic 'bftsmpc/no_such_topic'"), std::string::npos) << mon.stderr_text();
+  EXPECT_NE(mon.stderr_text().find("unknown topic 'bftsmpc/no_such_topic'"), std::string::npos)
+      << mon.stderr_text();
   EXPECT_NE(mon.stderr_text().find("bftsmpc/heartbeat"), std::string::npos) << "lists the canonical topics";
   EXPECT_TRUE(mon.stdout_lines().empty());
 }
@@ -305,8 +313,8 @@ TEST(MonitorProcess, BadDomainIsAClearError) {
 }
 
 TEST(MonitorProcess, DurationEndsTheRunWithAFinalReport) {
-  ChildProcess mon(
-      monitor_args({"--transport", "fastdds", "--domain", "5", "--json", "--period", "0.25", "--duration", "1"}));
+  ChildProcess mon(monitor_args(
+      {"--transport", "fastdds", "--domain", "5", "--json", "--period", "0.25", "--duration", "1"}));
   auto code = mon.wait_exit(kExitTimeout);
   ASSERT_TRUE(code) << "did not exit after --duration 1";
   EXPECT_EQ(*code, 0) << mon.stderr_text();
@@ -333,7 +341,8 @@ TEST(MonitorProcess, TopicsFilterAndStaleServiceFlag) {
   auto fresh = mon.read_until(
       [&](const std::string& l) {
         auto j = parse(l);
-        return j && find_service(*j, "test_belief") && !(*find_service(*j, "test_belief"))["stale"].get<bool>();
+        return j && find_service(*j, "test_belief") &&
+               !(*find_service(*j, "test_belief"))["stale"].get<bool>();
       },
       kReportTimeout);
   ASSERT_TRUE(fresh) << mon.stderr_text();
@@ -346,7 +355,8 @@ TEST(MonitorProcess, TopicsFilterAndStaleServiceFlag) {
   auto stale = mon.read_until(
       [&](const std::string& l) {
         auto j2 = parse(l);
-        return j2 && find_service(*j2, "test_belief") && (*find_service(*j2, "test_belief"))["stale"].get<bool>();
+        return j2 && find_service(*j2, "test_belief") &&
+               (*find_service(*j2, "test_belief"))["stale"].get<bool>();
       },
       kReportTimeout);
   ASSERT_TRUE(stale) << mon.stderr_text();
@@ -366,8 +376,8 @@ TEST(MonitorProcess, TableShowsTopicsAndServices) {
   cmd.solver_status = "optimal";
   ASSERT_TRUE(cmd_pub->write(cmd).ok());
   ASSERT_TRUE(hb_pub->write(heartbeat("test_scenario", "running", "cyclonedds")).ok());
-  auto row = mon.read_until(
-      [](const std::string& l) { return l.rfind("test_scenario", 0) == 0; }, kReportTimeout);
+  auto row =
+      mon.read_until([](const std::string& l) { return l.rfind("test_scenario", 0) == 0; }, kReportTimeout);
   ASSERT_TRUE(row) << mon.stderr_text();
   EXPECT_NE(row->find("running"), std::string::npos) << *row;
   EXPECT_NE(row->find("samples_in=42 errors=1"), std::string::npos) << *row;
@@ -440,8 +450,8 @@ TEST(MonitorProcess, CanonicalQosReceivesLatchedHistory) {
   ASSERT_TRUE((*rc_pub)->write(rc).ok());
   ASSERT_TRUE((*hb_pub)->write(heartbeat("test_launcher", "running", "fastdds")).ok());
 
-  ChildProcess mon(monitor_args(
-      {"--transport", "cyclonedds", "--domain", "8", "--json", "--period", "0.2"}));  // canonical: the default
+  ChildProcess mon(monitor_args({"--transport", "cyclonedds", "--domain", "8", "--json", "--period",
+                                 "0.2"}));  // canonical: the default
   auto line = mon.read_until(
       [&](const std::string& l) {
         auto j = parse(l);
