@@ -11,6 +11,15 @@ using namespace bftsmpc::planner;
 
 namespace {
 
+// Closed-loop behaviour must not depend on how loaded the machine is: lift the wall/CPU limits
+// (they are tested on their own below).
+PlannerConfig untimed_config() {
+  PlannerConfig c;
+  c.max_cpu_time_s = 10.0;
+  c.step_time_budget_s = 10.0;
+  return c;
+}
+
 Planner make_planner(const PlannerConfig& c) {
   auto p = Planner::create(c);
   EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().message);
@@ -66,7 +75,7 @@ double ellipse_value(const PlannerConfig& c, const TrafficParticipant& tp, const
 
 TEST(Planner, NoTrafficConvergesToReferenceSpeedInLaneCentre) {
   for (Formulation f : {Formulation::single_shooting, Formulation::multiple_shooting}) {
-    PlannerConfig c;
+    PlannerConfig c = untimed_config();
     c.formulation = f;
     Planner planner = make_planner(c);
     EgoState s{0.0, 22.0, 3.2, 0.0};
@@ -83,7 +92,7 @@ TEST(Planner, NoTrafficConvergesToReferenceSpeedInLaneCentre) {
 }
 
 TEST(Planner, FormulationsReachTheSameOptimum) {
-  PlannerConfig c;
+  PlannerConfig c = untimed_config();
   c.initial_guesses = {InitialGuess::lane_keeping};
   c.tolerance = 1e-9;
   const EgoState s{0.0, 27.0, 1.75, 0.0};
@@ -103,7 +112,7 @@ TEST(Planner, FormulationsReachTheSameOptimum) {
 // Single-lane road, slower vehicle ahead: the EV must follow it and the ellipse binds.
 TEST(Planner, BindingEllipseIsRespected) {
   for (SizeLaw law : {SizeLaw::confidence_region, SizeLaw::linearized_gaussian}) {
-    PlannerConfig c;
+    PlannerConfig c = untimed_config();
     c.size_law = law;
     c.lane_centres_m = {1.75};
     c.y_min_m = 1.5;
@@ -151,7 +160,7 @@ TEST(Planner, BindingEllipseIsRespected) {
 
 // The paper's highway situation: slower TP ahead in the right lane, middle lane free.
 TEST(Planner, OvertakesSlowerVehicleWhenAdjacentLaneIsFree) {
-  PlannerConfig c;  // 3 lanes at 1.75, 5.25, 8.75; v_ref 30
+  PlannerConfig c = untimed_config();  // 3 lanes at 1.75, 5.25, 8.75; v_ref 30
   Planner planner = make_planner(c);
   EgoState s{0.0, 30.0, 1.75, 0.0};
   Eigen::Vector4d tp_state(25.0, 20.0, 1.75, 0.0);
@@ -235,7 +244,7 @@ TEST(Planner, InactiveCandidatesAreDropped) {
 }
 
 TEST(Planner, PruningDoesNotChangeThePlan) {
-  PlannerConfig c;
+  PlannerConfig c = untimed_config();
   c.initial_guesses = {InitialGuess::lane_keeping, InitialGuess::swing_left};
   std::vector<TrafficParticipant> tps;
   tps.push_back(lane_vehicle(1, Eigen::Vector4d(25.0, 20.0, 1.75, 0.0), {1.75, 5.25}, 0.85, c.horizon_steps));
@@ -280,6 +289,17 @@ TEST(Planner, ConcurrentPlannersAreSerialisedAndAgree) {
     EXPECT_NEAR(a[i], ref[i], 1e-5);  // solver tolerance: MUMPS/Ipopt state may differ in the last digits
     EXPECT_NEAR(b[i], ref[i], 1e-5);
   }
+}
+
+TEST(Planner, TinyTimeBudgetStillSolvesOnceAndCommands) {
+  PlannerConfig c;
+  c.step_time_budget_s = 1e-9;
+  Planner planner = make_planner(c);
+  const auto tp = lane_vehicle(1, Eigen::Vector4d(25.0, 20.0, 1.75, 0.0), {1.75, 5.25}, 0.85, c.horizon_steps);
+  const PlanResult r = planner.plan(EgoState{0.0, 28.0, 1.75, 0.0}, {tp});
+  expect_finite(r, c);
+  EXPECT_EQ(r.guesses_solved, 1);
+  EXPECT_NE(r.status, PlanStatus::fallback_brake) << r.reason;
 }
 
 TEST(Planner, BetaCapKeepsCertainCandidateFeasible) {
