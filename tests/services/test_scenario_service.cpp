@@ -112,3 +112,53 @@ TEST(ScenarioService, LockstepAdvancesOnlyOnTheCommandOfTheStep) {
   EXPECT_FALSE(s["completed"].get<bool>());
   EXPECT_NE(s["reason"].get<std::string>().find("interrupted"), std::string::npos) << s["reason"];
 }
+
+TEST(ScenarioService, RealtimeReusesTheLastCommandWhenThePlannerIsLate) {
+  const int domain = 58;
+  const uint32_t run_id = 778;
+  const std::string dir = test::temp_dir("scenario-realtime");
+  test::write_file(dir + "/scenario.yaml",
+                   test::service_block(domain, "fastdds") +
+                       "scenario:\n  scenario: highway\n  method: tightening\n  seed: -1\n  mode: realtime\n"
+                       "  step_timeout_s: 60\n  startup_timeout_s: 30\n  record: true\n  plots: false\n");
+  auto part = std::move(transport::make_participant("fastdds", domain).value());
+  test::Collector<msg::ScenarioStep> steps(*part, topics::scenario_step);
+  test::Collector<msg::ScenarioStep> steps2(*part, topics::scenario_step);
+  test::Collector<msg::EgoState> egos(*part, topics::ego_state);
+  test::Collector<msg::Evidence> evidence(*part, topics::evidence);
+  test::Collector<msg::CandidateTrajectories> cands(*part, topics::candidate_trajectories);
+  test::HeartbeatWatch hb(*part);
+  auto hb_pub = std::move(part->create_publisher(topics::heartbeat).value());
+  auto cmd_pub = std::move(part->create_publisher(topics::control_command).value());
+  for (const char* s : {"perception_fusion", "belief", "planner"}) ASSERT_TRUE(hb_pub->write(ready_heartbeat(s, run_id)).ok());
+  test::Process proc({test::bin("bftsmpc-scenario"), "--config", dir + "/scenario.yaml", "--out", dir + "/out",
+                      "--run-id", std::to_string(run_id), "--no-plots"},
+                     dir + "/scenario.log");
+  auto step_is = [](int64_t k) { return [k](const msg::ScenarioStep& s) { return s.step == k; }; };
+  ASSERT_TRUE(steps.wait_count(step_is(0), 1, 20s)) << dir << "/scenario.log";
+  // Nobody answers step 0: the wall clock moves the world on (5 Hz) with the last command.
+  ASSERT_TRUE(steps.wait_count(step_is(1), 1, 3s));
+  const auto t0 = steps.matching(step_is(0)).back().source_timestamp_ns;
+  const auto t1 = steps.matching(step_is(1)).back().source_timestamp_ns;
+  EXPECT_GE(t1 - t0, 150'000'000) << "step 1 only after the 0.2 s period";
+  EXPECT_TRUE(hb.wait(
+      "scenario", [](const msg::Heartbeat& h) { return test::HeartbeatWatch::counter(h, "reused_commands") >= 1; }, 5s));
+  // A timely answer to step 1 is applied (step 2's EV state carries it as the last input).
+  ASSERT_TRUE(egos.wait_count([](const msg::EgoState& e) { return e.step == 1; }, 1, 3s));
+  const msg::EgoState ego1 = egos.matching([](const msg::EgoState& e) { return e.step == 1; }).back();
+  msg::ControlCommand c;
+  c.step = 1;
+  c.ax_mps2 = -0.5;
+  c.solver_status = "optimal";
+  c.input_step = 1;
+  c.input_source_timestamp_ns = ego1.source_timestamp_ns;
+  ASSERT_TRUE(cmd_pub->write(c).ok());
+  ASSERT_TRUE(egos.wait_count([](const msg::EgoState& e) { return e.step == 2; }, 1, 3s));
+  EXPECT_EQ(egos.matching([](const msg::EgoState& e) { return e.step == 2; }).back().ax_mps2, -0.5);
+  EXPECT_EQ(proc.terminate(), 3);
+  std::ifstream in(dir + "/out/summary.json");
+  nlohmann::json s;
+  in >> s;
+  EXPECT_EQ(s["mode"], "realtime");
+  EXPECT_GE(s["reused_commands"].get<int>(), 1);
+}
