@@ -115,7 +115,7 @@ Result<std::unique_ptr<HealthReporter>> HealthReporter::create(transport::Partic
   return h;
 }
 
-HealthReporter::~HealthReporter() { stop(state_ == "stopped" ? "stopped" : "stopped"); }
+HealthReporter::~HealthReporter() { stop("stopped"); }
 
 msg::Heartbeat HealthReporter::snapshot_locked() const {
   msg::Heartbeat hb;
