@@ -1,5 +1,5 @@
 // bench_belief: transforms and combinations per second for M = 2..8 candidates (median over
-// repeats). A program, not a test: run it by hand, paste its table into docs/benchmarks/belief.md.
+// repeats). A program, not a test: run it by hand, paste its table into docs/BENCHMARKS.md ("Belief core").
 //
 // Opinion shape (fixed seed): every singleton, the M−1 adjacent pairs {θi, θi+1}, and Θ — 2M focal
 // sets, the kind of opinion a fusion of per-candidate likelihoods with a few ambiguous pairs gives.

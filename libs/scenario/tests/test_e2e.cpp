@@ -128,7 +128,7 @@ TEST(ScenarioIntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
 
 // NOT REPRODUCED with the shipped scenario (seed 1, linearized_gaussian): J_ip = 920.1 is below
 // most_likely (1604.6) and all (1326.6) but above probability (584.5), and it holds in 0 of 8
-// seed x size-law runs (docs/benchmarks/scenario.md). The assertion is the issue's, unchanged;
+// seed x size-law runs (docs/BENCHMARKS.md ("Scenario runs")). The assertion is the issue's, unchanged;
 // it is disabled rather than bent. Run it with --gtest_also_run_disabled_tests.
 TEST(ScenarioIntersectionE2E, DISABLED_InversePlausibilityCheaperThanEachComparisonMethod) {
   auto c = claim("intersection", "ip_cheapest");
