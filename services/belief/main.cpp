@@ -11,6 +11,7 @@
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/stage_main.hpp"
 
 using namespace bftsmpc;
 using namespace bftsmpc::service;
@@ -68,7 +69,8 @@ class BeliefService {
     }
     auto sc = scenario::load_scenario(rc.scenario);
     if (!sc) {
-      health_.report_error("run " + std::to_string(rc.run_id) + ": cannot load scenario: " + sc.error().message);
+      health_.report_error("run " + std::to_string(rc.run_id) +
+                           ": cannot load scenario: " + sc.error().message);
       health_.set_state("failed");
       return;
     }
@@ -112,8 +114,8 @@ class BeliefService {
     auto risk = belief::compute_risk(op.value(), method_, params_);
     if (!risk) {
       health_.add_counter("malformed_samples");
-      health_.report_error("opinion step " + std::to_string(o.step) + " tp_id " + std::to_string(o.tp_id) + ": " +
-                               risk.error().message,
+      health_.report_error("opinion step " + std::to_string(o.step) + " tp_id " + std::to_string(o.tp_id) +
+                               ": " + risk.error().message,
                            o.step);
       return;
     }
@@ -139,56 +141,12 @@ class BeliefService {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ShutdownWatcher shutdown;
-  CLI::App app{"bftsmpc-belief: fused opinion -> per-candidate risk parameters by method (DDS service)"};
-  ServiceArgs args;
-  add_service_options(app, args);
-  CLI11_PARSE(app, argc, argv);
-  auto cfg = load_config(args.config_path);
-  if (!cfg) {
-    fprintf(stderr, "bftsmpc-belief: invalid config:\n%s\n", cfg.error().message.c_str());
-    return kExitConfig;
-  }
-  if (auto st = setup_logging("belief", args.log_level.value_or(cfg->service.log_level)); !st) {
-    fprintf(stderr, "bftsmpc-belief: %s\n", st.error().message.c_str());
-    return kExitConfig;
-  }
-  auto conn = connect(cfg->service, args.transport, args.domain, "belief");
-  if (!conn) {
-    spdlog::error("{}", conn.error().message);
-    return kExitTransport;
-  }
-  auto& part = *conn->participant;
-  auto health = HealthReporter::create(part, "belief", std::string(transport::to_string(conn->backend)),
-                                       cfg->service.heartbeat_period_s);
-  auto pub = part.create_publisher(topics::risk_assessment);
-  if (!health || !pub) {
-    spdlog::error("{}", !health ? health.error().message : pub.error().message);
-    return kExitTransport;
-  }
-  BeliefService svc(cfg.value(), *health.value(), std::move(pub.value()), shutdown);
-  EventQueue queue;
-  shutdown.on_signal([&](int sig) {
-    spdlog::info("signal {}: shutting down", sig);
-    queue.wake();
-  });
-  auto rc_sub = part.create_subscriber(topics::run_control, [&](const msg::RunControl& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_run_control(m); });
-  });
-  auto op_sub = part.create_subscriber(topics::opinion, [&](const msg::Opinion& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_opinion(m); });
-  });
-  if (!rc_sub || !op_sub) {
-    spdlog::error("subscriber: {}", !rc_sub ? rc_sub.error().message : op_sub.error().message);
-    return kExitTransport;
-  }
-  spdlog::info("up on {} domain {}; waiting for run_control", transport::to_string(conn->backend), conn->domain_id);
-  health.value()->set_state("idle");
-  while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
-  health.value()->set_state("stopping");
-  rc_sub.value().reset();
-  op_sub.value().reset();
-  health.value()->stop("stopped");
-  spdlog::info("stopped");
-  return kExitOk;
+  return run_stage_service<BeliefService>(
+      argc, argv,
+      StageSpec{"bftsmpc-belief", "belief",
+                "fused opinion -> per-candidate risk parameters by method (DDS service)"},
+      load_config, topics::risk_assessment, [](auto& in) {
+        in(topics::run_control, &BeliefService::on_run_control);
+        in(topics::opinion, &BeliefService::on_opinion);
+      });
 }

@@ -4,14 +4,16 @@
 //
 //   bftsmpc-fusion --config deploy/config/fusion.yaml [--transport T] [--domain N] [--log-level L]
 
+#include <spdlog/spdlog.h>
+
 #include <map>
 #include <set>
-#include <spdlog/spdlog.h>
 
 #include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/stage_main.hpp"
 #include "fusion_core.hpp"
 
 using namespace bftsmpc;
@@ -63,7 +65,8 @@ class FusionService {
     if (run_ && rc.run_id == run_id_) return;
     auto sc = scenario::load_scenario(rc.scenario);
     if (!sc) {
-      health_.report_error("run " + std::to_string(rc.run_id) + ": cannot load scenario: " + sc.error().message);
+      health_.report_error("run " + std::to_string(rc.run_id) +
+                           ": cannot load scenario: " + sc.error().message);
       health_.set_state("failed");
       return;
     }
@@ -81,8 +84,8 @@ class FusionService {
     last_done_ = -1;
     health_.set_counter("run_id", rc.run_id);
     health_.set_counter("steps_fused", 0);
-    spdlog::info("run {}: scenario '{}' ({}), {} evidence streams per step", rc.run_id, scenario_->name, rc.scenario,
-                 run_->expected_pairs().size());
+    spdlog::info("run {}: scenario '{}' ({}), {} evidence streams per step", rc.run_id, scenario_->name,
+                 rc.scenario, run_->expected_pairs().size());
     health_.set_state("ready");
   }
 
@@ -114,7 +117,8 @@ class FusionService {
     pending_[e.step][{d->source, d->tp}] = std::move(d.value());
     while (static_cast<int>(pending_.size()) > cfg_.max_pending_steps) {
       health_.report_error("dropping incomplete step " + std::to_string(pending_.begin()->first) +
-                               " (more than max_pending_steps=" + std::to_string(cfg_.max_pending_steps) + " pending)",
+                               " (more than max_pending_steps=" + std::to_string(cfg_.max_pending_steps) +
+                               " pending)",
                            pending_.begin()->first);
       pending_.erase(pending_.begin());
     }
@@ -169,61 +173,13 @@ class FusionService {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ShutdownWatcher shutdown;  // first: blocks SIGINT/SIGTERM before DDS starts its threads
-  CLI::App app{"bftsmpc-fusion: per-source evidence -> fused opinion per TP (DDS service)"};
-  ServiceArgs args;
-  add_service_options(app, args);
-  CLI11_PARSE(app, argc, argv);
-  auto cfg = load_config(args.config_path);
-  if (!cfg) {
-    fprintf(stderr, "bftsmpc-fusion: invalid config:\n%s\n", cfg.error().message.c_str());
-    return kExitConfig;
-  }
-  if (auto st = setup_logging("perception_fusion", args.log_level.value_or(cfg->service.log_level)); !st) {
-    fprintf(stderr, "bftsmpc-fusion: %s\n", st.error().message.c_str());
-    return kExitConfig;
-  }
-  auto conn = connect(cfg->service, args.transport, args.domain, "perception_fusion");
-  if (!conn) {
-    spdlog::error("{}", conn.error().message);
-    return kExitTransport;
-  }
-  auto& part = *conn->participant;
-  auto health = HealthReporter::create(part, "perception_fusion", std::string(transport::to_string(conn->backend)),
-                                       cfg->service.heartbeat_period_s);
-  auto pub = part.create_publisher(topics::opinion);
-  if (!health || !pub) {
-    spdlog::error("{}", !health ? health.error().message : pub.error().message);
-    return kExitTransport;
-  }
-  FusionService svc(cfg.value(), *health.value(), std::move(pub.value()), shutdown);
-  EventQueue queue;
-  shutdown.on_signal([&](int sig) {
-    spdlog::info("signal {}: shutting down", sig);
-    queue.wake();
-  });
-  auto rc_sub = part.create_subscriber(topics::run_control, [&](const msg::RunControl& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_run_control(m); });
-  });
-  auto step_sub = part.create_subscriber(topics::scenario_step, [&](const msg::ScenarioStep& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_step(m); });
-  });
-  auto ev_sub = part.create_subscriber(topics::evidence, [&](const msg::Evidence& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_evidence(m); });
-  });
-  if (!rc_sub || !step_sub || !ev_sub) {
-    spdlog::error("subscriber: {}", !rc_sub ? rc_sub.error().message
-                                            : (!step_sub ? step_sub.error().message : ev_sub.error().message));
-    return kExitTransport;
-  }
-  spdlog::info("up on {} domain {}; waiting for run_control", transport::to_string(conn->backend), conn->domain_id);
-  health.value()->set_state("idle");
-  while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
-  health.value()->set_state("stopping");
-  rc_sub.value().reset();
-  step_sub.value().reset();
-  ev_sub.value().reset();
-  health.value()->stop("stopped");
-  spdlog::info("stopped");
-  return kExitOk;
+  return run_stage_service<FusionService>(
+      argc, argv,
+      StageSpec{"bftsmpc-fusion", "perception_fusion",
+                "per-source evidence -> fused opinion per TP (DDS service)"},
+      load_config, topics::opinion, [](auto& in) {
+        in(topics::run_control, &FusionService::on_run_control);
+        in(topics::scenario_step, &FusionService::on_step);
+        in(topics::evidence, &FusionService::on_evidence);
+      });
 }

@@ -6,14 +6,16 @@
 //
 //   bftsmpc-planner --config deploy/config/planner.yaml [--transport T] [--domain N] [--log-level L]
 
-#include <map>
 #include <spdlog/spdlog.h>
+
+#include <map>
 
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/stage_main.hpp"
 
 using namespace bftsmpc;
 using namespace bftsmpc::service;
@@ -74,7 +76,8 @@ class PlannerService {
     stage_.reset();
     auto sc = scenario::load_scenario(rc.scenario);
     if (!sc) {
-      health_.report_error("run " + std::to_string(rc.run_id) + ": cannot load scenario: " + sc.error().message);
+      health_.report_error("run " + std::to_string(rc.run_id) +
+                           ": cannot load scenario: " + sc.error().message);
       health_.set_state("failed");
       return;
     }
@@ -105,7 +108,8 @@ class PlannerService {
     for (int32_t t : s.tp_ids)
       if (t < 0 || static_cast<std::size_t>(t) >= scenario_->tps.size()) {
         health_.add_counter("malformed_samples");
-        health_.report_error("scenario_step " + std::to_string(s.step) + ": unknown tp_id " + std::to_string(t), s.step);
+        health_.report_error(
+            "scenario_step " + std::to_string(s.step) + ": unknown tp_id " + std::to_string(t), s.step);
         return;
       }
     if (auto* p = slot(s.step)) p->tick = s;
@@ -131,8 +135,9 @@ class PlannerService {
   void on_risk(const msg::RiskAssessment& r) {
     if (!stage_) return;
     if (r.tp_id < 0 || static_cast<std::size_t>(r.tp_id) >= scenario_->tps.size())
-      return malformed("risk_assessment step " + std::to_string(r.step) + ": unknown tp_id " + std::to_string(r.tp_id),
-                       r.step);
+      return malformed(
+          "risk_assessment step " + std::to_string(r.step) + ": unknown tp_id " + std::to_string(r.tp_id),
+          r.step);
     auto d = decode_risk(r, static_cast<int>(scenario_->tps[r.tp_id].candidates.size()));
     if (!d) return malformed(d.error().message, r.step);
     if (auto* p = slot(r.step)) p->risk[r.tp_id] = std::move(d.value());
@@ -188,18 +193,20 @@ class PlannerService {
       risk.push_back(p.risk.at(t));
     }
     planner::PlanResult pr = stage_->plan(obs, risk);
-    msg::ControlCommand c =
-        encode_command(pr, k, p.ego->second.step, p.ego->second.source_timestamp_ns, scenario_->simulation.step_s);
+    msg::ControlCommand c = encode_command(pr, k, p.ego->second.step, p.ego->second.source_timestamp_ns,
+                                           scenario_->simulation.step_s);
     c.source_timestamp_ns = wall_now_ns();
     if (auto st = pub_->write(c); !st) health_.report_error("command write: " + st.error().message, k);
     health_.add_counter("commands_out");
-    if (pr.status != planner::PlanStatus::optimal) health_.add_counter(std::string("status_") + planner::to_string(pr.status));
+    if (pr.status != planner::PlanStatus::optimal)
+      health_.add_counter(std::string("status_") + planner::to_string(pr.status));
     if (pr.solve_ms > cfg_.deadline_s * 1e3) {
       health_.add_counter("deadline_misses");
-      spdlog::warn("step {}: solve took {:.1f} ms > deadline {:.1f} ms", k, pr.solve_ms, cfg_.deadline_s * 1e3);
+      spdlog::warn("step {}: solve took {:.1f} ms > deadline {:.1f} ms", k, pr.solve_ms,
+                   cfg_.deadline_s * 1e3);
     }
-    spdlog::debug("step {}: {} in {:.2f} ms, u = ({:.3f}, {:.3f})", k, planner::to_string(pr.status), pr.solve_ms,
-                  pr.u0(0), pr.u0(1));
+    spdlog::debug("step {}: {} in {:.2f} ms, u = ({:.3f}, {:.3f})", k, planner::to_string(pr.status),
+                  pr.solve_ms, pr.u0(0), pr.u0(1));
     health_.set_state("running", k);
   }
 
@@ -217,69 +224,13 @@ class PlannerService {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ShutdownWatcher shutdown;
-  CLI::App app{"bftsmpc-planner: SMPC planner on Ipopt (DDS service)"};
-  ServiceArgs args;
-  add_service_options(app, args);
-  CLI11_PARSE(app, argc, argv);
-  auto cfg = load_config(args.config_path);
-  if (!cfg) {
-    fprintf(stderr, "bftsmpc-planner: invalid config:\n%s\n", cfg.error().message.c_str());
-    return kExitConfig;
-  }
-  if (auto st = setup_logging("planner", args.log_level.value_or(cfg->service.log_level)); !st) {
-    fprintf(stderr, "bftsmpc-planner: %s\n", st.error().message.c_str());
-    return kExitConfig;
-  }
-  auto conn = connect(cfg->service, args.transport, args.domain, "planner");
-  if (!conn) {
-    spdlog::error("{}", conn.error().message);
-    return kExitTransport;
-  }
-  auto& part = *conn->participant;
-  auto health = HealthReporter::create(part, "planner", std::string(transport::to_string(conn->backend)),
-                                       cfg->service.heartbeat_period_s);
-  auto pub = part.create_publisher(topics::control_command);
-  if (!health || !pub) {
-    spdlog::error("{}", !health ? health.error().message : pub.error().message);
-    return kExitTransport;
-  }
-  PlannerService svc(cfg.value(), *health.value(), std::move(pub.value()), shutdown);
-  EventQueue queue;
-  shutdown.on_signal([&](int sig) {
-    spdlog::info("signal {}: shutting down", sig);
-    queue.wake();
-  });
-  auto rc_sub = part.create_subscriber(topics::run_control, [&](const msg::RunControl& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_run_control(m); });
-  });
-  auto step_sub = part.create_subscriber(topics::scenario_step, [&](const msg::ScenarioStep& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_step(m); });
-  });
-  auto ego_sub = part.create_subscriber(topics::ego_state, [&](const msg::EgoState& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_ego(m); });
-  });
-  auto cand_sub = part.create_subscriber(topics::candidate_trajectories,
-                                         [&](const msg::CandidateTrajectories& m, const transport::SampleInfo&) {
-                                           queue.push([&svc, m] { svc.on_candidates(m); });
-                                         });
-  auto risk_sub = part.create_subscriber(topics::risk_assessment, [&](const msg::RiskAssessment& m, const transport::SampleInfo&) {
-    queue.push([&svc, m] { svc.on_risk(m); });
-  });
-  if (!rc_sub || !step_sub || !ego_sub || !cand_sub || !risk_sub) {
-    spdlog::error("could not create the planner's subscribers");
-    return kExitTransport;
-  }
-  spdlog::info("up on {} domain {}; waiting for run_control", transport::to_string(conn->backend), conn->domain_id);
-  health.value()->set_state("idle");
-  while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
-  health.value()->set_state("stopping");
-  rc_sub.value().reset();
-  step_sub.value().reset();
-  ego_sub.value().reset();
-  cand_sub.value().reset();
-  risk_sub.value().reset();
-  health.value()->stop("stopped");
-  spdlog::info("stopped");
-  return kExitOk;
+  return run_stage_service<PlannerService>(
+      argc, argv, StageSpec{"bftsmpc-planner", "planner", "SMPC planner on Ipopt (DDS service)"}, load_config,
+      topics::control_command, [](auto& in) {
+        in(topics::run_control, &PlannerService::on_run_control);
+        in(topics::scenario_step, &PlannerService::on_step);
+        in(topics::ego_state, &PlannerService::on_ego);
+        in(topics::candidate_trajectories, &PlannerService::on_candidates);
+        in(topics::risk_assessment, &PlannerService::on_risk);
+      });
 }
