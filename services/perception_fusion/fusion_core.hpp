@@ -1,9 +1,9 @@
 #pragma once
 // The fusion stage of the DDS pipeline: per-source evidence of one step -> one fused opinion per
-// TP. It performs exactly the calls of scenario::FusionStage::fuse (libs/scenario/pipeline.cpp),
-// in the same order, except that a measurement source's likelihood beliefs b_j arrive already
-// computed (the scenario player's sensor model makes the same belief::likelihood_beliefs call;
-// see bftsmpc/service/codec.hpp). The end-to-end tests check that the results are identical.
+// TP, through scenario::FusionStage::fuse_sources (libs/scenario/pipeline.cpp): the calls of the
+// in-process FusionStage::fuse in the same order, except that a measurement source's likelihood
+// beliefs b_j arrive already computed (the scenario player's sensor model makes the same
+// scenario::measurement_beliefs call; see bftsmpc/service/codec.hpp). The end-to-end tests check that the results are identical.
 //
 // Thread-safety: not thread-safe (one per run, used by the service's main thread).
 
@@ -15,12 +15,10 @@
 
 namespace bftsmpc::fusion_service {
 
-struct FusedTp {
-  belief::Opinion opinion;
-  double conflict = 0.0;  ///< mean pairwise degree of conflict of the fused sources (0 for one)
-  uint32_t num_sources = 0;
-};
+using FusedTp = scenario::FusedOpinion;
 
+/// scenario::FusionStage plus what the service needs around it: the (source, TP) pairs expected
+/// every step, and the ordering of samples that arrive in any order.
 class FusionCore {
  public:
   /// `scenario` must outlive the core. Errors: a perturbation config the belief library rejects.
@@ -34,11 +32,8 @@ class FusionCore {
   Result<std::vector<FusedTp>> fuse(std::vector<service::DecodedEvidence> evidence);
 
  private:
-  FusionCore() = default;
-  const scenario::Scenario* scenario_ = nullptr;
-  std::vector<std::vector<belief::PerturbationEstimator>> estimators_;  // [source][tp]
-  std::vector<std::optional<belief::Opinion>> estimate_;               // [tp]
-  std::vector<int> frame_sizes_;
+  explicit FusionCore(scenario::FusionStage stage) : stage_(std::move(stage)) {}
+  scenario::FusionStage stage_;
   std::vector<std::pair<std::size_t, std::size_t>> pairs_;
 };
 

@@ -28,7 +28,35 @@ Result<FusionStage> FusionStage::create(const Scenario& scenario) {
   return f;
 }
 
+Result<std::vector<double>> measurement_beliefs(const EvidenceSample& e, const EvidenceSource& src) {
+  const double sigma = src.likelihood_std_m;
+  return belief::likelihood_beliefs(0.0, e.candidate_offsets_m, std::span<const double>(&sigma, 1));
+}
+
 Result<std::vector<belief::Opinion>> FusionStage::fuse(const std::vector<EvidenceSample>& evidence) {
+  const Scenario& sc = *scenario_;
+  std::vector<SourceEvidence> inputs;
+  inputs.reserve(evidence.size());
+  for (const auto& e : evidence) {
+    BFTSMPC_CHECK(e.tp < sc.tps.size() && e.source < sc.evidence.size(), "tp=" << e.tp << " source=" << e.source);
+    SourceEvidence in{e.source, e.tp, e.kind, e.masses, e.uncertainty, {}};
+    if (e.kind == EvidenceKind::measurement) {
+      auto b = measurement_beliefs(e, sc.evidence[e.source]);
+      if (!b) return make_error("TP '" + sc.tps[e.tp].id + "', source '" + sc.evidence[e.source].name + "': " +
+                                b.error().message);
+      in.beliefs = std::move(b.value());
+    }
+    inputs.push_back(std::move(in));
+  }
+  auto fused = fuse_sources(inputs);
+  if (!fused) return fused.error();
+  std::vector<belief::Opinion> out;
+  out.reserve(fused->size());
+  for (auto& f : fused.value()) out.push_back(std::move(f.opinion));
+  return out;
+}
+
+Result<std::vector<FusedOpinion>> FusionStage::fuse_sources(const std::vector<SourceEvidence>& evidence) {
   const Scenario& sc = *scenario_;
   std::vector<std::vector<belief::Opinion>> per_tp(sc.tps.size());
   for (const auto& e : evidence) {
@@ -40,29 +68,33 @@ Result<std::vector<belief::Opinion>> FusionStage::fuse(const std::vector<Evidenc
       if (!op) return make_error(where + op.error().message);
       per_tp[e.tp].push_back(std::move(op.value()));
     } else {
-      std::vector<double> zeros(e.candidate_offsets_m.size(), 0.0);
-      const double sigma = src.likelihood_std_m;
-      // b_j ∝ N(z; ŷ_j, σ²) with z − ŷ_j = the offset of the measurement from candidate j's path.
-      auto b = belief::likelihood_beliefs(0.0, e.candidate_offsets_m, std::span<const double>(&sigma, 1));
-      if (!b) return make_error(where + b.error().message);
-      auto op = estimators_[e.source][e.tp].update_opinion(b.value());
+      auto op = estimators_[e.source][e.tp].update_opinion(e.beliefs);
       if (!op) return make_error(where + op.error().message);
       auto disc = belief::discount(op.value(), src.discount_rate);
       if (!disc) return make_error(where + disc.error().message);
       per_tp[e.tp].push_back(std::move(disc.value()));
     }
   }
-  std::vector<belief::Opinion> out;
+  std::vector<FusedOpinion> out;
   for (std::size_t t = 0; t < sc.tps.size(); ++t) {
     const auto& ops = per_tp[t];
     if (ops.empty()) return make_error("TP '" + sc.tps[t].id + "': no evidence this step");
     belief::Opinion fused = ops.front();
+    double conflict = 0.0;
     if (ops.size() > 1) {
       auto cbf = belief::cumulative_fusion(ops);
       if (!cbf) return make_error("TP '" + sc.tps[t].id + "': " + cbf.error().message);
       auto c2u = belief::conflict_to_uncertainty(cbf.value(), ops);
       if (!c2u) return make_error("TP '" + sc.tps[t].id + "': " + c2u.error().message);
       fused = c2u.value();
+      int pairs = 0;
+      for (std::size_t i = 0; i < ops.size(); ++i)
+        for (std::size_t j = i + 1; j < ops.size(); ++j) {
+          auto d = belief::degree_of_conflict(ops[i], ops[j]);
+          if (d) conflict += d.value();
+          ++pairs;
+        }
+      conflict /= pairs;
     }
     if (sc.fusion.time_update) {
       if (!estimate_[t]) {
@@ -75,7 +107,7 @@ Result<std::vector<belief::Opinion>> FusionStage::fuse(const std::vector<Evidenc
       fused = upd.value();
     }
     estimate_[t] = fused;
-    out.push_back(fused);
+    out.push_back({fused, conflict, static_cast<uint32_t>(ops.size())});
   }
   return out;
 }

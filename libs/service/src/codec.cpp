@@ -40,9 +40,8 @@ Result<msg::Evidence> encode_evidence(const scenario::EvidenceSample& s, const s
     e.focal_sets.push_back({belief::full_set(static_cast<int>(s.masses.size())), s.uncertainty});
     e.discount_rate = 0.0;
   } else {
-    const double sigma = src.likelihood_std_m;
     // The same call FusionStage::fuse makes (offset of the measurement from each candidate path).
-    auto b = belief::likelihood_beliefs(0.0, s.candidate_offsets_m, std::span<const double>(&sigma, 1));
+    auto b = scenario::measurement_beliefs(s, src);
     if (!b) return make_error(key_of("evidence", step, e.tp_id, e.source_id) + b.error().message);
     e.frame_size = static_cast<uint32_t>(b->size());
     for (std::size_t i = 0; i < b->size(); ++i) e.focal_sets.push_back({belief::singleton(static_cast<int>(i)), (*b)[i]});

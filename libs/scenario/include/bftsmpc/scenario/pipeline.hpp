@@ -21,12 +21,38 @@
 
 namespace bftsmpc::scenario {
 
-/// Turns the evidence samples of one step into one opinion per TP (MATH.md §2):
+/// One source's evidence about one TP at one step, after the sensor model (MATH.md §2 step 1):
+/// a scripted profile's singleton masses and μ, or a measurement source's likelihood beliefs.
+/// This is what crosses the wire between the scenario player and the fusion service.
+struct SourceEvidence {
+  std::size_t source = 0;
+  std::size_t tp = 0;
+  EvidenceKind kind = EvidenceKind::scripted;
+  std::vector<double> masses;   ///< scripted: singleton masses, candidate order
+  double uncertainty = 0.0;     ///< scripted: μ
+  std::vector<double> beliefs;  ///< measurement: likelihood beliefs b_j (Σ = 1)
+};
+
+/// The fused opinion of one TP at one step.
+struct FusedOpinion {
+  belief::Opinion opinion;
+  double conflict = 0.0;  ///< mean pairwise degree of conflict of the fused sources (0 for one)
+  uint32_t num_sources = 0;
+};
+
+/// Likelihood beliefs of a measurement sample: b_j ∝ N(z; ŷ_j, σ²) with z − ŷ_j = the offset of
+/// the measurement from candidate j's path and σ = the source's likelihood_std_m.
+/// Errors: as belief::likelihood_beliefs (names the offending offset).
+Result<std::vector<double>> measurement_beliefs(const EvidenceSample& sample, const EvidenceSource& source);
+
+/// Turns the evidence of one step into one opinion per TP (MATH.md §2):
 ///  - scripted sample: the opinion as given;
 ///  - measurement sample: likelihood beliefs from the candidate offsets (σ = likelihood_std_m),
 ///    perturbation uncertainty over the source's window, Shafer discounting by discount_rate;
 ///  - several sources about one TP: cumulative belief fusion, then conflict → uncertainty;
 ///  - with fusion.time_update: WBF of the previous estimate with the fused one (from ω0).
+/// The in-process pipeline calls fuse(); the fusion service, which receives the likelihood
+/// beliefs over DDS, calls fuse_sources() — the same computation from step 2 on.
 class FusionStage {
  public:
   /// Errors: a perturbation config the belief library rejects (names the source).
@@ -34,6 +60,9 @@ class FusionStage {
   /// One opinion per TP, in TP order. Errors: a sample the belief library rejects (names the TP
   /// and source); a TP without any sample this step.
   Result<std::vector<belief::Opinion>> fuse(const std::vector<EvidenceSample>& evidence);
+  /// Steps 2–5 on evidence whose likelihood beliefs are already computed, in the order of
+  /// World::observe (by source, then TP). One result per TP, in TP order. Errors: as fuse().
+  Result<std::vector<FusedOpinion>> fuse_sources(const std::vector<SourceEvidence>& evidence);
 
  private:
   FusionStage() = default;

@@ -41,15 +41,9 @@ namespace bftsmpc::service {
 Result<msg::Evidence> encode_evidence(const scenario::EvidenceSample& sample, const scenario::Scenario& scenario,
                                       int64_t step);
 
-/// A decoded evidence sample: scripted → masses + uncertainty; measurement → beliefs.
-struct DecodedEvidence {
-  std::size_t source = 0;
-  std::size_t tp = 0;
-  scenario::EvidenceKind kind = scenario::EvidenceKind::scripted;
-  std::vector<double> masses;   ///< scripted: singleton masses, candidate order
-  double uncertainty = 0.0;     ///< scripted: μ
-  std::vector<double> beliefs;  ///< measurement: likelihood beliefs b_j
-};
+/// A decoded evidence sample: scripted → masses + uncertainty; measurement → beliefs; exactly
+/// the input of scenario::FusionStage::fuse_sources.
+using DecodedEvidence = scenario::SourceEvidence;
 /// Errors: tp_id / source_id unknown to the scenario, frame_size differing from the TP's candidate
 /// count, focal sets not as the convention above, a non-finite or negative mass, a
 /// discount_rate differing from the source's.
