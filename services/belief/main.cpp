@@ -46,40 +46,13 @@ class BeliefService {
       : cfg_(cfg), health_(health), pub_(std::move(pub)), shutdown_(shutdown) {}
 
   void on_run_control(const msg::RunControl& rc) {
-    if (rc.command == "shutdown") {
-      shutdown_.request();
-      return;
-    }
-    if (rc.command == "stop") {
-      if (active_ && rc.run_id == run_id_) health_.set_state("ready");
-      return;
-    }
-    if (rc.command != "start") {
-      health_.report_error("run_control: unknown command '" + rc.command + "'", rc.step);
-      return;
-    }
-    if (active_ && rc.run_id == run_id_) return;
-    active_ = false;
+    auto sc = begin_run(rc, active_, run_id_, health_, shutdown_, [this] { active_ = false; });
+    if (!sc) return;
     const std::string name = cfg_.method == "from_run" ? rc.method : cfg_.method;
     auto m = belief::parse_risk_method(name);
-    if (!m) {
-      health_.report_error("run " + std::to_string(rc.run_id) + ": " + m.error().message);
-      health_.set_state("failed");
-      return;
-    }
-    auto sc = scenario::load_scenario(rc.scenario);
-    if (!sc) {
-      health_.report_error("run " + std::to_string(rc.run_id) +
-                           ": cannot load scenario: " + sc.error().message);
-      health_.set_state("failed");
-      return;
-    }
-    params_ = scenario::risk_params(sc.value());
-    if (auto st = params_.validate(); !st) {
-      health_.report_error("run " + std::to_string(rc.run_id) + ": " + st.error().message);
-      health_.set_state("failed");
-      return;
-    }
+    if (!m) return fail_run(health_, rc.run_id, m.error().message);
+    params_ = scenario::risk_params(*sc);
+    if (auto st = params_.validate(); !st) return fail_run(health_, rc.run_id, st.error().message);
     method_ = m.value();
     candidates_.clear();
     for (const auto& tp : sc->tps) candidates_.push_back(static_cast<int>(tp.candidates.size()));

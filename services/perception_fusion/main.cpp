@@ -46,37 +46,11 @@ class FusionService {
       : cfg_(cfg), health_(health), pub_(std::move(pub)), shutdown_(shutdown) {}
 
   void on_run_control(const msg::RunControl& rc) {
-    if (rc.command == "shutdown") {
-      spdlog::info("shutdown requested by run_control (run {})", rc.run_id);
-      shutdown_.request();
-      return;
-    }
-    if (rc.command == "stop") {
-      if (run_ && rc.run_id == run_id_) {
-        spdlog::info("run {} stopped", rc.run_id);
-        health_.set_state("ready");
-      }
-      return;
-    }
-    if (rc.command != "start") {
-      health_.report_error("run_control: unknown command '" + rc.command + "'", rc.step);
-      return;
-    }
-    if (run_ && rc.run_id == run_id_) return;
-    auto sc = scenario::load_scenario(rc.scenario);
-    if (!sc) {
-      health_.report_error("run " + std::to_string(rc.run_id) +
-                           ": cannot load scenario: " + sc.error().message);
-      health_.set_state("failed");
-      return;
-    }
-    scenario_ = std::make_unique<scenario::Scenario>(std::move(sc.value()));
+    auto sc = begin_run(rc, run_ != nullptr, run_id_, health_, shutdown_, [this] { run_.reset(); });
+    if (!sc) return;
+    scenario_ = std::make_unique<scenario::Scenario>(std::move(*sc));
     auto core = fusion_service::FusionCore::create(*scenario_);
-    if (!core) {
-      health_.report_error("run " + std::to_string(rc.run_id) + ": " + core.error().message);
-      health_.set_state("failed");
-      return;
-    }
+    if (!core) return fail_run(health_, rc.run_id, core.error().message);
     run_ = std::make_unique<fusion_service::FusionCore>(std::move(core.value()));
     run_id_ = rc.run_id;
     pending_.clear();

@@ -60,36 +60,13 @@ class PlannerService {
       : cfg_(cfg), health_(health), pub_(std::move(pub)), shutdown_(shutdown) {}
 
   void on_run_control(const msg::RunControl& rc) {
-    if (rc.command == "shutdown") {
-      shutdown_.request();
-      return;
-    }
-    if (rc.command == "stop") {
-      if (stage_ && rc.run_id == run_id_) health_.set_state("ready");
-      return;
-    }
-    if (rc.command != "start") {
-      health_.report_error("run_control: unknown command '" + rc.command + "'", rc.step);
-      return;
-    }
-    if (stage_ && rc.run_id == run_id_) return;
-    stage_.reset();
-    auto sc = scenario::load_scenario(rc.scenario);
-    if (!sc) {
-      health_.report_error("run " + std::to_string(rc.run_id) +
-                           ": cannot load scenario: " + sc.error().message);
-      health_.set_state("failed");
-      return;
-    }
-    scenario_ = std::make_unique<scenario::Scenario>(std::move(sc.value()));
+    auto sc = begin_run(rc, stage_ != nullptr, run_id_, health_, shutdown_, [this] { stage_.reset(); });
+    if (!sc) return;
+    scenario_ = std::make_unique<scenario::Scenario>(std::move(*sc));
     scenario::SizeLaw law = scenario_->planner.size_law;
     if (cfg_.size_law != "scenario") law = scenario::parse_size_law(cfg_.size_law).value();
     auto stage = scenario::PlanningStage::create(*scenario_, law);
-    if (!stage) {
-      health_.report_error("run " + std::to_string(rc.run_id) + ": " + stage.error().message);
-      health_.set_state("failed");
-      return;
-    }
+    if (!stage) return fail_run(health_, rc.run_id, stage.error().message);
     stage_ = std::make_unique<scenario::PlanningStage>(std::move(stage.value()));
     run_id_ = rc.run_id;
     pending_.clear();

@@ -21,9 +21,12 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "bftsmpc/common/result.hpp"
+#include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/transport/topics.hpp"
@@ -39,6 +42,47 @@ struct StageSpec {
   /// One line for --help.
   const char* description;
 };
+
+/// Reports that run `run_id` could not be set up and sets the service state to "failed".
+inline void fail_run(HealthReporter& health, uint32_t run_id, const std::string& message) {
+  health.report_error("run " + std::to_string(run_id) + ": " + message);
+  health.set_state("failed");
+}
+
+/// The part of on_run_control every stage service shares: "shutdown" requests the shutdown;
+/// "stop" of the loaded run sets the state "ready"; an unknown command is reported on the
+/// heartbeat; a "start" of the run already loaded (`loaded` and the same run id: transient-local
+/// history re-delivers it) is ignored. A "start" of another run calls `unload` (the previous run
+/// is dropped), then loads the run's scenario file: returns it for the caller to build its stage,
+/// or reports the failure (fail_run) and returns nullopt. nullopt in every handled case.
+inline std::optional<scenario::Scenario> begin_run(const msg::RunControl& rc, bool loaded, uint32_t loaded_run_id,
+                                                   HealthReporter& health, ShutdownWatcher& shutdown,
+                                                   const std::function<void()>& unload) {
+  if (rc.command == "shutdown") {
+    spdlog::info("shutdown requested by run_control (run {})", rc.run_id);
+    shutdown.request();
+    return std::nullopt;
+  }
+  if (rc.command == "stop") {
+    if (loaded && rc.run_id == loaded_run_id) {
+      spdlog::info("run {} stopped", rc.run_id);
+      health.set_state("ready");
+    }
+    return std::nullopt;
+  }
+  if (rc.command != "start") {
+    health.report_error("run_control: unknown command '" + rc.command + "'", rc.step);
+    return std::nullopt;
+  }
+  if (loaded && rc.run_id == loaded_run_id) return std::nullopt;
+  unload();
+  auto sc = scenario::load_scenario(rc.scenario);
+  if (!sc) {
+    fail_run(health, rc.run_id, "cannot load scenario: " + sc.error().message);
+    return std::nullopt;
+  }
+  return std::move(sc.value());
+}
 
 /// Registers the inputs of a stage service; handed to the `wire` callback of run_stage_service.
 template <typename Service>
