@@ -59,6 +59,25 @@ class EndpointRegistry {
 std::shared_ptr<EndpointState> make_state(EndpointKind kind, std::string_view topic, msg::TypeId type,
                                           const Qos& qos);
 
+/// The endpoint creation both backends share: validate the name and QoS, claim the topic for the
+/// type, get the backend topic, make the endpoint state, let the backend create its entity
+/// (`Impl::create(topic, qos)`), register it. `Core` has `registry` and `topic(type, name)`;
+/// `Impl` is constructed as Impl(core, type, topic name, state, extra...).
+template <typename Base, typename Impl, typename Core, typename... Extra>
+Result<std::unique_ptr<Base>> create_endpoint(Backend backend, EndpointKind kind, const std::shared_ptr<Core>& core,
+                                              msg::TypeId type, std::string_view topic, const Qos& qos,
+                                              Extra&&... extra) {
+  if (auto v = validate_endpoint(backend, topic, qos); !v.ok()) return v.error();
+  if (auto c = core->registry.claim_topic(backend, topic, type); !c.ok()) return c.error();
+  auto t = core->topic(type, topic);
+  if (!t.ok()) return t.error();
+  auto st = make_state(kind, topic, type, qos);
+  auto e = std::make_unique<Impl>(core, type, std::string(topic), st, std::forward<Extra>(extra)...);
+  if (auto s = e->create(t.value(), qos); !s.ok()) return s.error();
+  core->registry.add(st);
+  return std::unique_ptr<Base>(std::move(e));
+}
+
 Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, const ParticipantOptions& options);
 Result<std::unique_ptr<Participant>> make_cyclone_participant(int domain_id, const ParticipantOptions& options);
 

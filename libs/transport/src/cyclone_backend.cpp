@@ -214,28 +214,13 @@ class CycParticipant final : public Participant {
 
   Result<std::unique_ptr<WriterImpl>> create_writer(msg::TypeId type, std::string_view topic,
                                                     const Qos& qos) override {
-    if (auto v = validate_endpoint(Backend::cyclonedds, topic, qos); !v.ok()) return v.error();
-    if (auto c = core_->registry.claim_topic(Backend::cyclonedds, topic, type); !c.ok()) return c.error();
-    auto t = core_->topic(type, topic);
-    if (!t.ok()) return t.error();
-    auto st = make_state(EndpointKind::publisher, topic, type, qos);
-    auto w = std::make_unique<CycWriter>(core_, type, std::string(topic), st);
-    if (auto s = w->create(t.value(), qos); !s.ok()) return s.error();
-    core_->registry.add(st);
-    return std::unique_ptr<WriterImpl>(std::move(w));
+    return create_endpoint<WriterImpl, CycWriter>(Backend::cyclonedds, EndpointKind::publisher, core_, type, topic, qos);
   }
 
   Result<std::unique_ptr<ReaderImpl>> create_reader(msg::TypeId type, std::string_view topic, const Qos& qos,
                                                     DataCallback on_data) override {
-    if (auto v = validate_endpoint(Backend::cyclonedds, topic, qos); !v.ok()) return v.error();
-    if (auto c = core_->registry.claim_topic(Backend::cyclonedds, topic, type); !c.ok()) return c.error();
-    auto t = core_->topic(type, topic);
-    if (!t.ok()) return t.error();
-    auto st = make_state(EndpointKind::subscriber, topic, type, qos);
-    auto r = std::make_unique<CycReader>(core_, type, std::string(topic), st, std::move(on_data));
-    if (auto s = r->create(t.value(), qos); !s.ok()) return s.error();
-    core_->registry.add(st);
-    return std::unique_ptr<ReaderImpl>(std::move(r));
+    return create_endpoint<ReaderImpl, CycReader>(Backend::cyclonedds, EndpointKind::subscriber, core_, type, topic, qos,
+                                            std::move(on_data));
   }
 
  private:

@@ -253,28 +253,13 @@ class FastParticipant final : public Participant {
 
   Result<std::unique_ptr<WriterImpl>> create_writer(msg::TypeId type, std::string_view topic,
                                                     const Qos& qos) override {
-    if (auto v = validate_endpoint(Backend::fastdds, topic, qos); !v.ok()) return v.error();
-    if (auto c = core_->registry.claim_topic(Backend::fastdds, topic, type); !c.ok()) return c.error();
-    auto t = core_->topic(type, topic);
-    if (!t.ok()) return t.error();
-    auto st = make_state(EndpointKind::publisher, topic, type, qos);
-    auto w = std::make_unique<FastWriter>(core_, type, std::string(topic), st);
-    if (auto s = w->create(t.value(), qos); !s.ok()) return s.error();
-    core_->registry.add(st);
-    return std::unique_ptr<WriterImpl>(std::move(w));
+    return create_endpoint<WriterImpl, FastWriter>(Backend::fastdds, EndpointKind::publisher, core_, type, topic, qos);
   }
 
   Result<std::unique_ptr<ReaderImpl>> create_reader(msg::TypeId type, std::string_view topic, const Qos& qos,
                                                     DataCallback on_data) override {
-    if (auto v = validate_endpoint(Backend::fastdds, topic, qos); !v.ok()) return v.error();
-    if (auto c = core_->registry.claim_topic(Backend::fastdds, topic, type); !c.ok()) return c.error();
-    auto t = core_->topic(type, topic);
-    if (!t.ok()) return t.error();
-    auto st = make_state(EndpointKind::subscriber, topic, type, qos);
-    auto r = std::make_unique<FastReader>(core_, type, std::string(topic), st, std::move(on_data));
-    if (auto s = r->create(t.value(), qos); !s.ok()) return s.error();
-    core_->registry.add(st);
-    return std::unique_ptr<ReaderImpl>(std::move(r));
+    return create_endpoint<ReaderImpl, FastReader>(Backend::fastdds, EndpointKind::subscriber, core_, type, topic, qos,
+                                            std::move(on_data));
   }
 
  private:
