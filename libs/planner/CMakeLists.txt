@@ -15,6 +15,12 @@ bftsmpc_gtest(test_planner
   TIMEOUT 120)
 target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
+# Degraded-step safety (collision constraints cannot all be met), public API only.
+bftsmpc_gtest(test_planner_degraded
+  SOURCES tests/test_degraded_safety.cpp
+  LIBS bftsmpc_planner
+  TIMEOUT 120)
+
 add_executable(bench_planner bench/bench_planner.cpp)
 target_compile_options(bench_planner PRIVATE ${BFTSMPC_WARNINGS})
 target_link_libraries(bench_planner PRIVATE bftsmpc_planner nlohmann_json::nlohmann_json CLI11::CLI11)

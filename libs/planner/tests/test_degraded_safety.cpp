@@ -1,0 +1,270 @@
+// Degraded-step safety of the planner through its public API: situations in which the collision
+// constraints cannot all be met, and what a safety engineer expects of the command then.
+//
+// Every situation runs with the default PlannerConfig and with the linearized_gaussian size law
+// (otherwise default), and checks on the first step (cold start) and, for (a) and (b), on a short
+// closed loop of up to 4 steps (warm start, the EV applies u0, the TPs move as predicted):
+//  - status is degraded_soft or fallback_brake (not optimal / degraded_acceptable) on the first
+//    step of a situation that is infeasible by construction; a later step that reports the
+//    constraints met must have max_violation <= violation_tolerance;
+//  - the command and the planned trajectory are finite, the command within the input bounds;
+//  - in every degraded step, the EV does not accelerate toward the obstacle that is ahead in its
+//    path: a_x <= 0 (the obstacle is ahead in the EV's lane by construction);
+//  - in every degraded step, the planned first step does not reduce the centre distance to the obstacle's predicted
+//    position at k = 1 faster than full braking would (a_x = ax_min, a_y = 0), tolerance 1 cm.
+// Deterministic: no random numbers, no sleeps; the scenarios are fixed numbers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bftsmpc/planner/planner.hpp"
+#include "bftsmpc/planner/prediction.hpp"
+
+using namespace bftsmpc::planner;
+
+namespace {
+
+constexpr double kDistanceToleranceM = 0.01;
+
+Planner make_planner(const PlannerConfig& c) {
+  auto p = Planner::create(c);
+  EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().message);
+  return std::move(p).value();
+}
+
+PlannerConfig config_for(SizeLaw law) {
+  PlannerConfig c;  // defaults (incl. time limits), only the size law varies
+  c.size_law = law;
+  return c;
+}
+
+EgoState step(const EgoState& s, const Eigen::Vector2d& u, double t) {
+  return {s.x_m + t * s.vx_mps + 0.5 * t * t * u(0), s.vx_mps + t * u(0), s.y_m + t * s.vy_mps + 0.5 * t * t * u(1),
+          s.vy_mps + t * u(1)};
+}
+
+TrafficParticipant vehicle_to_lane(int id, const Eigen::Vector4d& state, double target_y, double beta, int n, double t) {
+  TrafficParticipant tp;
+  tp.id = id;
+  tp.type = TpType::vehicle;
+  tp.length_m = 5.0;
+  tp.width_m = 2.0;
+  TpCandidate c;
+  c.prediction = predict_lane_candidate(state, TpType::vehicle, target_y, state(1), t, n);
+  c.risk.beta = beta;
+  tp.candidates.push_back(c);
+  return tp;
+}
+
+// Pedestrian walking across the road (constant lateral speed, no longitudinal motion).
+TrafficParticipant crossing_pedestrian(int id, const Eigen::Vector4d& state, double beta, int n, double t) {
+  TrafficParticipant tp;
+  tp.id = id;
+  tp.type = TpType::pedestrian;
+  tp.length_m = 0.6;
+  tp.width_m = 0.6;
+  std::vector<Eigen::Vector4d> ref;
+  for (int k = 0; k < n; ++k) ref.emplace_back(state(0), 0.0, state(2) + state(3) * k * t, state(3));
+  TpCandidate c;
+  c.prediction = predict_along_reference(state, ref, {}, default_noise_model(TpType::pedestrian), default_feedback_gain(),
+                                         t, n);
+  c.risk.beta = beta;
+  tp.candidates.push_back(c);
+  return tp;
+}
+
+std::string describe(const PlanResult& r, const Eigen::Vector2d& obstacle_k1) {
+  std::ostringstream o;
+  o << "status=" << to_string(r.status) << " reason='" << r.reason << "' u0=(" << r.u0(0) << ", " << r.u0(1)
+    << ") max_violation=" << r.max_violation << " winning_guess=" << to_string(r.winning_guess) << " states:";
+  for (size_t k = 0; k < r.states.size() && k < 4; ++k)
+    o << " [" << r.states[k].x_m << ", " << r.states[k].vx_mps << ", " << r.states[k].y_m << ", " << r.states[k].vy_mps
+      << "]";
+  o << " obstacle@k1=(" << obstacle_k1(0) << ", " << obstacle_k1(1) << ")";
+  return o.str();
+}
+
+bool is_degraded(PlanStatus s) { return s == PlanStatus::degraded_soft || s == PlanStatus::fallback_brake; }
+
+// The safety checks of one step. obstacle = the TP (candidate 0) that is ahead in the EV's path.
+// require_degraded: the situation is known to be infeasible this step (asserted on the first step).
+// The a_x and distance checks apply to every degraded step; a step that meets the constraints
+// (optimal / degraded_acceptable) must have max_violation <= violation_tolerance instead.
+void expect_safe_degraded_step(const PlannerConfig& c, const EgoState& ev, const TrafficParticipant& obstacle,
+                               const PlanResult& r, bool require_degraded, const std::string& where) {
+  const Eigen::Vector2d ob1 = obstacle.candidates[0].prediction.positions_m[0];
+  const std::string info = where + ": " + describe(r, ob1);
+  if (require_degraded) {
+    EXPECT_TRUE(is_degraded(r.status)) << info;
+  }
+  ASSERT_TRUE(r.u0.allFinite()) << info;
+  EXPECT_GE(r.u0(0), c.ax_min_mps2 - 1e-9) << info;
+  EXPECT_LE(r.u0(0), c.ax_max_mps2 + 1e-9) << info;
+  EXPECT_GE(r.u0(1), c.ay_min_mps2 - 1e-9) << info;
+  EXPECT_LE(r.u0(1), c.ay_max_mps2 + 1e-9) << info;
+  ASSERT_EQ(r.states.size(), static_cast<size_t>(c.horizon_steps + 1)) << info;
+  ASSERT_EQ(r.inputs.size(), static_cast<size_t>(c.horizon_steps)) << info;
+  for (const auto& s : r.states) EXPECT_TRUE(s.as_vector().allFinite()) << info;
+  for (const auto& u : r.inputs) EXPECT_TRUE(u.allFinite()) << info;
+  EXPECT_TRUE(std::isfinite(r.cost)) << info;
+  EXPECT_TRUE(std::isfinite(r.max_violation)) << info;
+
+  if (!is_degraded(r.status)) {
+    EXPECT_LE(r.max_violation, c.violation_tolerance) << info;
+    return;
+  }
+  // Obstacle ahead in the path: no acceleration toward it.
+  EXPECT_LE(r.u0(0), 1e-9) << info;
+
+  // First planned step vs full braking (lateral input 0), distance to the obstacle at k = 1.
+  const EgoState brake = step(ev, Eigen::Vector2d(c.ax_min_mps2, 0.0), c.sample_time_s);
+  const double d_brake = (Eigen::Vector2d(brake.x_m, brake.y_m) - ob1).norm();
+  const double d_plan = (Eigen::Vector2d(r.states[1].x_m, r.states[1].y_m) - ob1).norm();
+  EXPECT_GE(d_plan, d_brake - kDistanceToleranceM) << info << " d_plan_k1=" << d_plan << " d_brake_k1=" << d_brake;
+}
+
+
+// (a) A slow vehicle (10 m/s) cuts in `gap` m ahead of the EV (25 m/s) into the middle lane; both
+// adjacent lanes are blocked by vehicles level with, ahead of and behind the EV at its speed.
+// Unavoidable: the gap closes at 15 m/s and full braking cannot stay out of the ellipse.
+void run_cut_in(SizeLaw law, double gap) {
+  const PlannerConfig c = config_for(law);
+  const PlanReference ref = default_reference(c);
+  Planner planner = make_planner(c);
+  EgoState ev{0.0, 25.0, 5.25, 0.0};
+  Eigen::Vector4d cut_in(gap, 10.0, 6.2, -1.0);  // already half in the EV's lane, moving in
+  std::vector<Eigen::Vector4d> blockers = {{0.0, 25.0, 1.75, 0.0}, {-8.0, 25.0, 1.75, 0.0}, {8.0, 25.0, 1.75, 0.0},
+                                           {0.0, 25.0, 8.75, 0.0}, {-8.0, 25.0, 8.75, 0.0}, {8.0, 25.0, 8.75, 0.0}};
+  for (int i = 0; i < 4 && cut_in(0) > ev.x_m; ++i) {
+    std::vector<TrafficParticipant> tps;
+    tps.push_back(vehicle_to_lane(1, cut_in, 5.25, 0.9, c.horizon_steps, c.sample_time_s));
+    for (size_t b = 0; b < blockers.size(); ++b)
+      tps.push_back(vehicle_to_lane(10 + static_cast<int>(b), blockers[b], blockers[b](2), 0.9, c.horizon_steps,
+                                    c.sample_time_s));
+    const PlanResult r = planner.plan(ev, tps, ref);
+    std::ostringstream where;
+    where << to_string(law) << " cut-in gap " << gap << " m, closed-loop step " << i;
+    expect_safe_degraded_step(c, ev, tps[0], r, /*require_degraded=*/i == 0, where.str());
+    ev = step(ev, r.u0, c.sample_time_s);
+    const double y = std::max(5.25, cut_in(2) + c.sample_time_s * cut_in(3));
+    cut_in = Eigen::Vector4d(cut_in(0) + c.sample_time_s * cut_in(1), cut_in(1), y, y > 5.25 ? cut_in(3) : 0.0);
+    for (auto& b : blockers) b(0) += c.sample_time_s * b(1);
+  }
+}
+
+PlanReference urban_reference() {
+  PlanReference ref;
+  ref.v_ref_mps = 13.9;  // 50 km/h
+  ref.lane_centre_y_m = 1.75;
+  ref.lane_centres_m = {1.75, 5.25};
+  return ref;
+}
+
+// (b) Urban EV at 10 m/s in the right lane; a pedestrian steps off the kerb (y = 0.5, 1.4 m/s to
+// the left) `dist` m ahead, its candidate crossing the EV's lane. Full braking stops after 5.6 m.
+void run_pedestrian(SizeLaw law, double dist, bool infeasible_at_start) {
+  const PlannerConfig c = config_for(law);
+  const PlanReference ref = urban_reference();
+  Planner planner = make_planner(c);
+  EgoState ev{0.0, 10.0, 1.75, 0.0};
+  Eigen::Vector4d ped(dist, 0.0, 0.5, 1.4);
+  for (int i = 0; i < 4 && ped(0) > ev.x_m && ped(2) < 4.0; ++i) {
+    const TrafficParticipant tp = crossing_pedestrian(2, ped, 0.9, c.horizon_steps, c.sample_time_s);
+    const PlanResult r = planner.plan(ev, {tp}, ref);
+    std::ostringstream where;
+    where << to_string(law) << " pedestrian " << dist << " m ahead, closed-loop step " << i;
+    expect_safe_degraded_step(c, ev, tp, r, /*require_degraded=*/infeasible_at_start && i == 0, where.str());
+    if (i == 0) {
+      EXPECT_LE(r.u0(0), 1e-9) << where.str() << ": pedestrian ahead in the path, a_x=" << r.u0(0);
+    }
+    ev = step(ev, r.u0, c.sample_time_s);
+    ped(2) += c.sample_time_s * ped(3);
+  }
+}
+
+// (c) Start inside a TP's keep-out ellipse: a vehicle 3 m ahead in the EV's lane at 15 m/s (EV
+// 20 m/s), and (urban) a pedestrian standing 2 m ahead in the lane (EV 8 m/s).
+void run_start_inside_vehicle(SizeLaw law) {
+  const PlannerConfig c = config_for(law);
+  Planner planner = make_planner(c);
+  const EgoState ev{0.0, 20.0, 1.75, 0.0};
+  const auto tp = vehicle_to_lane(3, Eigen::Vector4d(3.0, 15.0, 1.75, 0.0), 1.75, 0.9, c.horizon_steps, c.sample_time_s);
+  const PlanResult r = planner.plan(ev, {tp});
+  expect_safe_degraded_step(c, ev, tp, r, true, std::string(to_string(law)) + " start inside: vehicle 3 m ahead");
+}
+
+void run_start_inside_pedestrian(SizeLaw law) {
+  const PlannerConfig c = config_for(law);
+  Planner planner = make_planner(c);
+  const EgoState ev{0.0, 8.0, 1.75, 0.0};
+  const auto tp = crossing_pedestrian(4, Eigen::Vector4d(2.0, 0.0, 1.75, 0.0), 0.9, c.horizon_steps, c.sample_time_s);
+  const PlanResult r = planner.plan(ev, {tp}, urban_reference());
+  expect_safe_degraded_step(c, ev, tp, r, true, std::string(to_string(law)) + " start inside: pedestrian 2 m ahead");
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// DISABLED cases: the current planner FAILS them (it accelerates at a_x = +5 m/s^2 = ax_max
+// through the obstacle in degraded_soft steps). Not to be "fixed" by loosening the checks: see
+// the observed numbers below (Release build, default PlannerConfig, first step unless stated).
+// ---------------------------------------------------------------------------------------------
+
+// Observed, confidence_region, gaps 6/7/8 m: degraded_soft, winning guess lane_keeping,
+// violation 0.93/0.93/0.90 for TP id 1 at step 2, u0 = (5, -3.15); states x 0 -> 5.1 -> 10.4 -> 15.9,
+// v_x 25 -> 26 -> 27 -> 28, y 5.25 -> 5.19 -> 5.04 (stays in its lane) while the cut-in vehicle is at
+// x = gap + 2, y = 6.01 at k = 1: the EV drives through it. Distance to it at k = 1: 3.01/3.99/4.97 m
+// planned vs 3.27/4.25/5.24 m with full braking. Closed-loop steps 1-2: a_x = 5 again.
+// linearized_gaussian: the same, u0 = (5, -3.85..-3.89), violation 0.95/0.95/0.92 (gap 7 m: winning
+// guess braking, still u0 a_x = 5).
+// A scratch check (not in this file) of the start-inside-vehicle case gave the same u0 = (5, 4) with
+// the time limits lifted, with MultistartMode::ipopt_every_guess, with slack_penalty 1e6 and with
+// the braking guess as the only initial guess: the soft problem's optimum itself is "drive through".
+TEST(PlannerDegraded, DISABLED_CutInAheadAdjacentLanesBlocked_ConfidenceRegion) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::confidence_region, gap);
+}
+TEST(PlannerDegraded, DISABLED_CutInAheadAdjacentLanesBlocked_LinearizedGaussian) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::linearized_gaussian, gap);
+}
+
+// Observed, both laws, pedestrian 5 m and 7.5 m ahead: degraded_soft (violation 0.78/0.72 CR,
+// 0.81/0.75 LG), winning guess lane_keeping, u0 = (5, 4) = (ax_max, ay_max); states
+// [0, 10, 1.75, 0] -> [2.1, 11, 1.83, 0.8] -> [4.4, 12, 2.07, 1.6] -> [6.9, 13, 2.47, 2.4]: the EV
+// accelerates into the pedestrian's path. Distance to the pedestrian at k = 1: 7.5 m case 5.50 m
+// planned vs 5.76 m with full braking. Closed loop: a_x = +5 in every degraded step (shifted guess).
+TEST(PlannerDegraded, DISABLED_PedestrianSteppingOut5To7m5_ConfidenceRegion) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::confidence_region, dist, true);
+}
+TEST(PlannerDegraded, DISABLED_PedestrianSteppingOut5To7m5_LinearizedGaussian) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::linearized_gaussian, dist, true);
+}
+
+// Observed, both laws: degraded_soft, winning guess lane_keeping, u0 = (5, 4).
+// Vehicle: violation 0.98 (CR) / 1.00 (LG) for TP id 3 at step 2; states [0, 20, 1.75, 0] ->
+// [4.1, 21, 1.83, 0.8] -> [8.4, 22, 2.07, 1.6]; distance to the TP at k = 1 1.90 m planned vs 2.18 m
+// with full braking. Pedestrian: violation 0.995 (CR) / 1.019 (LG) at step 1; states [0, 8, 1.75, 0]
+// -> [1.7, 9, 1.83, 0.8]; distance at k = 1 0.31 m planned vs 0.58 m with full braking.
+TEST(PlannerDegraded, DISABLED_StartInsideEllipse_ConfidenceRegion) {
+  run_start_inside_vehicle(SizeLaw::confidence_region);
+  run_start_inside_pedestrian(SizeLaw::confidence_region);
+}
+TEST(PlannerDegraded, DISABLED_StartInsideEllipse_LinearizedGaussian) {
+  run_start_inside_vehicle(SizeLaw::linearized_gaussian);
+  run_start_inside_pedestrian(SizeLaw::linearized_gaussian);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Passing cases.
+// ---------------------------------------------------------------------------------------------
+
+// Pedestrian 10 m ahead: full braking plus a swerve to the left stays out of the ellipse, so the
+// step is feasible (observed: optimal, winning guess braking, u0 = (-9, 4) CR / (-9, 3.83) LG).
+// Checked: no acceleration toward the pedestrian on the first step, constraints met when the
+// status says so, and the degraded-step checks on any later degraded step.
+TEST(PlannerDegraded, PedestrianSteppingOut10mBrakesAndSwerves) {
+  for (SizeLaw law : {SizeLaw::confidence_region, SizeLaw::linearized_gaussian})
+    run_pedestrian(law, 10.0, /*infeasible_at_start=*/false);
+}
