@@ -73,30 +73,34 @@ std::string describe_status(int status) {
   return "status " + std::to_string(status);
 }
 
-Result<pid_t> spawn(const std::vector<std::string>& argv, const std::string& log_path, bool stdout_to_stderr) {
+/// In a forked child: dies with the launcher, takes SIGINT/SIGTERM again, sends stderr (and
+/// stdout when `log_stdout`) to `log_path`, and execs argv. Never returns.
+[[noreturn]] void exec_child(const std::vector<std::string>& argv, const std::string& log_path, bool log_stdout) {
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // the services end with the launcher, even if it is killed
+  sigset_t all;
+  sigemptyset(&all);
+  sigaddset(&all, SIGINT);
+  sigaddset(&all, SIGTERM);
+  pthread_sigmask(SIG_UNBLOCK, &all, nullptr);
+  int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd >= 0) {
+    ::dup2(fd, STDERR_FILENO);
+    if (log_stdout) ::dup2(fd, STDOUT_FILENO);
+    ::close(fd);
+  }
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  ::execv(args[0], args.data());
+  std::fprintf(stderr, "exec %s failed: %s\n", args[0], std::strerror(errno));
+  _exit(127);
+}
+
+/// A stage service: its stdout and stderr go to its log file.
+Result<pid_t> spawn(const std::vector<std::string>& argv, const std::string& log_path) {
   pid_t pid = fork();
   if (pid < 0) return make_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // the services end with the launcher, even if it is killed
-    sigset_t all;
-    sigemptyset(&all);
-    sigaddset(&all, SIGINT);
-    sigaddset(&all, SIGTERM);
-    pthread_sigmask(SIG_UNBLOCK, &all, nullptr);
-    int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDERR_FILENO);
-      if (!stdout_to_stderr) ::dup2(fd, STDOUT_FILENO);
-      ::close(fd);
-    }
-    if (stdout_to_stderr && fd < 0) ::dup2(STDERR_FILENO, STDOUT_FILENO);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    std::fprintf(stderr, "exec %s failed: %s\n", args[0], std::strerror(errno));
-    _exit(127);
-  }
+  if (pid == 0) exec_child(argv, log_path, true);
   return pid;
 }
 
@@ -106,23 +110,8 @@ Result<pid_t> spawn_scenario(const std::vector<std::string>& argv, const std::st
   ::dup2(STDERR_FILENO, STDOUT_FILENO);
   pid_t pid = fork();
   if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     ::close(saved);
-    sigset_t all;
-    sigemptyset(&all);
-    sigaddset(&all, SIGINT);
-    sigaddset(&all, SIGTERM);
-    pthread_sigmask(SIG_UNBLOCK, &all, nullptr);
-    int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDERR_FILENO);
-      ::close(fd);
-    }
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    _exit(127);
+    exec_child(argv, log_path, false);
   }
   ::dup2(saved, STDOUT_FILENO);
   ::close(saved);
@@ -265,7 +254,7 @@ class Session {
       c->name = s;
       std::vector<std::string> argv = {p_.exe_dir + "/bftsmpc-" + s, "--config", dir_ + "/config/" + s + ".yaml",
                                        "--domain", std::to_string(p_.domain), "--transport", p_.transport.at(s)};
-      auto pid = spawn(argv, dir_ + "/logs/" + s + ".log", false);
+      auto pid = spawn(argv, dir_ + "/logs/" + s + ".log");
       if (!pid) return make_error(pid.error().message);
       c->pid = pid.value();
       register_child(c.get());

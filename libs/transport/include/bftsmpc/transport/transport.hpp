@@ -227,6 +227,17 @@ bool wait_until(const std::function<bool()>& pred, std::chrono::steady_clock::ti
                 const std::shared_ptr<detail::EndpointState>& state = nullptr,
                 std::chrono::milliseconds poll = std::chrono::milliseconds(5));
 
+namespace detail {
+inline EndpointStatus snapshot(const EndpointState& st) {
+  std::lock_guard<std::mutex> lk(st.mutex);
+  return st.status;
+}
+/// Waits until the endpoint has at least n matches; false at the deadline.
+inline bool wait_for_matched(const std::shared_ptr<EndpointState>& st, int32_t n, std::chrono::milliseconds timeout) {
+  return wait_until([&] { return snapshot(*st).matched >= n; }, std::chrono::steady_clock::now() + timeout, st);
+}
+}  // namespace detail
+
 /// Writes samples of one topic. Thread-safe.
 template <typename T>
 class Publisher {
@@ -243,14 +254,9 @@ class Publisher {
   int32_t matched_count() const { return status().matched; }
   /// Waits until at least n readers are matched; false at the deadline.
   bool wait_for_matched(int32_t n, std::chrono::milliseconds timeout) const {
-    auto st = impl_->state();
-    return wait_until([&] { return matched_count() >= n; }, std::chrono::steady_clock::now() + timeout, st);
+    return detail::wait_for_matched(impl_->state(), n, timeout);
   }
-  EndpointStatus status() const {
-    auto st = impl_->state();
-    std::lock_guard<std::mutex> lk(st->mutex);
-    return st->status;
-  }
+  EndpointStatus status() const { return detail::snapshot(*impl_->state()); }
 
  private:
   std::unique_ptr<detail::WriterImpl> impl_;
@@ -302,17 +308,13 @@ class Subscriber {
         std::chrono::steady_clock::now() + timeout, st);
   }
 
+  /// Currently matched writers.
   int32_t matched_count() const { return status().matched; }
   /// Waits until at least n writers are matched; false at the deadline.
   bool wait_for_matched(int32_t n, std::chrono::milliseconds timeout) const {
-    auto st = impl_->state();
-    return wait_until([&] { return matched_count() >= n; }, std::chrono::steady_clock::now() + timeout, st);
+    return detail::wait_for_matched(impl_->state(), n, timeout);
   }
-  EndpointStatus status() const {
-    auto st = impl_->state();
-    std::lock_guard<std::mutex> lk(st->mutex);
-    return st->status;
-  }
+  EndpointStatus status() const { return detail::snapshot(*impl_->state()); }
 
   /// The backend callback of callback mode: takes every available sample and hands each to cb;
   /// an exception from cb is caught and counted, the remaining samples are still delivered.
