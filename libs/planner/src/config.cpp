@@ -51,6 +51,14 @@ const char* to_string(Formulation formulation) {
   return "unknown";
 }
 
+const char* to_string(DegradedChoice choice) {
+  switch (choice) {
+    case DegradedChoice::soft_optimum: return "soft_optimum";
+    case DegradedChoice::collision_outcome: return "collision_outcome";
+  }
+  return "unknown";
+}
+
 const char* to_string(MultistartMode mode) {
   switch (mode) {
     case MultistartMode::ipopt_every_guess: return "ipopt_every_guess";
@@ -124,6 +132,17 @@ Status validate(const PlannerConfig& c) {
   if (!(finite(c.slack_penalty) && c.slack_penalty > 0.0)) p.add("slack_penalty", c.slack_penalty, "must be > 0");
   if (!(finite(c.violation_tolerance) && c.violation_tolerance > 0.0))
     p.add("violation_tolerance", c.violation_tolerance, "must be > 0");
+  if (!(finite(c.contact_margin_m) && c.contact_margin_m >= 0.0))
+    p.add("contact_margin_m", c.contact_margin_m, "must be >= 0");
+  if (!(finite(c.contact_sigma) && c.contact_sigma >= 0.0)) p.add("contact_sigma", c.contact_sigma, "must be >= 0");
+  if (!(finite(c.contact_horizon_s) && c.contact_horizon_s > 0.0 && c.contact_horizon_s <= 60.0))
+    p.add("contact_horizon_s", c.contact_horizon_s, "must be in (0, 60]");
+  if (c.degraded_choice != DegradedChoice::soft_optimum && c.degraded_choice != DegradedChoice::collision_outcome)
+    p.add("degraded_choice", static_cast<int>(c.degraded_choice), "is not a DegradedChoice");
+  if (c.contact_substeps < 1 || c.contact_substeps > 100)
+    p.add("contact_substeps", c.contact_substeps, "must be in [1, 100]");
+  if (!(finite(c.contact_speed_tie_mps) && c.contact_speed_tie_mps >= 0.0))
+    p.add("contact_speed_tie_mps", c.contact_speed_tie_mps, "must be >= 0");
   if (c.initial_guesses.empty()) p.add("initial_guesses", "[]", "must name at least one guess");
   for (size_t i = 0; i < c.initial_guesses.size(); ++i)
     for (size_t j = 0; j < i; ++j)

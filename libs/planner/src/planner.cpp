@@ -76,8 +76,21 @@ std::string find_invalid_input(const EgoState& ego, const std::vector<TrafficPar
   return {};
 }
 
+struct ContactOutcome {
+  bool contact = false;
+  double speed_mps = 0.0;      // largest EV-TP relative speed while in contact, over all candidates
+  double speed_sum_mps = 0.0;  // the same summed over the TP candidates in contact
+  double first_contact_s = std::numeric_limits<double>::infinity();
+  int tp_id = -1, candidate_index = -1;  // of the largest relative speed
+};
+
+// What a degraded plan is: Ipopt's soft optimum from a guess, a probed basin, or an evasive
+// manoeuvre evaluated for its collision outcome only.
+enum class DegradedSource { ipopt, probe, emergency_brake, brake_swerve };
+
 struct Candidate {
   InitialGuess guess = InitialGuess::lane_keeping;
+  DegradedSource source = DegradedSource::ipopt;
   std::vector<Eigen::Vector2d> u;
   std::vector<Eigen::Vector4d> xi;
   double cost = 0.0;
@@ -184,6 +197,70 @@ struct Planner::Impl {
       s = internal::rollout(s, {u.back()}, cfg.sample_time_s).back();
     }
     return u;
+  }
+
+  // Full braking (down to vx_min) while steering with a PD law to target_y: the evasive
+  // manoeuvres of a degraded step.
+  std::vector<Eigen::Vector2d> brake_swerve_inputs(const OcpData& d, double target_y) const {
+    return policy_inputs(
+        d, [this](double vx) { return std::max(cfg.ax_min_mps2, (cfg.vx_min_mps - vx) / cfg.sample_time_s); }, target_y,
+        2.0);
+  }
+
+  // Collision outcome of a plan against the predicted centre path of every active candidate
+  // (see PlannerConfig::contact_margin_m). Why: when the chance constraints cannot all be met, the
+  // soft optimum minimises cost + rho * (ellipse deficit), and the deficit shrinks fastest by
+  // driving *through* the obstacle; what matters then is whether and how hard the EV hits it.
+  ContactOutcome contact_outcome(const OcpData& d, const std::vector<Eigen::Vector2d>& u,
+                                 const std::vector<Eigen::Vector4d>& xi,
+                                 const std::vector<TrafficParticipant>& tps) const {
+    ContactOutcome out;
+    const double t = d.t;
+    const int sub = cfg.contact_substeps;
+    for (const auto& tp : tps) {
+      const double hx = 0.5 * (cfg.ev_length_m + tp.length_m) + cfg.contact_margin_m;
+      const double hy = 0.5 * (cfg.ev_width_m + tp.width_m) + cfg.contact_margin_m;
+      for (size_t c = 0; c < tp.candidates.size(); ++c) {
+        const auto& cand = tp.candidates[c];
+        if (!cand.risk.active) continue;
+        const auto& pos = cand.prediction.positions_m;
+        const auto& cov = cand.prediction.position_covariance_m2;
+        double worst = -1.0;  // largest relative speed while in contact, -1: no contact
+        for (int k = 0; k < d.n; ++k) {
+          // TP centre at k*T and (k+1)*T; k = 0 extrapolated back from steps 1 and 2.
+          const Eigen::Vector2d p1 = pos[static_cast<size_t>(k)];
+          const Eigen::Vector2d p0 = k > 0 ? pos[static_cast<size_t>(k - 1)]
+                                           : (d.n > 1 ? Eigen::Vector2d(2.0 * pos[0] - pos[1]) : pos[0]);
+          const Eigen::Vector2d v_tp = (p1 - p0) / t;
+          const Eigen::Matrix2d& s1 = cov[static_cast<size_t>(k)];
+          const double gx = hx + cfg.contact_sigma * std::sqrt(std::max(0.0, s1(0, 0)));
+          const double gy = hy + cfg.contact_sigma * std::sqrt(std::max(0.0, s1(1, 1)));
+          const Eigen::Vector4d& e = xi[static_cast<size_t>(k)];
+          const Eigen::Vector2d& a = u[static_cast<size_t>(k)];
+          for (int j = 1; j <= sub; ++j) {
+            const double tau = t * j / sub;
+            if (k * t + tau > cfg.contact_horizon_s + 1e-9) break;
+            const Eigen::Vector2d pe(e(0) + e(1) * tau + 0.5 * a(0) * tau * tau, e(2) + e(3) * tau + 0.5 * a(1) * tau * tau);
+            const Eigen::Vector2d ve(e(1) + a(0) * tau, e(3) + a(1) * tau);
+            const Eigen::Vector2d pt = p0 + (p1 - p0) * (tau / t);
+            if (std::abs(pe(0) - pt(0)) >= gx || std::abs(pe(1) - pt(1)) >= gy) continue;
+            const double rel = (ve - v_tp).norm();
+            worst = std::max(worst, rel);
+            const double when = k * t + tau;
+            if (when < out.first_contact_s) out.first_contact_s = when;
+          }
+        }
+        if (worst < 0.0) continue;
+        out.contact = true;
+        out.speed_sum_mps += worst;
+        if (worst > out.speed_mps) {
+          out.speed_mps = worst;
+          out.tp_id = tp.id;
+          out.candidate_index = static_cast<int>(c);
+        }
+      }
+    }
+    return out;
   }
 
   // State bounds for k = 1..N, widened where even a recovery manoeuvre from xi0 cannot meet them
@@ -429,6 +506,7 @@ struct Planner::Impl {
     }
 
     std::vector<Candidate> cands;
+    std::vector<Candidate> probe_plans;  // the probed basins, for the degraded choice only
     int iterations_total = 0;
     int solved = 0;
     int probed = 0;
@@ -486,11 +564,13 @@ struct Planner::Impl {
           int its = 0;
           probed_u[gi] = probe.run(guesses[gi].second, &its);
           ++probed;
-          const Candidate pc = evaluate(d, guesses[gi].first, probed_u[gi]);
+          Candidate pc = evaluate(d, guesses[gi].first, probed_u[gi]);
+          pc.source = DegradedSource::probe;
           probe_violation[gi] = std::max(pc.row_violation, pc.state_violation);
           // The penalty probe ends slightly inside binding ellipses: rank nearly feasible basins
           // by their cost alone (Ipopt removes the small violation), the others with the penalty.
           ranked.emplace_back(probe_violation[gi] <= kProbeNearFeasible ? pc.cost : score(pc), gi);
+          if (pc.finite) probe_plans.push_back(std::move(pc));
         }
         std::sort(ranked.begin(), ranked.end());
         const double shifted_cost = best_cost;
@@ -552,32 +632,90 @@ struct Planner::Impl {
       else
         r = fill(*best, PlanStatus::degraded_acceptable, "Ipopt ended with " + best->ipopt_status);
     } else {
-      auto score = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
+      // Degraded: no plan meets the constraints. Choose by collision outcome (docs/planner.md,
+      // "Degraded steps"): every finite plan of this step plus the evasive manoeuvres.
+      std::vector<Candidate> pool;
       for (const auto& c : cands)
-        if (c.finite && !c.u.empty() && (best == nullptr || score(c) < score(*best))) best = &c;
-      if (best == nullptr) {
+        if (c.finite && !c.u.empty()) pool.push_back(c);
+      if (pool.empty()) {
         std::string why = "no initial guess gave a finite solution";
         if (!cands.empty()) why += " (last Ipopt status " + cands.back().ipopt_status + ")";
-        r = fallback(ego, ref, why);
-      } else {
-        std::ostringstream os;
-        if (best->worst_row >= 0 && best->row_violation > cfg.violation_tolerance) {
-          const auto& row = d.rows[static_cast<size_t>(best->worst_row)];
-          os << "collision constraint softened: violation " << best->row_violation << " (ellipse units) for TP id "
-             << tps[static_cast<size_t>(row.tp_index)].id << " candidate " << row.candidate_index << " at step " << row.k;
-        } else {
-          os << "no plan met all constraints (state-bound violation " << best->state_violation << ", Ipopt "
-             << best->ipopt_status << ")";
-        }
-        if (!relaxed.empty()) os << "; " << relaxed;
-        r = fill(*best, PlanStatus::degraded_soft, os.str());
+        return finish(fallback(ego, ref, why), iterations_total, solved, probed, d);
       }
+      for (auto& c : probe_plans) pool.push_back(std::move(c));
+      {
+        Candidate b = evaluate(d, InitialGuess::braking, brake_inputs(d.xi0, n));
+        b.source = DegradedSource::emergency_brake;
+        pool.push_back(std::move(b));
+        std::vector<double> targets;
+        auto left = std::find_if(lanes.begin(), lanes.end(), [&](double y) { return y > current + 0.5; });
+        auto right = std::find_if(lanes.rbegin(), lanes.rend(), [&](double y) { return y < current - 0.5; });
+        targets.push_back(left != lanes.end() ? *left : cfg.y_max_m);
+        targets.push_back(right != lanes.rend() ? *right : cfg.y_min_m);
+        for (double y : targets) {
+          Candidate sw = evaluate(d, InitialGuess::braking, brake_swerve_inputs(d, y));
+          sw.source = DegradedSource::brake_swerve;
+          pool.push_back(std::move(sw));
+        }
+      }
+      std::vector<ContactOutcome> oc;
+      oc.reserve(pool.size());
+      for (const auto& c : pool) oc.push_back(c.finite ? contact_outcome(d, c.u, c.xi, tps) : ContactOutcome{});
+      auto soft = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
+      const double tie = cfg.contact_speed_tie_mps;
+      auto better = [&](size_t i, size_t j) {
+        if (pool[i].finite != pool[j].finite) return pool[i].finite;
+        const ContactOutcome &a = oc[i], &b = oc[j];
+        if (a.contact != b.contact) return !a.contact;
+        if (a.contact) {
+          if (std::abs(a.speed_mps - b.speed_mps) > tie) return a.speed_mps < b.speed_mps;
+          if (std::abs(a.speed_sum_mps - b.speed_sum_mps) > tie) return a.speed_sum_mps < b.speed_sum_mps;
+        }
+        return soft(pool[i]) < soft(pool[j]);
+      };
+      // The soft optimum (as before: lowest cost + rho * violation among the Ipopt plans) stays
+      // unless it runs into a TP's predicted path within the contact horizon.
+      const size_t n_ipopt = static_cast<size_t>(std::count_if(cands.begin(), cands.end(), [](const Candidate& c) { return c.finite && !c.u.empty(); }));
+      size_t bi = 0;
+      for (size_t i = 1; i < n_ipopt; ++i)
+        if (soft(pool[i]) < soft(pool[bi])) bi = i;
+      if (cfg.degraded_choice == DegradedChoice::collision_outcome && oc[bi].contact)
+        for (size_t i = 0; i < pool.size(); ++i)
+          if (better(i, bi)) bi = i;
+      const Candidate& chosen = pool[bi];
+      std::ostringstream os;
+      if (chosen.worst_row >= 0 && chosen.row_violation > cfg.violation_tolerance) {
+        const auto& row = d.rows[static_cast<size_t>(chosen.worst_row)];
+        os << "collision constraint softened: violation " << chosen.row_violation << " (ellipse units) for TP id "
+           << tps[static_cast<size_t>(row.tp_index)].id << " candidate " << row.candidate_index << " at step " << row.k;
+      } else {
+        os << "no plan met all constraints (state-bound violation " << chosen.state_violation << ", Ipopt "
+           << chosen.ipopt_status << ")";
+      }
+      static constexpr const char* kSource[] = {"Ipopt soft optimum", "probed basin", "emergency braking",
+                                                "braking with a swerve"};
+      os << "; plan: " << kSource[static_cast<int>(chosen.source)];
+      if (oc[bi].contact)
+        os << ", contact unavoidable: TP id " << oc[bi].tp_id << " candidate " << oc[bi].candidate_index << " at "
+           << oc[bi].first_contact_s << " s, relative speed up to " << oc[bi].speed_mps << " m/s";
+      else
+        os << ", no contact with the predicted paths";
+      if (!relaxed.empty()) os << "; " << relaxed;
+      r = fill(chosen, PlanStatus::degraded_soft, os.str());
+      return finish(std::move(r), iterations_total, solved, probed, d, &chosen, ocp.get());
     }
+    return finish(std::move(r), iterations_total, solved, probed, d, best, ocp.get());
+  }
+
+  // Common tail of plan_impl: counters, and the multipliers of the winning solve for the next
+  // step's warm start (none after a fallback or a plan that did not come from Ipopt).
+  PlanResult finish(PlanResult r, int iterations_total, int solved, int probed, const OcpData& d,
+                    const Candidate* best = nullptr, const internal::Ocp* ocp = nullptr) {
     r.iterations_total = iterations_total;
     r.guesses_solved = solved;
     r.guesses_probed = probed;
     warm = WarmStart{};
-    if (r.status != PlanStatus::fallback_brake && best != nullptr && !best->duals.lambda.empty()) {
+    if (r.status != PlanStatus::fallback_brake && best != nullptr && ocp != nullptr && !best->duals.lambda.empty()) {
       warm.var_keys = ocp->var_keys();
       warm.con_keys = ocp->con_keys();
       warm.z_l = best->duals.z_l;

@@ -100,3 +100,16 @@ TEST(Config, RejectsNonFiniteReference) {
   c.v_ref_mps = std::nan("");
   expect_rejected(c, "v_ref_mps=nan");
 }
+
+TEST(Config, RejectsBadContactCheckSettings) {
+  PlannerConfig c;
+  c.contact_margin_m = -0.1;
+  c.contact_sigma = std::nan("");
+  c.contact_substeps = 0;
+  c.contact_speed_tie_mps = -1.0;
+  const std::string msg = error_of(c);
+  EXPECT_NE(msg.find("contact_margin_m=-0.1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("contact_sigma=nan"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("contact_substeps=0"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("contact_speed_tie_mps=-1"), std::string::npos) << msg;
+}

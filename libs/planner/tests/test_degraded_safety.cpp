@@ -12,6 +12,8 @@
 //    path: a_x <= 0 (the obstacle is ahead in the EV's lane by construction);
 //  - in every degraded step, the planned first step does not reduce the centre distance to the obstacle's predicted
 //    position at k = 1 faster than full braking would (a_x = ax_min, a_y = 0), tolerance 1 cm.
+// Each situation runs with both DegradedChoice values (collision_outcome must pass; the default
+// soft_optimum fails six of them, see the DISABLED cases).
 // Deterministic: no random numbers, no sleeps; the scenarios are fixed numbers.
 #include <gtest/gtest.h>
 
@@ -35,9 +37,10 @@ Planner make_planner(const PlannerConfig& c) {
   return std::move(p).value();
 }
 
-PlannerConfig config_for(SizeLaw law) {
-  PlannerConfig c;  // defaults (incl. time limits), only the size law varies
+PlannerConfig config_for(SizeLaw law, DegradedChoice choice) {
+  PlannerConfig c;  // defaults (incl. time limits), only the size law and the degraded choice vary
   c.size_law = law;
+  c.degraded_choice = choice;
   return c;
 }
 
@@ -130,8 +133,8 @@ void expect_safe_degraded_step(const PlannerConfig& c, const EgoState& ev, const
 // (a) A slow vehicle (10 m/s) cuts in `gap` m ahead of the EV (25 m/s) into the middle lane; both
 // adjacent lanes are blocked by vehicles level with, ahead of and behind the EV at its speed.
 // Unavoidable: the gap closes at 15 m/s and full braking cannot stay out of the ellipse.
-void run_cut_in(SizeLaw law, double gap) {
-  const PlannerConfig c = config_for(law);
+void run_cut_in(SizeLaw law, DegradedChoice choice, double gap) {
+  const PlannerConfig c = config_for(law, choice);
   const PlanReference ref = default_reference(c);
   Planner planner = make_planner(c);
   EgoState ev{0.0, 25.0, 5.25, 0.0};
@@ -165,8 +168,8 @@ PlanReference urban_reference() {
 
 // (b) Urban EV at 10 m/s in the right lane; a pedestrian steps off the kerb (y = 0.5, 1.4 m/s to
 // the left) `dist` m ahead, its candidate crossing the EV's lane. Full braking stops after 5.6 m.
-void run_pedestrian(SizeLaw law, double dist, bool infeasible_at_start) {
-  const PlannerConfig c = config_for(law);
+void run_pedestrian(SizeLaw law, DegradedChoice choice, double dist, bool infeasible_at_start) {
+  const PlannerConfig c = config_for(law, choice);
   const PlanReference ref = urban_reference();
   Planner planner = make_planner(c);
   EgoState ev{0.0, 10.0, 1.75, 0.0};
@@ -187,8 +190,8 @@ void run_pedestrian(SizeLaw law, double dist, bool infeasible_at_start) {
 
 // (c) Start inside a TP's keep-out ellipse: a vehicle 3 m ahead in the EV's lane at 15 m/s (EV
 // 20 m/s), and (urban) a pedestrian standing 2 m ahead in the lane (EV 8 m/s).
-void run_start_inside_vehicle(SizeLaw law) {
-  const PlannerConfig c = config_for(law);
+void run_start_inside_vehicle(SizeLaw law, DegradedChoice choice) {
+  const PlannerConfig c = config_for(law, choice);
   Planner planner = make_planner(c);
   const EgoState ev{0.0, 20.0, 1.75, 0.0};
   const auto tp = vehicle_to_lane(3, Eigen::Vector4d(3.0, 15.0, 1.75, 0.0), 1.75, 0.9, c.horizon_steps, c.sample_time_s);
@@ -196,8 +199,8 @@ void run_start_inside_vehicle(SizeLaw law) {
   expect_safe_degraded_step(c, ev, tp, r, true, std::string(to_string(law)) + " start inside: vehicle 3 m ahead");
 }
 
-void run_start_inside_pedestrian(SizeLaw law) {
-  const PlannerConfig c = config_for(law);
+void run_start_inside_pedestrian(SizeLaw law, DegradedChoice choice) {
+  const PlannerConfig c = config_for(law, choice);
   Planner planner = make_planner(c);
   const EgoState ev{0.0, 8.0, 1.75, 0.0};
   const auto tp = crossing_pedestrian(4, Eigen::Vector4d(2.0, 0.0, 1.75, 0.0), 0.9, c.horizon_steps, c.sample_time_s);
@@ -208,9 +211,56 @@ void run_start_inside_pedestrian(SizeLaw law) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// DISABLED cases: the current planner FAILS them (it accelerates at a_x = +5 m/s^2 = ax_max
-// through the obstacle in degraded_soft steps). Not to be "fixed" by loosening the checks: see
-// the observed numbers below (Release build, default PlannerConfig, first step unless stated).
+// DegradedChoice::collision_outcome: every case must pass.
+// ---------------------------------------------------------------------------------------------
+
+constexpr DegradedChoice kOutcome = DegradedChoice::collision_outcome;
+constexpr DegradedChoice kSoft = DegradedChoice::soft_optimum;
+
+TEST(PlannerDegradedOutcome, CutInAheadAdjacentLanesBlocked_ConfidenceRegion) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::confidence_region, kOutcome, gap);
+}
+TEST(PlannerDegradedOutcome, CutInAheadAdjacentLanesBlocked_LinearizedGaussian) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::linearized_gaussian, kOutcome, gap);
+}
+TEST(PlannerDegradedOutcome, PedestrianSteppingOut5To7m5_ConfidenceRegion) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::confidence_region, kOutcome, dist, true);
+}
+TEST(PlannerDegradedOutcome, PedestrianSteppingOut5To7m5_LinearizedGaussian) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::linearized_gaussian, kOutcome, dist, true);
+}
+TEST(PlannerDegradedOutcome, StartInsideEllipse_ConfidenceRegion) {
+  run_start_inside_vehicle(SizeLaw::confidence_region, kOutcome);
+  run_start_inside_pedestrian(SizeLaw::confidence_region, kOutcome);
+}
+TEST(PlannerDegradedOutcome, StartInsideEllipse_LinearizedGaussian) {
+  run_start_inside_vehicle(SizeLaw::linearized_gaussian, kOutcome);
+  run_start_inside_pedestrian(SizeLaw::linearized_gaussian, kOutcome);
+}
+TEST(PlannerDegradedOutcome, PedestrianSteppingOut10mBrakesAndSwerves) {
+  for (SizeLaw law : {SizeLaw::confidence_region, SizeLaw::linearized_gaussian})
+    run_pedestrian(law, kOutcome, 10.0, /*infeasible_at_start=*/false);
+}
+
+// The reason of a collision_outcome degraded step says which plan was taken and why.
+TEST(PlannerDegradedOutcome, ReasonNamesThePlanAndTheContact) {
+  PlannerConfig c = config_for(SizeLaw::confidence_region, kOutcome);
+  Planner planner = make_planner(c);
+  const EgoState ev{0.0, 20.0, 1.75, 0.0};
+  const auto tp = vehicle_to_lane(3, Eigen::Vector4d(3.0, 15.0, 1.75, 0.0), 1.75, 0.9, c.horizon_steps, c.sample_time_s);
+  const PlanResult r = planner.plan(ev, {tp});
+  ASSERT_EQ(r.status, PlanStatus::degraded_soft) << r.reason;
+  EXPECT_NE(r.reason.find("plan: "), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("contact unavoidable: TP id 3"), std::string::npos) << r.reason;
+  EXPECT_LE(r.u0(0), 0.0) << r.reason;
+}
+
+// ---------------------------------------------------------------------------------------------
+// DegradedChoice::soft_optimum (the default): DISABLED, the planner FAILS them (it accelerates at
+// a_x = +5 m/s^2 = ax_max through the obstacle in degraded_soft steps). The default stays because
+// collision_outcome was worse in closed loop on the paper's intersection (docs/planner.md,
+// "Degraded steps"). Not to be "fixed" by loosening the checks: the observed numbers follow
+// (Release build, default PlannerConfig, first step unless stated).
 // ---------------------------------------------------------------------------------------------
 
 // Observed, confidence_region, gaps 6/7/8 m: degraded_soft, winning guess lane_keeping,
@@ -218,53 +268,38 @@ void run_start_inside_pedestrian(SizeLaw law) {
 // v_x 25 -> 26 -> 27 -> 28, y 5.25 -> 5.19 -> 5.04 (stays in its lane) while the cut-in vehicle is at
 // x = gap + 2, y = 6.01 at k = 1: the EV drives through it. Distance to it at k = 1: 3.01/3.99/4.97 m
 // planned vs 3.27/4.25/5.24 m with full braking. Closed-loop steps 1-2: a_x = 5 again.
-// linearized_gaussian: the same, u0 = (5, -3.85..-3.89), violation 0.95/0.95/0.92 (gap 7 m: winning
-// guess braking, still u0 a_x = 5).
-// A scratch check (not in this file) of the start-inside-vehicle case gave the same u0 = (5, 4) with
-// the time limits lifted, with MultistartMode::ipopt_every_guess, with slack_penalty 1e6 and with
-// the braking guess as the only initial guess: the soft problem's optimum itself is "drive through".
-TEST(PlannerDegraded, DISABLED_CutInAheadAdjacentLanesBlocked_ConfidenceRegion) {
-  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::confidence_region, gap);
+// linearized_gaussian: the same, u0 = (5, -3.85..-3.89), violation 0.95/0.95/0.92.
+// The soft problem's optimum itself is "drive through" (same u0 with the time limits lifted, with
+// ipopt_every_guess, with slack_penalty 1e6 and with the braking guess as the only guess).
+TEST(PlannerDegradedSoft, DISABLED_CutInAheadAdjacentLanesBlocked_ConfidenceRegion) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::confidence_region, kSoft, gap);
 }
-TEST(PlannerDegraded, DISABLED_CutInAheadAdjacentLanesBlocked_LinearizedGaussian) {
-  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::linearized_gaussian, gap);
+TEST(PlannerDegradedSoft, DISABLED_CutInAheadAdjacentLanesBlocked_LinearizedGaussian) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::linearized_gaussian, kSoft, gap);
 }
 
-// Observed, both laws, pedestrian 5 m and 7.5 m ahead: degraded_soft (violation 0.78/0.72 CR,
-// 0.81/0.75 LG), winning guess lane_keeping, u0 = (5, 4) = (ax_max, ay_max); states
-// [0, 10, 1.75, 0] -> [2.1, 11, 1.83, 0.8] -> [4.4, 12, 2.07, 1.6] -> [6.9, 13, 2.47, 2.4]: the EV
-// accelerates into the pedestrian's path. Distance to the pedestrian at k = 1: 7.5 m case 5.50 m
-// planned vs 5.76 m with full braking. Closed loop: a_x = +5 in every degraded step (shifted guess).
-TEST(PlannerDegraded, DISABLED_PedestrianSteppingOut5To7m5_ConfidenceRegion) {
-  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::confidence_region, dist, true);
+// Observed, both laws, pedestrian 5 m and 7.5 m ahead: degraded_soft, winning guess lane_keeping,
+// u0 = (5, 4) = (ax_max, ay_max): the EV accelerates into the pedestrian's path.
+TEST(PlannerDegradedSoft, DISABLED_PedestrianSteppingOut5To7m5_ConfidenceRegion) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::confidence_region, kSoft, dist, true);
 }
-TEST(PlannerDegraded, DISABLED_PedestrianSteppingOut5To7m5_LinearizedGaussian) {
-  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::linearized_gaussian, dist, true);
+TEST(PlannerDegradedSoft, DISABLED_PedestrianSteppingOut5To7m5_LinearizedGaussian) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::linearized_gaussian, kSoft, dist, true);
 }
 
 // Observed, both laws: degraded_soft, winning guess lane_keeping, u0 = (5, 4).
-// Vehicle: violation 0.98 (CR) / 1.00 (LG) for TP id 3 at step 2; states [0, 20, 1.75, 0] ->
-// [4.1, 21, 1.83, 0.8] -> [8.4, 22, 2.07, 1.6]; distance to the TP at k = 1 1.90 m planned vs 2.18 m
-// with full braking. Pedestrian: violation 0.995 (CR) / 1.019 (LG) at step 1; states [0, 8, 1.75, 0]
-// -> [1.7, 9, 1.83, 0.8]; distance at k = 1 0.31 m planned vs 0.58 m with full braking.
-TEST(PlannerDegraded, DISABLED_StartInsideEllipse_ConfidenceRegion) {
-  run_start_inside_vehicle(SizeLaw::confidence_region);
-  run_start_inside_pedestrian(SizeLaw::confidence_region);
+TEST(PlannerDegradedSoft, DISABLED_StartInsideEllipse_ConfidenceRegion) {
+  run_start_inside_vehicle(SizeLaw::confidence_region, kSoft);
+  run_start_inside_pedestrian(SizeLaw::confidence_region, kSoft);
 }
-TEST(PlannerDegraded, DISABLED_StartInsideEllipse_LinearizedGaussian) {
-  run_start_inside_vehicle(SizeLaw::linearized_gaussian);
-  run_start_inside_pedestrian(SizeLaw::linearized_gaussian);
+TEST(PlannerDegradedSoft, DISABLED_StartInsideEllipse_LinearizedGaussian) {
+  run_start_inside_vehicle(SizeLaw::linearized_gaussian, kSoft);
+  run_start_inside_pedestrian(SizeLaw::linearized_gaussian, kSoft);
 }
-
-// ---------------------------------------------------------------------------------------------
-// Passing cases.
-// ---------------------------------------------------------------------------------------------
 
 // Pedestrian 10 m ahead: full braking plus a swerve to the left stays out of the ellipse, so the
-// step is feasible (observed: optimal, winning guess braking, u0 = (-9, 4) CR / (-9, 3.83) LG).
-// Checked: no acceleration toward the pedestrian on the first step, constraints met when the
-// status says so, and the degraded-step checks on any later degraded step.
-TEST(PlannerDegraded, PedestrianSteppingOut10mBrakesAndSwerves) {
+// step is feasible (observed: optimal, winning guess braking). Passes with the default too.
+TEST(PlannerDegradedSoft, PedestrianSteppingOut10mBrakesAndSwerves) {
   for (SizeLaw law : {SizeLaw::confidence_region, SizeLaw::linearized_gaussian})
-    run_pedestrian(law, 10.0, /*infeasible_at_start=*/false);
+    run_pedestrian(law, kSoft, 10.0, /*infeasible_at_start=*/false);
 }

@@ -68,8 +68,10 @@ class Reader {
   }
   const std::vector<std::string>& errors() const { return errors_; }
 
-  /// Checks `n` is a map whose keys are exactly `keys` (reports missing, unknown, duplicate).
-  bool map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& keys) {
+  /// Checks `n` is a map whose keys are exactly `keys` (reports missing, unknown, duplicate);
+  /// keys also listed in `optional` may be left out.
+  bool map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& keys,
+           const std::vector<std::string>& optional = {}) {
     if (!n.IsMap()) {
       error(n, path, std::string("expected a map with keys ") + join(keys) + ", got " + kind(n));
       return false;
@@ -82,7 +84,8 @@ class Reader {
         error(it->first, join_path(path, k), "unknown key (valid keys here: " + join(keys) + ")");
     }
     for (const auto& k : keys)
-      if (!seen.count(k)) error(n, join_path(path, k), "missing key");
+      if (!seen.count(k) && std::find(optional.begin(), optional.end(), k) == optional.end())
+        error(n, join_path(path, k), "missing key");
     return true;
   }
 
@@ -526,13 +529,15 @@ Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string&
   }
 
   if (auto n = root["planner"]; n.IsDefined() &&
-      r.map(n, "planner", {"size_law", "footprint_factor", "beta_cap", "horizon_steps"})) {
+      r.map(n, "planner", {"size_law", "footprint_factor", "beta_cap", "horizon_steps", "degraded_choice"},
+            {"degraded_choice"})) {
     sc.planner.size_law = r.choice(n, "planner", "size_law", {"confidence_region", "linearized_gaussian"}) == "confidence_region"
                               ? SizeLaw::confidence_region
                               : SizeLaw::linearized_gaussian;
     sc.planner.footprint_factor = r.number(n, "planner", "footprint_factor", 0.0, 10.0, true);
     sc.planner.beta_cap = r.number(n, "planner", "beta_cap", 0.0, 1.0, true, true);
     sc.planner.horizon_steps = r.integer(n, "planner", "horizon_steps", 1, 200);
+    sc.planner.degraded_choice = r.choice(n, "planner", "degraded_choice", {"soft_optimum", "collision_outcome"});
   }
 
   if (!r.errors().empty()) {

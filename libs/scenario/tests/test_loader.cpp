@@ -69,6 +69,20 @@ TEST(ScenarioLoader, MinimalLoadsWithEveryValue) {
   EXPECT_DOUBLE_EQ(s.evidence[0].profiles[0].keyframes[1].masses[0], 0.8);
   EXPECT_DOUBLE_EQ(s.method.gamma, 0.5);
   EXPECT_EQ(s.planner.size_law, SizeLaw::confidence_region);
+  EXPECT_EQ(s.planner.degraded_choice, "collision_outcome");
+}
+
+// planner.degraded_choice may be left out (soft_optimum, the shipped scenarios) but a bad value
+// is named with its line.
+TEST(ScenarioLoader, DegradedChoiceIsOptionalAndChecked) {
+  auto r = load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/intersection.yaml");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->planner.degraded_choice, "soft_optimum");
+  const std::string msg = error_of("bad_degraded_choice.yaml");
+  EXPECT_NE(msg.find("planner.degraded_choice: unknown value 'brake_always' (valid: soft_optimum, collision_outcome)"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("bad_degraded_choice.yaml:66"), std::string::npos) << msg;
 }
 
 TEST(ScenarioLoader, MissingFileNamesIt) {

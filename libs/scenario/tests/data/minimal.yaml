@@ -63,3 +63,4 @@ planner:
   footprint_factor: 1.41421356
   beta_cap: 0.99
   horizon_steps: 8
+  degraded_choice: collision_outcome

@@ -38,6 +38,18 @@ const char* to_string(Formulation formulation);
 ///    guess first goes through a cheap penalty Gauss-Newton probe that finds its basin, and Ipopt
 ///    polishes the best probed basin(s) when they beat the shifted solution. If no Ipopt solution
 ///    meets the constraints, Ipopt is run from every remaining guess.
+/// Choice of the plan in a degraded step (no plan meets the collision constraints):
+///  - soft_optimum: the Ipopt plan with the lowest cost (10) + slack_penalty * violation. Known
+///    to accelerate past an obstacle ahead when that shrinks the ellipse deficit fastest.
+///  - collision_outcome: as soft_optimum unless that plan touches a TP's predicted path within
+///    contact_horizon_s; then the contact-free plan with the lowest soft cost, or, if every plan
+///    touches, the one with the lowest relative speed at contact, among the Ipopt plans, the
+///    probed basins, emergency braking and braking with a swerve to each side.
+/// The default stays soft_optimum: collision_outcome passes the isolated degraded-step safety
+/// cases but was worse in closed loop on the paper's intersection (docs/planner.md).
+enum class DegradedChoice { soft_optimum, collision_outcome };
+const char* to_string(DegradedChoice choice);
+
 enum class MultistartMode { ipopt_every_guess, probe_then_ipopt };
 const char* to_string(MultistartMode mode);
 
@@ -92,6 +104,23 @@ struct PlannerConfig {
   /// from the input bounds, intersected with the lateral bounds). Exact: a dropped row can
   /// never be violated. See docs/planner.md.
   bool prune_unreachable = true;
+
+  // --- degraded steps (docs/planner.md, "Degraded steps") ---
+  /// Which plan a step takes when no plan meets the collision constraints (see DegradedChoice).
+  DegradedChoice degraded_choice = DegradedChoice::soft_optimum;
+  /// collision_outcome: the plans are checked for contact with each active candidate's predicted
+  /// centre path up to contact_horizon_s: the axis-aligned collision rectangle
+  /// (l_EV + l_TP)/2 x (w_EV + w_TP)/2, grown by contact_margin_m plus contact_sigma standard
+  /// deviations of the prediction. contact_margin_m >= 0, contact_sigma >= 0,
+  /// contact_horizon_s in (0, 60].
+  double contact_margin_m = 0.3;
+  double contact_sigma = 0.5;
+  double contact_horizon_s = 0.8;
+  /// Contact-check samples per control interval (the EV covers up to ~8 m per 0.2 s), >= 1.
+  int contact_substeps = 4;
+  /// Contact speeds closer than this count as equal; the tie goes to the milder sum over the
+  /// TP candidates, then to the lower soft cost [m/s], >= 0.
+  double contact_speed_tie_mps = 0.5;
 
   // --- multistart (MATH.md §5) ---
   /// Guesses solved each step (duplicates rejected); the best plan meeting the constraints wins.

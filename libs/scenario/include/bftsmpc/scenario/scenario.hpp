@@ -203,6 +203,9 @@ struct PlannerSpec {
   double beta_cap = 0.99;
   /// Horizon N (steps of SimulationSpec::step_s).
   int horizon_steps = 8;
+  /// Plan choice in degraded steps: "soft_optimum" (default) or "collision_outcome"
+  /// (planner::DegradedChoice, docs/planner.md "Degraded steps").
+  std::string degraded_choice = "soft_optimum";
 };
 
 struct Scenario {
