@@ -11,6 +11,9 @@ endif()
 # Every executable lands in build/bin/.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# The one shared library of the project (libpardiso.so, libs/planner) sits next to the
+# executables; $ORIGIN lets a copied bin/ directory find it without the build tree.
+set(CMAKE_BUILD_RPATH "\$ORIGIN")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(BftsmpcTargets)

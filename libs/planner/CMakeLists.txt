@@ -1,3 +1,19 @@
+# libpardiso.so: Eigen's sparse LDL^T behind the PARDISO 4.x entry points that Ipopt 3.11 loads
+# (PlannerConfig::linear_solver = eigen_ldlt; kkt/kkt_ldlt.h says why it must carry that soname).
+# Shared, because Ipopt finds it with dlopen("libpardiso.so"); written next to the executables
+# (build/bin, with $ORIGIN in their RUNPATH) so that bin/ can be copied as a whole. Only the C
+# entry points are exported (hidden visibility), not the Eigen instantiations.
+add_library(bftsmpc_kkt_ldlt SHARED kkt/kkt_ldlt.cpp)
+set_target_properties(bftsmpc_kkt_ldlt PROPERTIES
+  OUTPUT_NAME pardiso
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_compile_options(bftsmpc_kkt_ldlt PRIVATE ${BFTSMPC_WARNINGS})
+target_include_directories(bftsmpc_kkt_ldlt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/kkt)
+target_link_libraries(bftsmpc_kkt_ldlt PRIVATE Eigen3::Eigen)
+target_link_options(bftsmpc_kkt_ldlt PRIVATE -Wl,--no-undefined)
+
 # SMPC planner core: DDS-free. Ipopt is a PRIVATE dependency (the adapter lives in src/).
 bftsmpc_core_library(bftsmpc_planner
   src/config.cpp
@@ -7,13 +23,19 @@ bftsmpc_core_library(bftsmpc_planner
   src/ipopt_adapter.cpp
   src/probe.cpp
   src/planner.cpp)
-target_link_libraries(bftsmpc_planner PUBLIC bftsmpc_common Eigen3::Eigen PRIVATE PkgConfig::IPOPT Threads::Threads)
+target_link_libraries(bftsmpc_planner PUBLIC bftsmpc_common Eigen3::Eigen
+  PRIVATE PkgConfig::IPOPT Threads::Threads bftsmpc_kkt_ldlt ${CMAKE_DL_LIBS})
 
 bftsmpc_gtest(test_planner
   SOURCES tests/test_config.cpp tests/test_prediction.cpp tests/test_derivatives.cpp tests/test_planner.cpp
-  LIBS bftsmpc_planner
+          tests/test_kkt_ldlt.cpp
+  LIBS bftsmpc_planner bftsmpc_kkt_ldlt
   TIMEOUT 120)
 target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The same suite again with the other linear solver (test_planner.cpp: base_config() reads the
+# variable), so that every closed-loop test runs with both; the plain run uses the config default.
+gtest_discover_tests(test_planner TEST_PREFIX "eigen_ldlt." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=eigen_ldlt")
 
 # Degraded-step safety (collision constraints cannot all be met), public API only.
 bftsmpc_gtest(test_planner_degraded

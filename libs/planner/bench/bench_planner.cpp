@@ -262,6 +262,9 @@ int main(int argc, char** argv) {
   app.add_option("--probe-improvement", probe_improvement, "PlannerConfig::probe_improvement");
   app.add_option("--multistart", multistart, "probe (probe_then_ipopt) | every (ipopt_every_guess)")
       ->check(CLI::IsMember({"probe", "every"}));
+  std::string linear_solver = to_string(PlannerConfig{}.linear_solver);
+  app.add_option("--linear-solver", linear_solver, "mumps | eigen_ldlt (PlannerConfig::linear_solver)")
+      ->check(CLI::IsMember({"mumps", "eigen_ldlt"}));
   CLI11_PARSE(app, argc, argv);
 
   PlannerConfig base;
@@ -273,17 +276,21 @@ int main(int argc, char** argv) {
   base.prune_unreachable = !no_prune;
   base.probe_improvement = probe_improvement;
   base.multistart = multistart == "probe" ? MultistartMode::probe_then_ipopt : MultistartMode::ipopt_every_guess;
+  base.linear_solver = parse_linear_solver(linear_solver).value();
 
   const std::vector<Case> cases = {{2, 2, 8}, {3, 3, 8}, {10, 3, 8}, {20, 3, 8}, {2, 2, 20}, {3, 3, 20}, {10, 3, 20}, {20, 3, 20}};
-  std::printf("bench_planner: formulation=%s size_law=%s multistart=%s steps=%d prune=%s screening=%g\n",
-              formulation.c_str(), size_law.c_str(), to_string(base.multistart), steps, no_prune ? "no" : "yes", screening);
-  std::printf("%-4s %-4s %-3s %5s | %9s %9s %9s | %8s %8s | %5s %7s %4s | %8s | %s\n", "TPs", "cand", "N", "steps",
-              "median_ms", "p99_ms", "max_ms", "cpu_med", "cpu_p99", "iters", "solves", "rows", "cold_ms", "statuses");
+  std::printf("bench_planner: formulation=%s size_law=%s multistart=%s linear_solver=%s steps=%d prune=%s screening=%g\n",
+              formulation.c_str(), size_law.c_str(), to_string(base.multistart), to_string(base.linear_solver), steps,
+              no_prune ? "no" : "yes", screening);
+  std::printf("%-4s %-4s %-3s %5s | %9s %9s %9s | %8s %8s | %5s %7s %4s | %8s | %7s | %s\n", "TPs", "cand", "N", "steps",
+              "median_ms", "p99_ms", "max_ms", "cpu_med", "cpu_p99", "iters", "solves", "rows", "cold_ms", "ev_m",
+              "statuses");
   std::FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
   if (trace != nullptr) std::fprintf(trace, "tps,candidates,horizon,step,solve_ms,cpu_ms,iterations,solves,probed,rows,status,winner,reason\n");
   nlohmann::json j;
   j["machine"] = {{"cpu", machine_name()}, {"nproc", std::thread::hardware_concurrency()}};
   j["config"] = {{"formulation", formulation}, {"size_law", size_law}, {"multistart", to_string(base.multistart)},
+                 {"linear_solver", to_string(base.linear_solver)},
                  {"steps", steps}, {"seed", seed}, {"prune_unreachable", !no_prune},
                  {"guess_screening_factor", std::isfinite(screening) ? nlohmann::json(screening) : nlohmann::json("inf")}};
   j["cases"] = nlohmann::json::array();
@@ -293,9 +300,10 @@ int main(int argc, char** argv) {
     const CaseResult r = run_case(cs, steps, base, seed, trace);
     std::string st;
     for (const auto& [k, v] : r.statuses) st += k + ":" + std::to_string(v) + " ";
-    std::printf("%-4d %-4d %-3d %5d | %9.3f %9.3f %9.3f | %8.3f %8.3f | %5.0f %7.0f %4.0f | %8.3f | %s\n", cs.tps,
-                cs.candidates, cs.horizon, r.steps, r.solve_ms.median, r.solve_ms.p99, r.solve_ms.max, r.cpu_ms.median,
-                r.cpu_ms.p99, r.iterations_median, r.guesses_median, r.rows_median, r.cold_start_ms, st.c_str());
+    std::printf("%-4d %-4d %-3d %5d | %9.3f %9.3f %9.3f | %8.3f %8.3f | %5.0f %7.0f %4.0f | %8.3f | %7.1f | %s\n",
+                cs.tps, cs.candidates, cs.horizon, r.steps, r.solve_ms.median, r.solve_ms.p99, r.solve_ms.max,
+                r.cpu_ms.median, r.cpu_ms.p99, r.iterations_median, r.guesses_median, r.rows_median, r.cold_start_ms,
+                r.ev_distance_m, st.c_str());
     std::fflush(stdout);
     j["cases"].push_back({{"tps", cs.tps},
                           {"candidates", cs.candidates},

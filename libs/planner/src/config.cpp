@@ -59,6 +59,20 @@ const char* to_string(MultistartMode mode) {
   return "unknown";
 }
 
+const char* to_string(LinearSolver solver) {
+  switch (solver) {
+    case LinearSolver::mumps: return "mumps";
+    case LinearSolver::eigen_ldlt: return "eigen_ldlt";
+  }
+  return "unknown";
+}
+
+Result<LinearSolver> parse_linear_solver(const std::string& name) {
+  for (LinearSolver s : {LinearSolver::mumps, LinearSolver::eigen_ldlt})
+    if (name == to_string(s)) return s;
+  return make_error("planner config: linear_solver='" + name + "' must be mumps or eigen_ldlt");
+}
+
 namespace {
 
 class Problems {
@@ -135,6 +149,8 @@ Status validate(const PlannerConfig& c) {
   if (c.probe_polish_count < 1) p.add("probe_polish_count", c.probe_polish_count, "must be >= 1");
   if (!(c.probe_improvement >= 0.0 && c.probe_improvement < 1.0))
     p.add("probe_improvement", c.probe_improvement, "must be in [0, 1)");
+  if (c.linear_solver != LinearSolver::mumps && c.linear_solver != LinearSolver::eigen_ldlt)
+    p.add("linear_solver", static_cast<int>(c.linear_solver), "must be mumps or eigen_ldlt");
   if (c.max_iterations < 1) p.add("max_iterations", c.max_iterations, "must be >= 1");
   if (!(finite(c.max_cpu_time_s) && c.max_cpu_time_s > 0.0)) p.add("max_cpu_time_s", c.max_cpu_time_s, "must be > 0");
   if (!(finite(c.step_time_budget_s) && c.step_time_budget_s > 0.0))

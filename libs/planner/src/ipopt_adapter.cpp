@@ -3,9 +3,12 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <dlfcn.h>
+
 #include <cmath>
 
 #include "bftsmpc/common/check.hpp"
+#include "kkt_ldlt.h"
 
 namespace bftsmpc::planner::internal {
 
@@ -130,12 +133,30 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
 
 constexpr double kWarmMuInit = 1e-5;
 
+// linear_solver eigen_ldlt: Ipopt 3.11 will dlopen("libpardiso.so") itself (AlgorithmBuilder calls
+// LSL_loadPardisoLib(NULL, ...) for every new algorithm, ignoring anything loaded before). Our
+// libpardiso.so is a link-time dependency of this library's consumers (the direct call of
+// bftsmpc_kkt_ldlt_abi() below keeps it in DT_NEEDED), and glibc answers a dlopen by soname with
+// the already loaded object, so Ipopt gets exactly that object. This check makes sure it is ours
+// and not some other libpardiso.so (e.g. through LD_LIBRARY_PATH); empty string = fine.
+std::string check_own_pardiso_loaded() {
+  const int abi = bftsmpc_kkt_ldlt_abi();
+  void* handle = dlopen("libpardiso.so", RTLD_NOW | RTLD_NOLOAD);
+  if (handle == nullptr) return "libpardiso.so (bftsmpc_kkt_ldlt) is not loaded in this process";
+  void* sym = dlsym(handle, "bftsmpc_kkt_ldlt_abi");
+  const bool ours = sym == reinterpret_cast<void*>(&bftsmpc_kkt_ldlt_abi);
+  dlclose(handle);
+  if (!ours) return "the loaded libpardiso.so is not bftsmpc_kkt_ldlt (abi " + std::to_string(abi) + ")";
+  return {};
+}
+
 }  // namespace
 
 struct IpoptSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   Ipopt::SmartPtr<OcpTnlp> tnlp;  // the problem of the last call
   bool initialized = false;
+  std::string init_error;  // why initialized is false
   double mu_init = 0.1;
 };
 
@@ -144,7 +165,17 @@ IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<I
   auto opt = impl_->app->Options();
   opt->SetIntegerValue("print_level", 0);
   opt->SetStringValue("sb", "yes");
-  opt->SetStringValue("linear_solver", "mumps");
+  if (config.linear_solver == LinearSolver::eigen_ldlt) {
+    impl_->init_error = check_own_pardiso_loaded();
+    if (!impl_->init_error.empty()) {
+      impl_->init_error = "linear_solver eigen_ldlt unavailable: " + impl_->init_error;
+      return;
+    }
+    // Ipopt's name for "the PARDISO entry points in libpardiso.so", which here is kkt/kkt_ldlt.cpp.
+    opt->SetStringValue("linear_solver", "pardiso");
+  } else {
+    opt->SetStringValue("linear_solver", "mumps");
+  }
   opt->SetIntegerValue("max_iter", config.max_iterations);
   opt->SetNumericValue("max_cpu_time", config.max_cpu_time_s);
   opt->SetNumericValue("warm_start_bound_push", 1e-6);
@@ -156,7 +187,11 @@ IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<I
   opt->SetIntegerValue("acceptable_iter", 5);
   opt->SetStringValue("mu_strategy", "adaptive");
   opt->SetStringValue("hessian_approximation", "exact");
-  impl_->initialized = impl_->app->Initialize() == Ipopt::Solve_Succeeded;
+  // An empty file name: Ipopt 3.11's Initialize() would read "ipopt.opt" from the working
+  // directory, so a stray file there would silently change the planner (IpoptApplication skips
+  // the file for ""; test IpoptOptionsFileIsIgnored).
+  impl_->initialized = impl_->app->Initialize("") == Ipopt::Solve_Succeeded;
+  if (!impl_->initialized) impl_->init_error = "Ipopt Initialize failed";
 }
 
 IpoptSolver::~IpoptSolver() = default;
@@ -165,7 +200,7 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
                                double max_cpu_time_s) {
   SolveResult out;
   if (!impl_->initialized) {
-    out.ipopt_status = "Ipopt Initialize failed";
+    out.ipopt_status = impl_->init_error;
     return out;
   }
   BFTSMPC_CHECK(static_cast<int>(z0.size()) == ocp.n_vars(), "z0=" << z0.size() << " n=" << ocp.n_vars());

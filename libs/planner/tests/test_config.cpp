@@ -100,3 +100,14 @@ TEST(Config, RejectsNonFiniteReference) {
   c.v_ref_mps = std::nan("");
   expect_rejected(c, "v_ref_mps=nan");
 }
+
+TEST(Config, RejectsUnknownLinearSolver) {
+  PlannerConfig c;
+  c.linear_solver = static_cast<LinearSolver>(7);
+  expect_rejected(c, "linear_solver=7");
+  const auto parsed = parse_linear_solver("ma57");
+  ASSERT_FALSE(parsed.ok());
+  EXPECT_NE(parsed.error().message.find("linear_solver='ma57'"), std::string::npos) << parsed.error().message;
+  EXPECT_EQ(parse_linear_solver("eigen_ldlt").value(), LinearSolver::eigen_ldlt);
+  EXPECT_EQ(parse_linear_solver("mumps").value(), LinearSolver::mumps);
+}

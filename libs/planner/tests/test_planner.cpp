@@ -1,7 +1,13 @@
 // Closed-loop behaviour of the planner through its public API.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/planner/prediction.hpp"
@@ -11,10 +17,25 @@ using namespace bftsmpc::planner;
 
 namespace {
 
+// The whole suite runs once per linear solver: CTest runs this binary a second time with
+// BFTSMPC_TEST_LINEAR_SOLVER set (libs/planner/CMakeLists.txt); unset = the config default.
+PlannerConfig base_config() {
+  PlannerConfig c;
+  if (const char* name = std::getenv("BFTSMPC_TEST_LINEAR_SOLVER")) {
+    auto s = parse_linear_solver(name);
+    if (!s.ok()) {
+      std::fprintf(stderr, "BFTSMPC_TEST_LINEAR_SOLVER: %s\n", s.error().message.c_str());
+      std::abort();  // a misconfigured test run must not pass silently with the default solver
+    }
+    c.linear_solver = s.value();
+  }
+  return c;
+}
+
 // Closed-loop behaviour must not depend on how loaded the machine is: lift the wall/CPU limits
 // (they are tested on their own below).
 PlannerConfig untimed_config() {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   c.max_cpu_time_s = 10.0;
   c.step_time_budget_s = 10.0;
   return c;
@@ -183,7 +204,7 @@ TEST(Planner, OvertakesSlowerVehicleWhenAdjacentLaneIsFree) {
 }
 
 TEST(Planner, OverlappingStartGivesDegradedFiniteCommand) {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   Planner planner = make_planner(c);
   const EgoState s{0.0, 25.0, 1.75, 0.0};
   // TP right beside/onto the EV, same speed: k = 1 cannot be outside its ellipse.
@@ -196,7 +217,7 @@ TEST(Planner, OverlappingStartGivesDegradedFiniteCommand) {
 }
 
 TEST(Planner, StartOutsideStateBoundsGivesDegradedFiniteCommand) {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   Planner planner = make_planner(c);
   const EgoState s{0.0, 48.0, 0.2, -2.9};  // too fast, off the road, drifting out
   const PlanResult r = planner.plan(s, {});
@@ -208,7 +229,7 @@ TEST(Planner, StartOutsideStateBoundsGivesDegradedFiniteCommand) {
 }
 
 TEST(Planner, InvalidInputGivesFallbackBrakeNamingTheValue) {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   Planner planner = make_planner(c);
   const PlanResult r = planner.plan(EgoState{0.0, std::nan(""), 1.75, 0.0}, {});
   expect_finite(r, c);
@@ -229,7 +250,7 @@ TEST(Planner, InvalidInputGivesFallbackBrakeNamingTheValue) {
 }
 
 TEST(Planner, InactiveCandidatesAreDropped) {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   Planner planner = make_planner(c);
   auto tp = lane_vehicle(1, Eigen::Vector4d(12.0, 25.0, 1.75, 0.0), {1.75, 5.25}, 0.85, c.horizon_steps);
   const PlanResult all = planner.plan(EgoState{0.0, 25.0, 1.75, 0.0}, {tp});
@@ -263,7 +284,7 @@ TEST(Planner, PruningDoesNotChangeThePlan) {
 }
 
 TEST(Planner, ConcurrentPlannersAreSerialisedAndAgree) {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   // Ipopt's max_cpu_time counts the whole process's CPU time, which grows faster while the other
   // thread works outside the solver lock: lift it so both runs take the same iterations.
   c.max_cpu_time_s = 100.0;
@@ -292,7 +313,7 @@ TEST(Planner, ConcurrentPlannersAreSerialisedAndAgree) {
 }
 
 TEST(Planner, TinyTimeBudgetStillSolvesOnceAndCommands) {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   c.step_time_budget_s = 1e-9;
   Planner planner = make_planner(c);
   const auto tp = lane_vehicle(1, Eigen::Vector4d(25.0, 20.0, 1.75, 0.0), {1.75, 5.25}, 0.85, c.horizon_steps);
@@ -303,10 +324,53 @@ TEST(Planner, TinyTimeBudgetStillSolvesOnceAndCommands) {
 }
 
 TEST(Planner, BetaCapKeepsCertainCandidateFeasible) {
-  PlannerConfig c;
+  PlannerConfig c = base_config();
   Planner planner = make_planner(c);
   const auto tp = lane_vehicle(1, Eigen::Vector4d(40.0, 20.0, 1.75, 0.0), {1.75}, 1.0, c.horizon_steps);
   const PlanResult r = planner.plan(EgoState{0.0, 25.0, 1.75, 0.0}, {tp});
   expect_finite(r, c);
   EXPECT_EQ(r.status, PlanStatus::optimal) << r.reason;
+}
+
+// Both linear solvers solve the same KKT systems: same optimum (single and multiple shooting, a
+// binding ellipse so that the collision rows and their slacks are in the KKT matrix).
+TEST(Planner, LinearSolversReachTheSameOptimum) {
+  for (Formulation f : {Formulation::single_shooting, Formulation::multiple_shooting}) {
+    PlannerConfig c = untimed_config();
+    c.initial_guesses = {InitialGuess::lane_keeping};
+    c.tolerance = 1e-9;
+    c.formulation = f;
+    const EgoState s{0.0, 27.0, 1.75, 0.0};
+    const auto tp = lane_vehicle(1, Eigen::Vector4d(22.0, 20.0, 1.75, 0.0), {1.75}, 0.85, c.horizon_steps);
+    c.linear_solver = LinearSolver::mumps;
+    Planner with_mumps = make_planner(c);
+    c.linear_solver = LinearSolver::eigen_ldlt;
+    Planner with_ldlt = make_planner(c);
+    const PlanResult a = with_mumps.plan(s, {tp});
+    const PlanResult b = with_ldlt.plan(s, {tp});
+    ASSERT_EQ(a.status, PlanStatus::optimal) << to_string(f) << ": " << a.reason;
+    ASSERT_EQ(b.status, PlanStatus::optimal) << to_string(f) << ": " << b.reason;
+    EXPECT_NEAR(a.cost, b.cost, 1e-6 * a.cost) << to_string(f);
+    EXPECT_NEAR((a.u0 - b.u0).norm(), 0.0, 1e-5) << to_string(f);
+    EXPECT_GT(a.constraint_rows, 0);
+  }
+}
+
+// An ipopt.opt in the working directory must not change the planner (IpoptApplication would read
+// it with the default Initialize()). The file names a solver that does not exist here and
+// max_iter 0, so reading it would make every solve fail.
+TEST(Planner, IpoptOptionsFileIsIgnored) {
+  const auto old_cwd = std::filesystem::current_path();
+  const auto dir = std::filesystem::temp_directory_path() / ("bftsmpc_ipopt_opt_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir / "ipopt.opt") << "linear_solver ma27\nmax_iter 0\n"; }
+  std::filesystem::current_path(dir);
+  PlannerConfig c = untimed_config();
+  Planner planner = make_planner(c);
+  const auto tp = lane_vehicle(1, Eigen::Vector4d(40.0, 20.0, 1.75, 0.0), {1.75}, 0.85, c.horizon_steps);
+  const PlanResult r = planner.plan(EgoState{0.0, 25.0, 1.75, 0.0}, {tp});
+  std::filesystem::current_path(old_cwd);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(r.status, PlanStatus::optimal) << r.reason;
+  EXPECT_GT(r.iterations, 0);
 }

@@ -41,6 +41,16 @@ const char* to_string(Formulation formulation);
 enum class MultistartMode { ipopt_every_guess, probe_then_ipopt };
 const char* to_string(MultistartMode mode);
 
+/// Sparse linear solver of Ipopt's KKT systems (docs/planner.md, "Linear solver"):
+///  - mumps: MUMPS 5.5, Ipopt 3.11's only built-in solver here (pivoting LDL^T; its per-call
+///    overhead dominates on these small systems).
+///  - eigen_ldlt: this project's libpardiso.so (libs/planner/kkt/): Eigen's sparse LDL^T with
+///    AMD ordering and no pivoting, behind the PARDISO interface Ipopt 3.11 loads at run time.
+enum class LinearSolver { mumps, eigen_ldlt };
+const char* to_string(LinearSolver solver);
+/// "mumps" | "eigen_ldlt"; the error names the value.
+Result<LinearSolver> parse_linear_solver(const std::string& name);
+
 struct PlannerConfig {
   // --- model and horizon (paper §IV) ---
   double sample_time_s = 0.2;  ///< T, > 0
@@ -115,6 +125,7 @@ struct PlannerConfig {
 
   // --- solver ---
   Formulation formulation = Formulation::automatic;
+  LinearSolver linear_solver = LinearSolver::mumps;
   int max_iterations = 60;          ///< Ipopt max_iter per guess, >= 1
   double max_cpu_time_s = 0.05;     ///< Ipopt max_cpu_time per guess (process CPU time), > 0
   /// Wall-time budget of one plan() step [s]: no further guess is solved once it is used up,

@@ -1,0 +1,287 @@
+// Eigen sparse LDL^T behind the PARDISO 4.x entry points that Ipopt 3.11 loads (see kkt_ldlt.h).
+//
+// What Ipopt 3.11's PardisoSolverInterface does with them (Ipopt 3.11 source, checked against the
+// Debian binary's strings and its call of LSL_loadPardisoLib(NULL, ...)):
+//  - pardisoinit(pt, mtype = -2, solver = 0, iparm, dparm, &error) once per linear solver object;
+//    it then overwrites iparm[0..33] with its own choices (ordering, matching, scaling, ...).
+//  - pardiso(phase 11) for the symbolic analysis: CSR of the UPPER triangle, 1-based (ia[0] = 1),
+//    values present but their numbers irrelevant; error -7 -> "singular", other != 0 -> fatal.
+//  - pardiso(phase 22) every factorisation: error -4 or -7 -> SYMSOLVER_SINGULAR (Ipopt then
+//    regularises); iparm[22] = number of negative eigenvalues is compared with the number Ipopt
+//    needs (as max(iparm[22], required)), iparm[13] != 0 (perturbed pivots) makes it redo phase 11.
+//  - pardiso(phase 33) with nrhs right-hand sides in b (column-major, stride n); iparm[5] = 1 asks
+//    for the solution in b. iparm[6] (refinement steps done) is read back.
+//  - pardiso(phase -1) releases everything (destructor / re-initialisation).
+// The other phases PARDISO defines (12, 13, 23, 0) are implemented as their combinations; the
+// solve-only variants (331-333) and other matrix types are rejected with error -1. Ipopt's
+// ordering/matching/scaling/refinement settings in iparm are not used: the ordering is AMD, no
+// scaling, no pivoting, no internal refinement (Ipopt refines on the full system itself).
+//
+// Numerics: P A P^T = L D L^T with unit lower L and diagonal D (Eigen::SimplicialLDLT). Without
+// pivoting the factorisation exists iff no pivot is zero; when it exists, D has the inertia of A
+// (Sylvester). A pivot that is zero relative to the magnitude of its row of A is reported as
+// error -4 (Ipopt: singular, it adds the constraint regularisation delta_c and retries); a wrong
+// number of negative pivots makes Ipopt increase the Hessian regularisation delta_w. Both are
+// Ipopt's own inertia correction, so an unpivoted factorisation is enough for Ipopt's KKT
+// systems once they are regularised; docs/planner.md has the measurement.
+//
+// State: one heap object per PARDISO handle, stored in pt[0]; nothing global, so independent
+// handles may be used from different threads. No C++ exception leaves an entry point.
+
+#include "kkt_ldlt.h"
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <vector>
+
+#define BFTSMPC_KKT_EXPORT __attribute__((visibility("default")))
+
+namespace {
+
+constexpr int kAbiVersion = 1;
+constexpr int kHandleSize = 64;  // PARDISO's pt: 64 pointers
+constexpr int kIparmSize = 64;
+constexpr int kDparmSize = 64;
+
+// PARDISO 4.x error codes (manual, "error").
+constexpr int kOk = 0;
+constexpr int kInconsistentInput = -1;
+constexpr int kNotEnoughMemory = -2;
+constexpr int kZeroPivot = -4;
+constexpr int kInternalError = -5;
+
+// A pivot |d_k| <= this * max |A(k, :)| counts as zero: a handful of roundings of the row's
+// largest entry. Relative to the row, not to max |A|: Ipopt's KKT rows span 1e-10..1e10 (bound
+// multiplier / slack ratios), a global threshold would flag healthy small rows as singular.
+constexpr double kZeroPivotRelative = 64.0 * std::numeric_limits<double>::epsilon();
+
+using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
+
+struct State {
+  int n = 0;
+  std::vector<int> ia, ja;  // pattern given in phase 11; later phases must pass the same
+  std::vector<int> slot;    // entry k of (ia, ja, a) -> index into A.valuePtr() (duplicates add up)
+  std::vector<int> row_of;  // entry k -> row index of its slot (lower triangle: max(i, j))
+  std::vector<int> col_of;  // entry k -> column index (min(i, j))
+  SpMat A;                  // lower triangle (CSC) = the upper-triangle CSR that Ipopt passes
+  Ldlt ldlt;
+  bool analysed = false;
+  bool factorised = false;
+  Eigen::VectorXd work;
+};
+
+State* state_of(void** pt) { return static_cast<State*>(pt[0]); }
+
+bool same_pattern(const State& s, int n, const int* ia, const int* ja) {
+  if (n != s.n) return false;
+  if (std::memcmp(ia, s.ia.data(), sizeof(int) * static_cast<size_t>(n + 1)) != 0) return false;
+  return std::memcmp(ja, s.ja.data(), sizeof(int) * s.ja.size()) == 0;
+}
+
+// Phase 1x: checks and stores the pattern, builds the lower-triangle CSC and analyses it
+// (AMD ordering, elimination tree, column counts of L).
+int analyse(State& s, int n, const int* ia, const int* ja) {
+  if (n <= 0 || ia[0] != 1) return kInconsistentInput;
+  for (int i = 0; i < n; ++i)
+    if (ia[i + 1] < ia[i]) return kInconsistentInput;
+  const int nnz = ia[n] - 1;
+  struct Entry {
+    int col, row, k;
+  };
+  std::vector<Entry> entries;
+  entries.reserve(static_cast<size_t>(nnz));
+  for (int i = 0; i < n; ++i) {
+    for (int k = ia[i] - 1; k < ia[i + 1] - 1; ++k) {
+      const int j = ja[k] - 1;
+      if (j < 0 || j >= n) return kInconsistentInput;
+      // Upper-triangle row i, column j >= i is the lower-triangle entry (j, i); entries of the
+      // other triangle are accepted and mirrored (a symmetric matrix either way).
+      entries.push_back({std::min(i, j), std::max(i, j), k});
+    }
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& x, const Entry& y) { return x.col != y.col ? x.col < y.col : x.row < y.row; });
+  s.slot.assign(static_cast<size_t>(nnz), -1);
+  s.row_of.assign(static_cast<size_t>(nnz), -1);
+  s.col_of.assign(static_cast<size_t>(nnz), -1);
+  std::vector<int> outer(static_cast<size_t>(n) + 1, 0), inner;
+  inner.reserve(entries.size());
+  for (size_t e = 0; e < entries.size(); ++e) {
+    const bool duplicate = e > 0 && entries[e].col == entries[e - 1].col && entries[e].row == entries[e - 1].row;
+    if (!duplicate) {
+      inner.push_back(entries[e].row);
+      ++outer[static_cast<size_t>(entries[e].col) + 1];
+    }
+    const auto k = static_cast<size_t>(entries[e].k);
+    s.slot[k] = static_cast<int>(inner.size()) - 1;
+    s.row_of[k] = entries[e].row;
+    s.col_of[k] = entries[e].col;
+  }
+  for (int c = 0; c < n; ++c) outer[static_cast<size_t>(c) + 1] += outer[static_cast<size_t>(c)];
+
+  s.A = SpMat(n, n);
+  s.A.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), s.A.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), s.A.innerIndexPtr());
+  std::fill(s.A.valuePtr(), s.A.valuePtr() + inner.size(), 0.0);
+
+  s.n = n;
+  s.ia.assign(ia, ia + n + 1);
+  s.ja.assign(ja, ja + nnz);
+  s.analysed = false;
+  s.factorised = false;
+  s.ldlt.analyzePattern(s.A);
+  if (s.ldlt.info() != Eigen::Success) return kInternalError;
+  s.analysed = true;
+  s.work.resize(n);
+  return kOk;
+}
+
+// Phase 2x: numeric factorisation and inertia.
+int factorise(State& s, const double* a, int* iparm) {
+  s.factorised = false;
+  double* v = s.A.valuePtr();
+  std::fill(v, v + s.A.nonZeros(), 0.0);
+  std::vector<double> row_max(static_cast<size_t>(s.n), 0.0);
+  for (size_t k = 0; k < s.slot.size(); ++k) {
+    const double x = a[k];
+    if (!std::isfinite(x)) return kInconsistentInput;
+    v[s.slot[k]] += x;
+    const double ax = std::fabs(x);
+    auto& r = row_max[static_cast<size_t>(s.row_of[k])];
+    auto& c = row_max[static_cast<size_t>(s.col_of[k])];
+    r = std::max(r, ax);
+    c = std::max(c, ax);
+  }
+  s.ldlt.factorize(s.A);
+  if (s.ldlt.info() != Eigen::Success) return kZeroPivot;  // Eigen stops at an exact zero pivot
+  const auto& d = s.ldlt.vectorD();
+  const auto& perm = s.ldlt.permutationP().indices();  // D(perm[j]) is the pivot of original row j
+  int positive = 0, negative = 0;
+  for (int j = 0; j < s.n; ++j) {
+    const double dj = d(perm(j));
+    const double floor = kZeroPivotRelative * row_max[static_cast<size_t>(j)];
+    if (!std::isfinite(dj) || std::fabs(dj) <= floor || dj == 0.0) return kZeroPivot;
+    (dj > 0.0 ? positive : negative) += 1;
+  }
+  iparm[13] = 0;  // perturbed pivots: none, this factorisation never perturbs
+  iparm[21] = positive;
+  iparm[22] = negative;
+  iparm[17] = static_cast<int>(std::min<Eigen::Index>(s.ldlt.matrixL().nestedExpression().nonZeros() + s.n,
+                                                      std::numeric_limits<int>::max()));
+  s.factorised = true;
+  return kOk;
+}
+
+// Phase 33: solves for every right-hand side (column-major, stride n).
+int solve(State& s, int nrhs, int* iparm, double* b, double* x) {
+  if (!s.factorised || nrhs < 1 || b == nullptr) return kInconsistentInput;
+  const bool overwrite_b = iparm[5] != 0;
+  if (!overwrite_b && x == nullptr) return kInconsistentInput;
+  for (int c = 0; c < nrhs; ++c) {
+    double* bc = b + static_cast<size_t>(c) * static_cast<size_t>(s.n);
+    s.work = s.ldlt.solve(Eigen::Map<const Eigen::VectorXd>(bc, s.n));
+    if (!s.work.allFinite()) return kZeroPivot;  // "numerical problem" in PARDISO's terms
+    double* out = overwrite_b ? bc : x + static_cast<size_t>(c) * static_cast<size_t>(s.n);
+    std::copy(s.work.data(), s.work.data() + s.n, out);
+  }
+  iparm[6] = 0;  // iterative refinement steps performed
+  return kOk;
+}
+
+int run(void** pt, int maxfct, int mnum, int mtype, int phase, int n, const double* a, const int* ia, const int* ja,
+        int nrhs, int* iparm, int msglvl, double* b, double* x) {
+  if (phase == -1) {
+    delete state_of(pt);
+    pt[0] = nullptr;
+    return kOk;
+  }
+  if (maxfct != 1 || mnum != 1 || mtype != -2 || iparm == nullptr) return kInconsistentInput;
+  if (phase == 0) {  // release the numeric factor only
+    if (State* s = state_of(pt)) s->factorised = false;
+    return kOk;
+  }
+  const int first = phase / 10, last = phase % 10;
+  const bool valid = (phase == 11 || phase == 12 || phase == 13 || phase == 22 || phase == 23 || phase == 33);
+  if (!valid) return kInconsistentInput;
+  if (ia == nullptr || ja == nullptr) return kInconsistentInput;
+  State* s = state_of(pt);
+  if (first == 1) {
+    if (s == nullptr) {
+      s = new State;
+      pt[0] = s;
+    }
+    if (const int e = analyse(*s, n, ia, ja); e != kOk) return e;
+  }
+  if (s == nullptr || !s->analysed) return kInconsistentInput;
+  if (first > 1 && !same_pattern(*s, n, ia, ja)) return kInconsistentInput;
+  if (first <= 2 && last >= 2) {
+    if (a == nullptr) return kInconsistentInput;
+    if (const int e = factorise(*s, a, iparm); e != kOk) return e;
+  }
+  if (last == 3) {
+    if (const int e = solve(*s, nrhs, iparm, b, x); e != kOk) return e;
+  }
+  if (msglvl > 0)
+    std::fprintf(stderr, "bftsmpc_kkt_ldlt: phase %d n=%d nnz(A)=%ld nnz(L)=%ld inertia +%d -%d\n", phase, n,
+                 static_cast<long>(s->A.nonZeros()), static_cast<long>(s->ldlt.matrixL().nestedExpression().nonZeros()),
+                 s->factorised ? iparm[21] : -1, s->factorised ? iparm[22] : -1);
+  return kOk;
+}
+
+}  // namespace
+
+extern "C" {
+
+BFTSMPC_KKT_EXPORT int bftsmpc_kkt_ldlt_abi(void) { return kAbiVersion; }
+
+BFTSMPC_KKT_EXPORT void pardiso_ipopt_newinterface(void) {}
+
+BFTSMPC_KKT_EXPORT void pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm, double* dparm,
+                                    int* error) {
+  // Only plain stores: nothing here can throw.
+  if (pt != nullptr) {
+    void** handle = static_cast<void**>(pt);
+    for (int i = 0; i < kHandleSize; ++i) handle[i] = nullptr;  // Ipopt passes uninitialised memory
+  }
+  if (iparm != nullptr) {
+    for (int i = 0; i < kIparmSize; ++i) iparm[i] = 0;
+    iparm[0] = 1;  // "iparm holds non-default values" (they are the values below)
+    iparm[2] = 1;  // one thread
+  }
+  if (dparm != nullptr)
+    for (int i = 0; i < kDparmSize; ++i) dparm[i] = 0.0;
+  if (error == nullptr) return;
+  const bool supported = pt != nullptr && iparm != nullptr && mtype != nullptr && *mtype == -2 &&
+                         (solver == nullptr || *solver == 0);
+  *error = supported ? kOk : kInconsistentInput;
+}
+
+BFTSMPC_KKT_EXPORT void pardiso(void** pt, const int* maxfct, const int* mnum, const int* mtype, const int* phase,
+                                const int* n, const double* a, const int* ia, const int* ja, const int* /*perm*/,
+                                const int* nrhs, int* iparm, const int* msglvl, double* b, double* x, int* error,
+                                double* /*dparm*/) {
+  if (error == nullptr) return;  // nowhere to report anything
+  if (pt == nullptr || maxfct == nullptr || mnum == nullptr || mtype == nullptr || phase == nullptr || n == nullptr) {
+    *error = kInconsistentInput;
+    return;
+  }
+  try {
+    *error = run(pt, *maxfct, *mnum, *mtype, *phase, *n, a, ia, ja, nrhs != nullptr ? *nrhs : 0, iparm,
+                 msglvl != nullptr ? *msglvl : 0, b, x);
+  } catch (const std::bad_alloc&) {
+    *error = kNotEnoughMemory;
+  } catch (...) {
+    *error = kInternalError;
+  }
+}
+
+}  // extern "C"
