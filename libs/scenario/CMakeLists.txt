@@ -41,3 +41,6 @@ target_compile_definitions(test_scenario_e2e PRIVATE
   BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
   BFTSMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   BFTSMPC_E2E_CACHE_DIR="${CMAKE_BINARY_DIR}/scenario-e2e-cache")
+# The claims again with the planner's other linear solver (test_e2e.cpp reads the variable).
+gtest_discover_tests(test_scenario_e2e TEST_PREFIX "eigen_ldlt." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 900 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=eigen_ldlt")

@@ -58,6 +58,7 @@ struct Common {
   std::uint64_t seed = 0;
   bool seed_given = false;
   std::string size_law;
+  std::string linear_solver;  ///< empty: the scenario's planner.linear_solver
   std::string out;
   bool no_plots = false;
 };
@@ -151,6 +152,7 @@ int main(int argc, char** argv) {
   app.add_option("--method", method, "most_likely | all | probability | inverse_plausibility | tightening | all-methods");
   auto* seed_opt = app.add_option("--seed", c.seed, "random seed (default: the scenario's)");
   app.add_option("--size-law", c.size_law, "confidence_region | linearized_gaussian (default: the scenario's)");
+  app.add_option("--linear-solver", c.linear_solver, "mumps | eigen_ldlt (default: the scenario's planner.linear_solver)");
   app.add_option("--out", c.out, "output directory (default: out/SCENARIO-METHOD)");
   app.add_flag("--no-plots", c.no_plots, "do not call plots/plot_run.py");
 
@@ -159,6 +161,7 @@ int main(int argc, char** argv) {
   cmp->add_option("scenario", cc.scenario, "scenario file or built-in name")->required();
   auto* cseed = cmp->add_option("--seed", cc.seed, "random seed");
   cmp->add_option("--size-law", cc.size_law, "confidence_region | linearized_gaussian");
+  cmp->add_option("--linear-solver", cc.linear_solver, "mumps | eigen_ldlt (default: the scenario's)");
   cmp->add_option("--out", cc.out, "output directory (default: out/SCENARIO-compare)");
   cmp->add_flag("--no-plots", cc.no_plots, "no plots");
 
@@ -172,6 +175,17 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto load = [](const std::string& arg) -> Result<Scenario> { return load_scenario(resolve_scenario(arg)); };
+  // --linear-solver overrides the scenario's planner.linear_solver; false (message printed) if unknown.
+  auto apply_linear_solver = [](Scenario& sc, const std::string& name) {
+    if (name.empty()) return true;
+    auto s = planner::parse_linear_solver(name);
+    if (!s) {
+      std::cerr << s.error().message << "\n";
+      return false;
+    }
+    sc.planner.linear_solver = s.value();
+    return true;
+  };
   auto law_of = [](const Scenario& sc, const std::string& s) -> Result<SizeLaw> {
     if (s.empty()) return sc.planner.size_law;
     return parse_size_law(s);
@@ -192,6 +206,7 @@ int main(int argc, char** argv) {
       std::cerr << sc.error().message << "\n";
       return 2;
     }
+    if (!apply_linear_solver(sc.value(), cc.linear_solver)) return 2;
     auto law = law_of(sc.value(), cc.size_law);
     if (!law) {
       std::cerr << law.error().message << "\n";
@@ -209,6 +224,7 @@ int main(int argc, char** argv) {
     std::cerr << sc.error().message << "\n";
     return 2;
   }
+  if (!apply_linear_solver(sc.value(), c.linear_solver)) return 2;
   auto law = law_of(sc.value(), c.size_law);
   if (!law) {
     std::cerr << law.error().message << "\n";

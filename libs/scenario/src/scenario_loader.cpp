@@ -69,17 +69,21 @@ class Reader {
   const std::vector<std::string>& errors() const { return errors_; }
 
   /// Checks `n` is a map whose keys are exactly `keys` (reports missing, unknown, duplicate).
-  bool map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& keys) {
+  /// keys are required, optional_keys may be absent.
+  bool map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& keys,
+           const std::vector<std::string>& optional_keys = {}) {
     if (!n.IsMap()) {
       error(n, path, std::string("expected a map with keys ") + join(keys) + ", got " + kind(n));
       return false;
     }
+    std::vector<std::string> valid = keys;
+    valid.insert(valid.end(), optional_keys.begin(), optional_keys.end());
     std::set<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       std::string k = it->first.Scalar();
       if (!seen.insert(k).second) error(it->first, join_path(path, k), "duplicate key");
-      if (std::find(keys.begin(), keys.end(), k) == keys.end())
-        error(it->first, join_path(path, k), "unknown key (valid keys here: " + join(keys) + ")");
+      if (std::find(valid.begin(), valid.end(), k) == valid.end())
+        error(it->first, join_path(path, k), "unknown key (valid keys here: " + join(valid) + ")");
     }
     for (const auto& k : keys)
       if (!seen.count(k)) error(n, join_path(path, k), "missing key");
@@ -526,13 +530,16 @@ Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string&
   }
 
   if (auto n = root["planner"]; n.IsDefined() &&
-      r.map(n, "planner", {"size_law", "footprint_factor", "beta_cap", "horizon_steps"})) {
+      r.map(n, "planner", {"size_law", "footprint_factor", "beta_cap", "horizon_steps"}, {"linear_solver"})) {
     sc.planner.size_law = r.choice(n, "planner", "size_law", {"confidence_region", "linearized_gaussian"}) == "confidence_region"
                               ? SizeLaw::confidence_region
                               : SizeLaw::linearized_gaussian;
     sc.planner.footprint_factor = r.number(n, "planner", "footprint_factor", 0.0, 10.0, true);
     sc.planner.beta_cap = r.number(n, "planner", "beta_cap", 0.0, 1.0, true, true);
     sc.planner.horizon_steps = r.integer(n, "planner", "horizon_steps", 1, 200);
+    if (n["linear_solver"].IsDefined())
+      sc.planner.linear_solver =
+          planner::parse_linear_solver(r.choice(n, "planner", "linear_solver", {"mumps", "eigen_ldlt"})).value();
   }
 
   if (!r.errors().empty()) {

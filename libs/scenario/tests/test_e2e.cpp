@@ -39,6 +39,12 @@ const Scenario& shipped(const std::string& name) {
   if (it == cache.end()) {
     auto r = load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/" + name + ".yaml");
     if (!r) throw std::runtime_error(r.error().message);
+    // CTest runs this suite a second time with the other linear solver (libs/scenario/CMakeLists.txt).
+    if (const char* solver = std::getenv("BFTSMPC_TEST_LINEAR_SOLVER")) {
+      auto s = planner::parse_linear_solver(solver);
+      if (!s) throw std::runtime_error("BFTSMPC_TEST_LINEAR_SOLVER: " + s.error().message);
+      r.value().planner.linear_solver = s.value();
+    }
     it = cache.emplace(name, r.value()).first;
   }
   return it->second;
@@ -49,6 +55,7 @@ RunSummary run_cached(const std::string& name, belief::RiskMethod method) {
   std::string text = read(std::string(BFTSMPC_SCENARIOS_DIR) + "/" + name + ".yaml");
   std::ostringstream key;
   key << name << "-" << belief::to_string(method) << "-" << sc.seed << "-" << to_string(sc.planner.size_law) << "-"
+      << planner::to_string(sc.planner.linear_solver) << "-"
       << std::hex << std::hash<std::string>{}(text) << "-"
       // The test binary is relinked whenever the scenario, belief or planner code changes.
       << fs::last_write_time("/proc/self/exe").time_since_epoch().count();

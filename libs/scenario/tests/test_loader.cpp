@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+
+#include <unistd.h>
 
 #include "bftsmpc/scenario/scenario.hpp"
 
@@ -165,4 +170,27 @@ TEST(ScenarioLoader, SizeLawNames) {
   auto bad = parse_size_law("box");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("'box'"), std::string::npos);
+}
+
+// planner.linear_solver: optional (default PlannerConfig's), a bad value is named.
+TEST(ScenarioLoader, PlannerLinearSolver) {
+  std::stringstream minimal;
+  minimal << std::ifstream(data("minimal.yaml")).rdbuf();
+  ASSERT_NE(minimal.str().find("  horizon_steps: 8\n"), std::string::npos);
+  auto load_with = [&](const std::string& line) {
+    const auto path = std::filesystem::temp_directory_path() / ("bftsmpc_linear_solver_" + std::to_string(::getpid()) + ".yaml");
+    std::ofstream(path) << minimal.str() << line;
+    auto r = load_scenario(path.string());
+    std::filesystem::remove(path);
+    return r;
+  };
+  ASSERT_TRUE(load_scenario(data("minimal.yaml")).ok());
+  EXPECT_EQ(load_scenario(data("minimal.yaml")).value().planner.linear_solver, bftsmpc::planner::PlannerConfig{}.linear_solver);
+  auto ok = load_with("  linear_solver: eigen_ldlt\n");
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_EQ(ok.value().planner.linear_solver, bftsmpc::planner::LinearSolver::eigen_ldlt);
+  auto bad = load_with("  linear_solver: ma57\n");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("planner.linear_solver: unknown value 'ma57' (valid: mumps, eigen_ldlt)"), std::string::npos)
+      << bad.error().message;
 }

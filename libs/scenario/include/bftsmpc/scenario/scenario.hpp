@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bftsmpc/planner/config.hpp"
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/scenario/geometry.hpp"
 
@@ -203,6 +204,8 @@ struct PlannerSpec {
   double beta_cap = 0.99;
   /// Horizon N (steps of SimulationSpec::step_s).
   int horizon_steps = 8;
+  /// Ipopt's linear solver (planner::PlannerConfig::linear_solver).
+  planner::LinearSolver linear_solver = planner::PlannerConfig{}.linear_solver;
 };
 
 struct Scenario {
