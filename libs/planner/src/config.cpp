@@ -67,6 +67,21 @@ const char* to_string(MultistartMode mode) {
   return "unknown";
 }
 
+const char* to_string(LinearSolver solver) {
+  switch (solver) {
+    case LinearSolver::mumps: return "mumps";
+    case LinearSolver::eigen_ldlt: return "eigen_ldlt";
+    case LinearSolver::automatic: return "automatic";
+  }
+  return "unknown";
+}
+
+Result<LinearSolver> parse_linear_solver(const std::string& name) {
+  for (LinearSolver s : {LinearSolver::mumps, LinearSolver::eigen_ldlt, LinearSolver::automatic})
+    if (name == to_string(s)) return s;
+  return make_error("planner config: linear_solver='" + name + "' must be mumps, eigen_ldlt or automatic");
+}
+
 namespace {
 
 class Problems {
@@ -154,6 +169,9 @@ Status validate(const PlannerConfig& c) {
   if (c.probe_polish_count < 1) p.add("probe_polish_count", c.probe_polish_count, "must be >= 1");
   if (!(c.probe_improvement >= 0.0 && c.probe_improvement < 1.0))
     p.add("probe_improvement", c.probe_improvement, "must be in [0, 1)");
+  if (c.linear_solver != LinearSolver::mumps && c.linear_solver != LinearSolver::eigen_ldlt &&
+      c.linear_solver != LinearSolver::automatic)
+    p.add("linear_solver", static_cast<int>(c.linear_solver), "must be mumps, eigen_ldlt or automatic");
   if (c.max_iterations < 1) p.add("max_iterations", c.max_iterations, "must be >= 1");
   if (!(finite(c.max_cpu_time_s) && c.max_cpu_time_s > 0.0)) p.add("max_cpu_time_s", c.max_cpu_time_s, "must be > 0");
   if (!(finite(c.step_time_budget_s) && c.step_time_budget_s > 0.0))
@@ -161,6 +179,16 @@ Status validate(const PlannerConfig& c) {
   if (!(finite(c.tolerance) && c.tolerance > 0.0)) p.add("tolerance", c.tolerance, "must be > 0");
   if (p.str().empty()) return Ok{};
   return make_error("planner config: " + p.str());
+}
+
+Formulation effective_formulation(const PlannerConfig& config) {
+  if (config.formulation != Formulation::automatic) return config.formulation;
+  return config.horizon_steps <= 12 ? Formulation::single_shooting : Formulation::multiple_shooting;
+}
+
+LinearSolver effective_linear_solver(const PlannerConfig& config) {
+  if (config.linear_solver != LinearSolver::automatic) return config.linear_solver;
+  return effective_formulation(config) == Formulation::single_shooting ? LinearSolver::eigen_ldlt : LinearSolver::mumps;
 }
 
 PlanReference default_reference(const PlannerConfig& config) {

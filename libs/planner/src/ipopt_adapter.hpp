@@ -48,6 +48,9 @@ class IpoptSolver {
   SolveResult solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem,
                     double max_cpu_time_s);
 
+  /// The linear solver the application uses (automatic resolved, see PlannerConfig).
+  LinearSolver linear_solver() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

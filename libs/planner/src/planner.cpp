@@ -458,8 +458,7 @@ struct Planner::Impl {
     d.slack_penalty = cfg.slack_penalty;
     const std::string relaxed = make_state_bounds(d);
     make_rows(d, tps);
-    Formulation form = cfg.formulation;
-    if (form == Formulation::automatic) form = n <= 12 ? Formulation::single_shooting : Formulation::multiple_shooting;
+    const Formulation form = effective_formulation(cfg);
     const auto ocp = internal::make_ocp(d, form);
 
     // Initial guesses (duplicates dropped).
@@ -769,5 +768,7 @@ void Planner::reset() {
 }
 
 const PlannerConfig& Planner::config() const { return impl_->cfg; }
+
+LinearSolver Planner::linear_solver() const { return impl_->solver->linear_solver(); }
 
 }  // namespace bftsmpc::planner

@@ -53,6 +53,20 @@ const char* to_string(DegradedChoice choice);
 enum class MultistartMode { ipopt_every_guess, probe_then_ipopt };
 const char* to_string(MultistartMode mode);
 
+/// Sparse linear solver of Ipopt's KKT systems (docs/planner.md, "Linear solver"):
+///  - mumps: MUMPS 5.5, Ipopt 3.11's only built-in solver here (pivoting LDL^T; its per-call
+///    overhead dominates on these small systems).
+///  - eigen_ldlt: this project's libpardiso.so (libs/planner/kkt/): Eigen's sparse LDL^T with
+///    AMD ordering and no pivoting, behind the PARDISO interface Ipopt 3.11 loads at run time.
+///  - automatic (default): eigen_ldlt with single shooting, mumps with multiple shooting (the
+///    dynamics equalities put zeros on the diagonal; without pivoting they cost regularisation and
+///    "acceptable" stops: 69 of 500 steps at 2 x 2, N = 20), and mumps if this project's
+///    libpardiso.so is not the one loaded. Measured in docs/BENCHMARKS.md ("Linear solver").
+enum class LinearSolver { mumps, eigen_ldlt, automatic };
+const char* to_string(LinearSolver solver);
+/// "mumps" | "eigen_ldlt" | "automatic"; the error names the value.
+Result<LinearSolver> parse_linear_solver(const std::string& name);
+
 struct PlannerConfig {
   // --- model and horizon (paper §IV) ---
   double sample_time_s = 0.2;  ///< T, > 0
@@ -144,6 +158,7 @@ struct PlannerConfig {
 
   // --- solver ---
   Formulation formulation = Formulation::automatic;
+  LinearSolver linear_solver = LinearSolver::automatic;
   int max_iterations = 60;          ///< Ipopt max_iter per guess, >= 1
   double max_cpu_time_s = 0.05;     ///< Ipopt max_cpu_time per guess (process CPU time), > 0
   /// Wall-time budget of one plan() step [s]: no further guess is solved once it is used up,
@@ -155,6 +170,12 @@ struct PlannerConfig {
 /// Checks every field; the error message names each offending key and value, all at once
 /// (e.g. "planner config: horizon_steps=0 must be in [1, 100]; beta_cap=1 must be in (0, 1)").
 Status validate(const PlannerConfig& config);
+
+/// The formulation and linear solver a config resolves to ("automatic": single shooting for
+/// N <= 12; eigen_ldlt with single shooting, else mumps). Whether eigen_ldlt is actually loadable
+/// is decided when the planner is created.
+Formulation effective_formulation(const PlannerConfig& config);
+LinearSolver effective_linear_solver(const PlannerConfig& config);
 
 /// The default reference of a config: {v_ref_mps, lane_centre_y_m, lane_centres_m}.
 PlanReference default_reference(const PlannerConfig& config);

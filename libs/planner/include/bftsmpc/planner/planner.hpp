@@ -47,6 +47,9 @@ class Planner {
   void reset();
 
   const PlannerConfig& config() const;
+  /// Ipopt's linear solver in use: config().linear_solver with automatic resolved (and mumps
+  /// if automatic finds this project's libpardiso.so not loaded).
+  LinearSolver linear_solver() const;
 
  private:
   struct Impl;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bftsmpc/planner/config.hpp"
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/scenario/geometry.hpp"
 
@@ -206,6 +207,8 @@ struct PlannerSpec {
   /// Plan choice in degraded steps: "soft_optimum" (default) or "collision_outcome"
   /// (planner::DegradedChoice, docs/planner.md "Degraded steps").
   std::string degraded_choice = "soft_optimum";
+  /// Ipopt's linear solver (planner::PlannerConfig::linear_solver).
+  planner::LinearSolver linear_solver = planner::PlannerConfig{}.linear_solver;
 };
 
 struct Scenario {
