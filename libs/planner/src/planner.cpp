@@ -521,8 +521,16 @@ struct Planner::Impl {
       auto ipopt_from = [&](InitialGuess g, const std::vector<Eigen::Vector2d>& u) {
         ocp->initial_point(u, z0.data());
         internal::Duals warm_duals;
-        const bool use_warm = g == InitialGuess::shifted && !warm.var_keys.empty();
+        bool use_warm = g == InitialGuess::shifted && !warm.var_keys.empty();
         if (use_warm) warm_duals = shift_duals(warm, *ocp);
+        // probe_then_ipopt: a probed basin is polished from the multipliers of this step's shifted
+        // solve (same problem, same layout) with the warm barrier; a cold start from mu = 0.1 takes
+        // 10-20 iterations and set the p99 (docs/BENCHMARKS.md, "Planner benchmark").
+        if (!use_warm && cfg.multistart == MultistartMode::probe_then_ipopt && !cands.empty() &&
+            cands.front().guess == InitialGuess::shifted && !cands.front().duals.lambda.empty()) {
+          warm_duals = cands.front().duals;
+          use_warm = true;
+        }
         const double cpu_limit = std::max(1e-3, std::min(cfg.max_cpu_time_s, cfg.step_time_budget_s - elapsed_s()));
         internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0, cpu_limit);
         ++solved;
