@@ -172,6 +172,8 @@ Status validate(const PlannerConfig& c) {
   if (c.linear_solver != LinearSolver::mumps && c.linear_solver != LinearSolver::eigen_ldlt &&
       c.linear_solver != LinearSolver::automatic)
     p.add("linear_solver", static_cast<int>(c.linear_solver), "must be mumps, eigen_ldlt or automatic");
+  if (!(c.probe_polish_mu_init > 0.0 && c.probe_polish_mu_init <= 1.0))
+    p.add("probe_polish_mu_init", c.probe_polish_mu_init, "must be in (0, 1]");
   if (c.max_iterations < 1) p.add("max_iterations", c.max_iterations, "must be >= 1");
   if (!(finite(c.max_cpu_time_s) && c.max_cpu_time_s > 0.0)) p.add("max_cpu_time_s", c.max_cpu_time_s, "must be > 0");
   if (!(finite(c.step_time_budget_s) && c.step_time_budget_s > 0.0))

@@ -131,7 +131,6 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
   return "unknown";
 }
 
-constexpr double kWarmMuInit = 1e-5;
 
 // linear_solver eigen_ldlt: Ipopt 3.11 will dlopen("libpardiso.so") itself (AlgorithmBuilder calls
 // LSL_loadPardisoLib(NULL, ...) for every new algorithm, ignoring anything loaded before). Our
@@ -194,6 +193,10 @@ IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<I
   opt->SetIntegerValue("acceptable_iter", 5);
   opt->SetStringValue("mu_strategy", "adaptive");
   opt->SetStringValue("hessian_approximation", "exact");
+  // Iterative refinement only when the residual asks for it (Ipopt still refines above
+  // residual_ratio_max): one back-solve less per iteration, -13% p99 on 2 x 2, N = 8, with the
+  // same closed-loop results on 80 scenario runs (docs/BENCHMARKS.md, "Planner benchmark").
+  opt->SetIntegerValue("min_refinement_steps", 0);
   // An empty file name: Ipopt 3.11's Initialize() would read "ipopt.opt" from the working
   // directory, so a stray file there would silently change the planner (IpoptApplication skips
   // the file for ""; test IpoptOptionsFileIsIgnored).
@@ -206,7 +209,7 @@ IpoptSolver::~IpoptSolver() = default;
 LinearSolver IpoptSolver::linear_solver() const { return impl_->solver; }
 
 SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem,
-                               double max_cpu_time_s) {
+                               double max_cpu_time_s, double warm_mu_init) {
   SolveResult out;
   if (!impl_->initialized) {
     out.ipopt_status = impl_->init_error;
@@ -225,7 +228,7 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   // A warm start sits next to the solution: start the barrier small and keep it monotone (the
   // adaptive oracle would restart at mu ~ 1 and lose the warm start).
   opt->SetStringValue("mu_strategy", warm != nullptr ? "monotone" : "adaptive");
-  opt->SetNumericValue("mu_init", warm != nullptr ? kWarmMuInit : impl_->mu_init);
+  opt->SetNumericValue("mu_init", warm != nullptr ? warm_mu_init : impl_->mu_init);
   const bool reoptimize = same_problem && Ipopt::IsValid(impl_->tnlp) && impl_->tnlp->ocp() == &ocp;
   if (!reoptimize) impl_->tnlp = new OcpTnlp(ocp);
   impl_->tnlp->set_start(&z0, warm);

@@ -140,6 +140,8 @@ internal::Duals shift_duals(const WarmStart& w, const internal::Ocp& ocp) {
 // A probed basin counts as nearly feasible (worth an Ipopt safety-net solve) below this violation
 // in ellipse-function units; the penalty probe ends slightly inside binding ellipses.
 constexpr double kProbeNearFeasible = 0.05;
+// Barrier parameter of the shifted warm start: it sits next to the solution (monotone strategy).
+constexpr double kShiftedWarmMuInit = 1e-5;
 // A probed plan whose positions stay within this distance of the shifted solution's is taken to
 // be in the same basin and not polished again [m].
 constexpr double kSameBasinDistance_m = 0.5;
@@ -524,15 +526,17 @@ struct Planner::Impl {
         bool use_warm = g == InitialGuess::shifted && !warm.var_keys.empty();
         if (use_warm) warm_duals = shift_duals(warm, *ocp);
         // probe_then_ipopt: a probed basin is polished from the multipliers of this step's shifted
-        // solve (same problem, same layout) with the warm barrier; a cold start from mu = 0.1 takes
-        // 10-20 iterations and set the p99 (docs/BENCHMARKS.md, "Planner benchmark").
+        // solve (same problem, same layout) and mu = probe_polish_mu_init; a cold start from
+        // mu = 0.1 takes 10-20 iterations and set the p99, mu = 1e-5 lost the overtaking basin
+        // in 4 of 40 highway runs (docs/BENCHMARKS.md, "Planner benchmark").
         if (!use_warm && cfg.multistart == MultistartMode::probe_then_ipopt && !cands.empty() &&
             cands.front().guess == InitialGuess::shifted && !cands.front().duals.lambda.empty()) {
           warm_duals = cands.front().duals;
           use_warm = true;
         }
         const double cpu_limit = std::max(1e-3, std::min(cfg.max_cpu_time_s, cfg.step_time_budget_s - elapsed_s()));
-        internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0, cpu_limit);
+        const double mu = g == InitialGuess::shifted ? kShiftedWarmMuInit : cfg.probe_polish_mu_init;
+        internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0, cpu_limit, mu);
         ++solved;
         iterations_total += sr.iterations;
         if (sr.z.size() != static_cast<size_t>(ocp->n_vars())) {

@@ -107,11 +107,13 @@ TEST(Config, RejectsBadContactCheckSettings) {
   c.contact_sigma = std::nan("");
   c.contact_substeps = 0;
   c.contact_speed_tie_mps = -1.0;
+  c.probe_polish_mu_init = 0.0;
   const std::string msg = error_of(c);
   EXPECT_NE(msg.find("contact_margin_m=-0.1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("contact_sigma=nan"), std::string::npos) << msg;
   EXPECT_NE(msg.find("contact_substeps=0"), std::string::npos) << msg;
   EXPECT_NE(msg.find("contact_speed_tie_mps=-1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("probe_polish_mu_init=0"), std::string::npos) << msg;
 }
 
 TEST(Config, RejectsUnknownLinearSolver) {

@@ -155,6 +155,10 @@ struct PlannerConfig {
   /// probe_then_ipopt: a probed basin is polished only if its score is below
   /// (1 - probe_improvement) * cost of the shifted solution. In [0, 1).
   double probe_improvement = 1e-3;
+  /// probe_then_ipopt: a polish solve starts from the probed inputs with the multipliers of this
+  /// step's shifted solve and this barrier parameter (monotone). 1e-2 measured: the p99 of a cold
+  /// start (mu 0.1) drops by ~25% with the same closed-loop results; 1e-5 lost overtakes. (0, 1].
+  double probe_polish_mu_init = 1e-2;
 
   // --- solver ---
   Formulation formulation = Formulation::automatic;
