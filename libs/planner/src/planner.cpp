@@ -707,7 +707,9 @@ struct Planner::Impl {
                                                 "braking with a swerve"};
       os << "; plan: " << kSource[static_cast<int>(chosen.source)];
       if (oc[bi].contact)
-        os << ", contact unavoidable: TP id " << oc[bi].tp_id << " candidate " << oc[bi].candidate_index << " at "
+        os << (cfg.degraded_choice == DegradedChoice::collision_outcome ? ", contact unavoidable: TP id "
+                                                                         : ", predicted contact: TP id ")
+           << oc[bi].tp_id << " candidate " << oc[bi].candidate_index << " at "
            << oc[bi].first_contact_s << " s, relative speed up to " << oc[bi].speed_mps << " m/s";
       else
         os << ", no contact with the predicted paths";
