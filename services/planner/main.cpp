@@ -164,6 +164,7 @@ class PlannerService {
     obs.step = static_cast<int>(k);
     obs.time_s = p.tick->time_s;
     obs.ego = p.ego->first;
+    obs.last_applied = {p.ego->second.ax_mps2, p.ego->second.ay_mps2};  // finite: checked by decode_ego
     std::vector<std::vector<belief::CandidateRisk>> risk;
     for (int32_t t : p.tick->tp_ids) {
       obs.tps.push_back(p.candidates.at(t));

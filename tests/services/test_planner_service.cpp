@@ -55,7 +55,7 @@ int64_t publish_step(PlannerFixture& f, const scenario::Scenario& sc, const scen
     EXPECT_TRUE(f.risk_pub->write(service::encode_risk(risk[i], belief::RiskMethod::inverse_plausibility, obs.step,
                                                        static_cast<int>(obs.tps[i].tp)))
                     .ok());
-  msg::EgoState e = service::encode_ego(obs.ego, {}, obs.step, obs.time_s, sc);
+  msg::EgoState e = service::encode_ego(obs.ego, obs.last_applied, obs.step, obs.time_s, sc);
   e.source_timestamp_ns = service::wall_now_ns();
   EXPECT_TRUE(f.ego_pub->write(e).ok());
   msg::ScenarioStep s;
@@ -109,6 +109,34 @@ TEST(PlannerService, AnswersAStateWithTheLibrarysCommandWithinItsDeadline) {
     ASSERT_EQ(c.planned.size(), want.states.size());
     world.step({c.ax_mps2, c.ay_mps2});
   }
+  EXPECT_EQ(f.proc->terminate(), 0);
+}
+
+// A non-finite applied input (u_{-1}) in ego_state is named in the heartbeat and never reaches
+// the planner; the next valid ego_state of the same step is answered.
+TEST(PlannerService, NonFiniteAppliedInputIsRejectedAndTheServiceKeepsRunning) {
+  PlannerFixture f(52);
+  auto sc = scenario::load_scenario(kHighway);
+  ASSERT_TRUE(sc.ok());
+  ASSERT_TRUE(f.rc_pub->write(test::start_command(23, kHighway, "inverse_plausibility")).ok());
+  ASSERT_TRUE(f.hb->wait_ready("planner", 23, 20s));
+  ASSERT_TRUE(f.step_pub->wait_for_matched(1, 10s));
+  scenario::World world(sc.value(), 1, scenario::cost_weights(sc.value()));
+  auto fusion = scenario::FusionStage::create(sc.value()).value();
+  scenario::Observation obs = world.observe();
+  msg::EgoState bad = service::encode_ego(obs.ego, {std::nan(""), 0.0}, obs.step, obs.time_s, sc.value());
+  ASSERT_TRUE(f.ego_pub->write(bad).ok());
+  msg::Heartbeat h;
+  EXPECT_TRUE(f.hb->wait(
+      "planner", [](const msg::Heartbeat& x) { return x.last_error.find("applied input") != std::string::npos; }, 10s,
+      &h))
+      << h.last_error;
+  EXPECT_NE(h.last_error.find("ego_state step 0: non-finite applied input (ax_mps2 nan"), std::string::npos)
+      << h.last_error;
+  auto risk = library_risk(fusion, sc.value(), obs);
+  publish_step(f, sc.value(), obs, risk, 23);
+  EXPECT_TRUE(f.commands->wait_count([](const msg::ControlCommand& c) { return c.step == 0; }, 1, 5s));
+  EXPECT_TRUE(f.proc->running());
   EXPECT_EQ(f.proc->terminate(), 0);
 }
 

@@ -189,6 +189,9 @@ planner::PlanResult PlanningStage::plan(const Observation& obs, const std::vecto
     tps.push_back(std::move(tp));
   }
   planner::EgoState ego{obs.ego.x_m, obs.ego.vx_mps, obs.ego.y_m, obs.ego.vy_mps};
+  // u_{-1} is what the world applied, not what this planner last commanded (they differ when a
+  // late command was replaced by the previous one). Checked finite where it is decoded.
+  planner_.set_last_applied_input(Eigen::Vector2d(obs.last_applied.ax_mps2, obs.last_applied.ay_mps2));
   return planner_.plan(ego, tps);
 }
 

@@ -172,6 +172,7 @@ Observation World::observe() {
   obs.step = step_;
   obs.time_s = time_s();
   obs.ego = ego_;
+  obs.last_applied = last_u_;
   const double T = scenario_.simulation.step_s;
   const int N = scenario_.planner.horizon_steps;
   for (std::size_t t = 0; t < tps_.size(); ++t) {

@@ -181,3 +181,34 @@ TEST(ScenarioSimProgram, WritesSummaryWithTheDocumentedFieldsAndRejectsBadFiles)
   EXPECT_EQ(WEXITSTATUS(std::system(badm.c_str())), 2);
   fs::remove_all(out);
 }
+
+// The planner's u_{-1} (cost (10), S-term) is the input the world applied, carried in the
+// observation, not the planner's own previous command (they differ after a late command).
+TEST(ScenarioPlanning, UsesTheInputTheWorldApplied) {
+  Scenario sc = minimal();
+  World w(sc, 3, CostWeights{});
+  Observation o = w.observe();
+  EXPECT_DOUBLE_EQ(o.last_applied.ax_mps2, 0.0);  // step 0: nothing applied yet
+  std::vector<std::vector<belief::CandidateRisk>> risk;
+  for (const auto& tp : o.tps) risk.emplace_back(tp.candidates.size(), belief::CandidateRisk{0.85, 1.0, true});
+  auto u0_after = [&](double applied_ay) {
+    auto stage = PlanningStage::create(sc, SizeLaw::confidence_region);
+    EXPECT_TRUE(stage.ok()) << stage.error().message;
+    Observation obs = o;
+    obs.last_applied = {0.0, applied_ay};
+    return stage->plan(obs, risk).u0;
+  };
+  const Eigen::Vector2d left = u0_after(2.0), right = u0_after(-2.0), none = u0_after(0.0);
+  // S = diag(0.1, 10) penalises a change of a_y: the command follows the applied a_y.
+  EXPECT_GT(left(1), none(1) + 0.1) << left.transpose() << " vs " << none.transpose();
+  EXPECT_LT(right(1), none(1) - 0.1) << right.transpose() << " vs " << none.transpose();
+  // Applied input equal to the planner's own u0 (lockstep): the same plan as without telling it.
+  auto stage = PlanningStage::create(sc, SizeLaw::confidence_region);
+  ASSERT_TRUE(stage.ok());
+  Observation obs = o;
+  const auto first = stage->plan(obs, risk);
+  w.step({first.u0(0), first.u0(1)});
+  Observation o2 = w.observe();
+  EXPECT_DOUBLE_EQ(o2.last_applied.ax_mps2, first.u0(0));
+  EXPECT_DOUBLE_EQ(o2.last_applied.ay_mps2, first.u0(1));
+}

@@ -172,6 +172,9 @@ msg::EgoState encode_ego(const scenario::EgoState& ego, const scenario::Command&
 }
 
 Result<scenario::EgoState> decode_ego(const msg::EgoState& e) {
+  if (!finite_all({e.ax_mps2, e.ay_mps2}))
+    return make_error("ego_state step " + std::to_string(e.step) + ": non-finite applied input (ax_mps2 " +
+                      std::to_string(e.ax_mps2) + ", ay_mps2 " + std::to_string(e.ay_mps2) + ")");
   if (!finite_all({e.x_m, e.vx_mps, e.y_m, e.vy_mps}))
     return make_error("ego_state step " + std::to_string(e.step) + ": non-finite state (x_m " + std::to_string(e.x_m) +
                       ", vx_mps " + std::to_string(e.vx_mps) + ", y_m " + std::to_string(e.y_m) + ", vy_mps " +

@@ -62,6 +62,10 @@ struct Observation {
   int step = 0;
   double time_s = 0.0;
   EgoState ego;
+  /// Input the world applied during the previous step (zero at step 0): the planner's u_{-1} of
+  /// cost (10). Differs from the planner's own last u0 when the world reused an older command
+  /// (real-time mode, late planner).
+  Command last_applied;
   std::vector<TpObservation> tps;
   std::vector<EvidenceSample> evidence;
 };
