@@ -115,7 +115,7 @@ TEST(PlannerService, AnswersAStateWithTheLibrarysCommandWithinItsDeadline) {
 // A non-finite applied input (u_{-1}) in ego_state is named in the heartbeat and never reaches
 // the planner; the next valid ego_state of the same step is answered.
 TEST(PlannerService, NonFiniteAppliedInputIsRejectedAndTheServiceKeepsRunning) {
-  PlannerFixture f(52);
+  PlannerFixture f(59);
   auto sc = scenario::load_scenario(kHighway);
   ASSERT_TRUE(sc.ok());
   ASSERT_TRUE(f.rc_pub->write(test::start_command(23, kHighway, "inverse_plausibility")).ok());
