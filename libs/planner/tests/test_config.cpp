@@ -126,3 +126,18 @@ TEST(Config, RejectsUnknownLinearSolver) {
   EXPECT_EQ(parse_linear_solver("eigen_ldlt").value(), LinearSolver::eigen_ldlt);
   EXPECT_EQ(parse_linear_solver("mumps").value(), LinearSolver::mumps);
 }
+
+TEST(Config, AutomaticLinearSolverFollowsTheFormulation) {
+  PlannerConfig c;  // defaults: automatic formulation and linear solver, N = 8
+  EXPECT_EQ(c.linear_solver, LinearSolver::automatic);
+  EXPECT_EQ(effective_formulation(c), Formulation::single_shooting);
+  EXPECT_EQ(effective_linear_solver(c), LinearSolver::eigen_ldlt);
+  c.horizon_steps = 20;
+  EXPECT_EQ(effective_formulation(c), Formulation::multiple_shooting);
+  EXPECT_EQ(effective_linear_solver(c), LinearSolver::mumps);
+  c.formulation = Formulation::single_shooting;
+  EXPECT_EQ(effective_linear_solver(c), LinearSolver::eigen_ldlt);
+  c.linear_solver = LinearSolver::mumps;
+  EXPECT_EQ(effective_linear_solver(c), LinearSolver::mumps);
+  EXPECT_EQ(parse_linear_solver("automatic").value(), LinearSolver::automatic);
+}

@@ -346,6 +346,8 @@ TEST(Planner, LinearSolversReachTheSameOptimum) {
     Planner with_mumps = make_planner(c);
     c.linear_solver = LinearSolver::eigen_ldlt;
     Planner with_ldlt = make_planner(c);
+    EXPECT_EQ(with_mumps.linear_solver(), LinearSolver::mumps);
+    EXPECT_EQ(with_ldlt.linear_solver(), LinearSolver::eigen_ldlt);  // this binary links libpardiso.so
     const PlanResult a = with_mumps.plan(s, {tp});
     const PlanResult b = with_ldlt.plan(s, {tp});
     ASSERT_EQ(a.status, PlanStatus::optimal) << to_string(f) << ": " << a.reason;
