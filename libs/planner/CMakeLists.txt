@@ -42,6 +42,22 @@ bftsmpc_gtest(test_planner_degraded
   SOURCES tests/test_degraded_safety.cpp
   LIBS bftsmpc_planner
   TIMEOUT 120)
+gtest_discover_tests(test_planner_degraded TEST_PREFIX "mumps." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=mumps")
+
+# The KKT solver the production executables get (linked like them: bftsmpc_planner only), and a
+# foreign libpardiso.so shadowing ours through LD_LIBRARY_PATH (tests/test_foreign_pardiso.cpp).
+add_library(bftsmpc_fake_pardiso SHARED tests/fake_pardiso.c)
+set_target_properties(bftsmpc_fake_pardiso PROPERTIES OUTPUT_NAME pardiso
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fake-pardiso)
+bftsmpc_gtest(test_planner_foreign_pardiso
+  SOURCES tests/test_foreign_pardiso.cpp
+  LIBS bftsmpc_planner)
+add_dependencies(test_planner_foreign_pardiso bftsmpc_fake_pardiso)
+add_test(NAME foreign_pardiso.LinkedKktSolver
+  COMMAND ${CMAKE_COMMAND} -E env LD_LIBRARY_PATH=${CMAKE_BINARY_DIR}/fake-pardiso BFTSMPC_EXPECT_FOREIGN_PARDISO=1
+          $<TARGET_FILE:test_planner_foreign_pardiso>)
+set_tests_properties(foreign_pardiso.LinkedKktSolver PROPERTIES TIMEOUT 60)
 
 add_executable(bench_planner bench/bench_planner.cpp)
 target_compile_options(bench_planner PRIVATE ${BFTSMPC_WARNINGS})

@@ -17,8 +17,8 @@ extern "C" {
 #endif
 
 /** Identifies this implementation (ABI version of the entry points below, currently 1). The
- * planner calls it directly (which also keeps the library in the executable's DT_NEEDED) and
- * compares it with the symbol found in the object dlopen("libpardiso.so") returns. */
+ * planner looks it up with dlsym in the object dlopen("libpardiso.so") returns (a foreign
+ * PARDISO library lacks it); its reference to `pardiso` keeps the library in DT_NEEDED. */
 int bftsmpc_kkt_ldlt_abi(void);
 
 /* The PARDISO >= 4.0 interface as Ipopt 3.11 calls it (ipfint = int). */

@@ -134,18 +134,24 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
 
 // linear_solver eigen_ldlt: Ipopt 3.11 will dlopen("libpardiso.so") itself (AlgorithmBuilder calls
 // LSL_loadPardisoLib(NULL, ...) for every new algorithm, ignoring anything loaded before). Our
-// libpardiso.so is a link-time dependency of this library's consumers (the direct call of
-// bftsmpc_kkt_ldlt_abi() below keeps it in DT_NEEDED), and glibc answers a dlopen by soname with
-// the already loaded object, so Ipopt gets exactly that object. This check makes sure it is ours
-// and not some other libpardiso.so (e.g. through LD_LIBRARY_PATH); empty string = fine.
+// libpardiso.so is a link-time dependency of this library's consumers, and glibc answers a dlopen
+// by soname with the already loaded object, so Ipopt gets exactly that object. The DT_NEEDED entry
+// is kept by a strong reference to `pardiso` (with --as-needed, an unreferenced or only weakly
+// referenced library is dropped, and Ipopt's dlopen would then not find it: libipopt has no
+// RUNPATH). `pardiso` is defined by every PARDISO library, so a foreign libpardiso.so that comes
+// first (LD_LIBRARY_PATH is searched before RUNPATH) still starts the process; the check then
+// finds no bftsmpc_kkt_ldlt_abi in it. Empty string = ours is what Ipopt will load.
 std::string check_own_pardiso_loaded() {
-  const int abi = bftsmpc_kkt_ldlt_abi();
   void* handle = dlopen("libpardiso.so", RTLD_NOW | RTLD_NOLOAD);
   if (handle == nullptr) return "libpardiso.so (bftsmpc_kkt_ldlt) is not loaded in this process";
-  void* sym = dlsym(handle, "bftsmpc_kkt_ldlt_abi");
-  const bool ours = sym == reinterpret_cast<void*>(&bftsmpc_kkt_ldlt_abi);
-  dlclose(handle);
-  if (!ours) return "the loaded libpardiso.so is not bftsmpc_kkt_ldlt (abi " + std::to_string(abi) + ")";
+  void* entry = dlsym(handle, "pardiso");
+  void* abi_sym = dlsym(handle, "bftsmpc_kkt_ldlt_abi");
+  dlclose(handle);  // NOLOAD handle: only drops the reference count taken above
+  if (entry != reinterpret_cast<void*>(&pardiso))
+    return "the libpardiso.so Ipopt would load is not the one this program was linked with";
+  if (abi_sym == nullptr) return "the loaded libpardiso.so is not bftsmpc_kkt_ldlt (no bftsmpc_kkt_ldlt_abi symbol)";
+  const int abi = reinterpret_cast<int (*)()>(abi_sym)();
+  if (abi != 1) return "bftsmpc_kkt_ldlt ABI version " + std::to_string(abi) + ", this planner expects 1";
   return {};
 }
 
@@ -207,6 +213,8 @@ IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<I
 IpoptSolver::~IpoptSolver() = default;
 
 LinearSolver IpoptSolver::linear_solver() const { return impl_->solver; }
+
+const std::string& IpoptSolver::init_error() const { return impl_->init_error; }
 
 SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem,
                                double max_cpu_time_s, double warm_mu_init) {

@@ -51,6 +51,9 @@ class IpoptSolver {
 
   /// The linear solver the application uses (automatic resolved, see PlannerConfig).
   LinearSolver linear_solver() const;
+  /// Why the application cannot solve anything (empty: it can), e.g. an explicit eigen_ldlt
+  /// whose libpardiso.so is not ours.
+  const std::string& init_error() const;
 
  private:
   struct Impl;

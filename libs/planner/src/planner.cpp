@@ -80,8 +80,8 @@ struct ContactOutcome {
   bool contact = false;
   double speed_mps = 0.0;      // largest EV-TP relative speed while in contact, over all candidates
   double speed_sum_mps = 0.0;  // the same summed over the TP candidates in contact
-  double first_contact_s = std::numeric_limits<double>::infinity();
   int tp_id = -1, candidate_index = -1;  // of the largest relative speed
+  double first_contact_s = std::numeric_limits<double>::infinity();  // with that candidate
 };
 
 // What a degraded plan is: Ipopt's soft optimum from a guess, a probed basin, or an evasive
@@ -228,6 +228,7 @@ struct Planner::Impl {
         const auto& pos = cand.prediction.positions_m;
         const auto& cov = cand.prediction.position_covariance_m2;
         double worst = -1.0;  // largest relative speed while in contact, -1: no contact
+        double first = std::numeric_limits<double>::infinity();  // first contact with this candidate
         for (int k = 0; k < d.n; ++k) {
           // TP centre at k*T and (k+1)*T; k = 0 extrapolated back from steps 1 and 2.
           const Eigen::Vector2d p1 = pos[static_cast<size_t>(k)];
@@ -248,17 +249,17 @@ struct Planner::Impl {
             if (std::abs(pe(0) - pt(0)) >= gx || std::abs(pe(1) - pt(1)) >= gy) continue;
             const double rel = (ve - v_tp).norm();
             worst = std::max(worst, rel);
-            const double when = k * t + tau;
-            if (when < out.first_contact_s) out.first_contact_s = when;
+            first = std::min(first, k * t + tau);
           }
         }
         if (worst < 0.0) continue;
         out.contact = true;
         out.speed_sum_mps += worst;
-        if (worst > out.speed_mps) {
+        if (worst > out.speed_mps) {  // the candidate named in the reason, with its own first contact
           out.speed_mps = worst;
           out.tp_id = tp.id;
           out.candidate_index = static_cast<int>(c);
+          out.first_contact_s = first;
         }
       }
     }
@@ -445,7 +446,10 @@ struct Planner::Impl {
 
   PlanResult plan_impl(const EgoState& ego, const std::vector<TrafficParticipant>& tps, const PlanReference& ref) {
     const int n = cfg.horizon_steps;
-    if (std::string bad = find_invalid_input(ego, tps, ref, n); !bad.empty()) return fallback(ego, ref, "invalid input: " + bad);
+    if (std::string bad = find_invalid_input(ego, tps, ref, n); !bad.empty()) {
+      warm = WarmStart{};  // the next shifted guess is this brake plan: no multipliers fit it
+      return fallback(ego, ref, "invalid input: " + bad);
+    }
 
     OcpData d;
     d.n = n;
@@ -674,25 +678,34 @@ struct Planner::Impl {
       for (const auto& c : pool) oc.push_back(c.finite ? contact_outcome(d, c.u, c.xi, tps) : ContactOutcome{});
       auto soft = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
       const double tie = cfg.contact_speed_tie_mps;
-      auto better = [&](size_t i, size_t j) {
-        if (pool[i].finite != pool[j].finite) return pool[i].finite;
-        const ContactOutcome &a = oc[i], &b = oc[j];
-        if (a.contact != b.contact) return !a.contact;
-        if (a.contact) {
-          if (std::abs(a.speed_mps - b.speed_mps) > tie) return a.speed_mps < b.speed_mps;
-          if (std::abs(a.speed_sum_mps - b.speed_sum_mps) > tie) return a.speed_sum_mps < b.speed_sum_mps;
-        }
-        return soft(pool[i]) < soft(pool[j]);
-      };
       // The soft optimum (as before: lowest cost + rho * violation among the Ipopt plans) stays
       // unless it runs into a TP's predicted path within the contact horizon.
       const size_t n_ipopt = static_cast<size_t>(std::count_if(cands.begin(), cands.end(), [](const Candidate& c) { return c.finite && !c.u.empty(); }));
       size_t bi = 0;
       for (size_t i = 1; i < n_ipopt; ++i)
         if (soft(pool[i]) < soft(pool[bi])) bi = i;
-      if (cfg.degraded_choice == DegradedChoice::collision_outcome && oc[bi].contact)
+      if (cfg.degraded_choice == DegradedChoice::collision_outcome && oc[bi].contact) {
+        // Lexicographic with tolerances, filtered in passes (a pairwise "better" with a tolerance
+        // is not transitive): contact-free plans; else those within tie of the lowest contact
+        // speed, then within tie of the lowest sum; then the lowest soft cost.
+        std::vector<size_t> keep;
         for (size_t i = 0; i < pool.size(); ++i)
-          if (better(i, bi)) bi = i;
+          if (pool[i].finite && !oc[i].contact) keep.push_back(i);
+        if (keep.empty()) {
+          double lo = std::numeric_limits<double>::infinity();
+          for (size_t i = 0; i < pool.size(); ++i)
+            if (pool[i].finite) lo = std::min(lo, oc[i].speed_mps);
+          for (size_t i = 0; i < pool.size(); ++i)
+            if (pool[i].finite && oc[i].speed_mps <= lo + tie) keep.push_back(i);
+          double lo_sum = std::numeric_limits<double>::infinity();
+          for (size_t i : keep) lo_sum = std::min(lo_sum, oc[i].speed_sum_mps);
+          std::erase_if(keep, [&](size_t i) { return oc[i].speed_sum_mps > lo_sum + tie; });
+        }
+        BFTSMPC_CHECK(!keep.empty(), "degraded choice: no finite plan among " << pool.size());
+        bi = keep.front();
+        for (size_t i : keep)
+          if (soft(pool[i]) < soft(pool[bi])) bi = i;
+      }
       const Candidate& chosen = pool[bi];
       std::ostringstream os;
       if (chosen.worst_row >= 0 && chosen.row_violation > cfg.violation_tolerance) {
@@ -748,6 +761,13 @@ Result<Planner> Planner::create(const PlannerConfig& config, const Clock* clock)
   {
     auto lock = internal::lock_process_solver();
     impl->solver = std::make_unique<internal::IpoptSolver>(config);
+    // An explicit linear_solver that cannot run is a configuration error, not a planner that
+    // brakes every step.
+    if (!impl->solver->init_error().empty()) {
+      std::string why = "planner: " + impl->solver->init_error();
+      impl->solver.reset();
+      return make_error(why);
+    }
   }
   return Planner(std::move(impl));
 }

@@ -18,6 +18,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -41,6 +43,15 @@ PlannerConfig config_for(SizeLaw law, DegradedChoice choice) {
   PlannerConfig c;  // defaults (incl. time limits), only the size law and the degraded choice vary
   c.size_law = law;
   c.degraded_choice = choice;
+  // CTest runs this suite a second time with the other linear solver (libs/planner/CMakeLists.txt).
+  if (const char* name = std::getenv("BFTSMPC_TEST_LINEAR_SOLVER")) {
+    auto s = parse_linear_solver(name);
+    if (!s.ok()) {
+      std::fprintf(stderr, "BFTSMPC_TEST_LINEAR_SOLVER: %s\n", s.error().message.c_str());
+      std::abort();  // a misconfigured run must not pass silently with the default solver
+    }
+    c.linear_solver = s.value();
+  }
   return c;
 }
 

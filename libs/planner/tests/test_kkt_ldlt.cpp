@@ -97,8 +97,10 @@ TEST(KktLdlt, SolvesQuasiDefiniteKktAndReportsItsInertia) {
     ASSERT_EQ(h.call(33, &c, x.data()), 0);
     auto backward_error = [&](const Eigen::VectorXd& y) { return (k * y - rhs).norm() / (k.norm() * y.norm() + rhs.norm()); };
     // Without pivoting, a pivot of size delta grows the error by up to ~1/delta: 1e-16 for
-    // delta = 1, up to ~1e-10 for delta = 1e-8 (measured 7e-11). One step of iterative
-    // refinement, as Ipopt does on every solve (min_refinement_steps 1), restores it.
+    // delta = 1, up to ~1e-10 for delta = 1e-8 (measured 7e-11). The planner runs Ipopt with
+    // min_refinement_steps 0: Ipopt refines only when its residual ratio exceeds
+    // residual_ratio_max (1e-10) — so an error like this one is accepted as it is, and a larger
+    // one triggers refinement, which this checks restores full accuracy in one step.
     EXPECT_LT(backward_error(x), delta == 1.0 ? 1e-15 : 1e-9) << "delta " << delta;
     Eigen::VectorXd r = rhs - k * x;
     ASSERT_EQ(h.call(33, &c, r.data()), 0);

@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
   app.add_option("--method", method, "most_likely | all | probability | inverse_plausibility | tightening | all-methods");
   auto* seed_opt = app.add_option("--seed", c.seed, "random seed (default: the scenario's)");
   app.add_option("--size-law", c.size_law, "confidence_region | linearized_gaussian (default: the scenario's)");
-  app.add_option("--linear-solver", c.linear_solver, "mumps | eigen_ldlt (default: the scenario's planner.linear_solver)");
+  app.add_option("--linear-solver", c.linear_solver, "mumps | eigen_ldlt | automatic (default: the scenario's planner.linear_solver)");
   app.add_option("--out", c.out, "output directory (default: out/SCENARIO-METHOD)");
   app.add_flag("--no-plots", c.no_plots, "do not call plots/plot_run.py");
 
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
   cmp->add_option("scenario", cc.scenario, "scenario file or built-in name")->required();
   auto* cseed = cmp->add_option("--seed", cc.seed, "random seed");
   cmp->add_option("--size-law", cc.size_law, "confidence_region | linearized_gaussian");
-  cmp->add_option("--linear-solver", cc.linear_solver, "mumps | eigen_ldlt (default: the scenario's)");
+  cmp->add_option("--linear-solver", cc.linear_solver, "mumps | eigen_ldlt | automatic (default: the scenario's)");
   cmp->add_option("--out", cc.out, "output directory (default: out/SCENARIO-compare)");
   cmp->add_flag("--no-plots", cc.no_plots, "no plots");
 

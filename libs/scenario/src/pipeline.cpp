@@ -137,8 +137,7 @@ planner::PlannerConfig planner_config(const Scenario& sc, SizeLaw size_law) {
                                                       : planner::SizeLaw::linearized_gaussian;
   c.footprint_enclosing_factor = sc.planner.footprint_factor;
   c.beta_cap = sc.planner.beta_cap;
-  c.degraded_choice = sc.planner.degraded_choice == "collision_outcome" ? planner::DegradedChoice::collision_outcome
-                                                                        : planner::DegradedChoice::soft_optimum;
+  c.degraded_choice = sc.planner.degraded_choice;
   c.linear_solver = sc.planner.linear_solver;
   // Determinism over real time: a CPU-time or wall-time limit that binds depends on the machine's load, and a
   // different plan at one step changes the rest of the closed-loop run. The iteration limit

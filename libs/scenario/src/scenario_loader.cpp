@@ -538,10 +538,16 @@ Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string&
     sc.planner.footprint_factor = r.number(n, "planner", "footprint_factor", 0.0, 10.0, true);
     sc.planner.beta_cap = r.number(n, "planner", "beta_cap", 0.0, 1.0, true, true);
     sc.planner.horizon_steps = r.integer(n, "planner", "horizon_steps", 1, 200);
-    sc.planner.degraded_choice = r.choice(n, "planner", "degraded_choice", {"soft_optimum", "collision_outcome"});
-    if (n["linear_solver"].IsDefined())
-      sc.planner.linear_solver =
-          planner::parse_linear_solver(r.choice(n, "planner", "linear_solver", {"mumps", "eigen_ldlt", "automatic"})).value();
+    sc.planner.degraded_choice =
+        r.choice(n, "planner", "degraded_choice", {"soft_optimum", "collision_outcome"}) == "collision_outcome"
+            ? planner::DegradedChoice::collision_outcome
+            : planner::DegradedChoice::soft_optimum;
+    if (n["linear_solver"].IsDefined()) {
+      // choice() has recorded any error (wrong type, empty, unknown) and then returns "" or the
+      // first option: take the value only when it parses.
+      const std::string name = r.choice(n, "planner", "linear_solver", {"mumps", "eigen_ldlt", "automatic"});
+      if (auto ls = planner::parse_linear_solver(name); ls.ok()) sc.planner.linear_solver = ls.value();
+    }
   }
 
   if (!r.errors().empty()) {

@@ -74,7 +74,7 @@ TEST(ScenarioLoader, MinimalLoadsWithEveryValue) {
   EXPECT_DOUBLE_EQ(s.evidence[0].profiles[0].keyframes[1].masses[0], 0.8);
   EXPECT_DOUBLE_EQ(s.method.gamma, 0.5);
   EXPECT_EQ(s.planner.size_law, SizeLaw::confidence_region);
-  EXPECT_EQ(s.planner.degraded_choice, "collision_outcome");
+  EXPECT_EQ(s.planner.degraded_choice, bftsmpc::planner::DegradedChoice::collision_outcome);
 }
 
 // planner.degraded_choice may be left out (soft_optimum, the shipped scenarios) but a bad value
@@ -82,7 +82,7 @@ TEST(ScenarioLoader, MinimalLoadsWithEveryValue) {
 TEST(ScenarioLoader, DegradedChoiceIsOptionalAndChecked) {
   auto r = load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/intersection.yaml");
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_EQ(r->planner.degraded_choice, "soft_optimum");
+  EXPECT_EQ(r->planner.degraded_choice, bftsmpc::planner::DegradedChoice::soft_optimum);
   const std::string msg = error_of("bad_degraded_choice.yaml");
   EXPECT_NE(msg.find("planner.degraded_choice: unknown value 'brake_always' (valid: soft_optimum, collision_outcome)"),
             std::string::npos)
@@ -207,4 +207,10 @@ TEST(ScenarioLoader, PlannerLinearSolver) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("planner.linear_solver: unknown value 'ma57' (valid: mumps, eigen_ldlt, automatic)"), std::string::npos)
       << bad.error().message;
+  // Wrong type and empty value: an error naming the key, never an exception.
+  for (const char* line : {"  linear_solver: [mumps]\n", "  linear_solver:\n", "  degraded_choice: {a: 1}\n"}) {
+    auto r = load_with(line);
+    ASSERT_FALSE(r.ok()) << line;
+    EXPECT_NE(r.error().message.find("planner."), std::string::npos) << line << ": " << r.error().message;
+  }
 }

@@ -202,7 +202,9 @@ TEST(ScenarioPlanning, UsesTheInputTheWorldApplied) {
   // S = diag(0.1, 10) penalises a change of a_y: the command follows the applied a_y.
   EXPECT_GT(left(1), none(1) + 0.1) << left.transpose() << " vs " << none.transpose();
   EXPECT_LT(right(1), none(1) - 0.1) << right.transpose() << " vs " << none.transpose();
-  // Applied input equal to the planner's own u0 (lockstep): the same plan as without telling it.
+  // The world reports what it applied: after stepping with the planner's u0 (lockstep) the next
+  // observation carries exactly that u0, so lockstep runs plan as before (the scenario claims and
+  // the DDS == in-process matrix tests check the whole runs).
   auto stage = PlanningStage::create(sc, SizeLaw::confidence_region);
   ASSERT_TRUE(stage.ok());
   Observation obs = o;

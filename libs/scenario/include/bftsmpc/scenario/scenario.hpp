@@ -204,9 +204,8 @@ struct PlannerSpec {
   double beta_cap = 0.99;
   /// Horizon N (steps of SimulationSpec::step_s).
   int horizon_steps = 8;
-  /// Plan choice in degraded steps: "soft_optimum" (default) or "collision_outcome"
-  /// (planner::DegradedChoice, docs/planner.md "Degraded steps").
-  std::string degraded_choice = "soft_optimum";
+  /// Plan choice in degraded steps (docs/planner.md "Degraded steps").
+  planner::DegradedChoice degraded_choice = planner::DegradedChoice::soft_optimum;
   /// Ipopt's linear solver (planner::PlannerConfig::linear_solver).
   planner::LinearSolver linear_solver = planner::PlannerConfig{}.linear_solver;
 };

@@ -1,0 +1,55 @@
+// Which KKT solver a program linked like the production executables (bftsmpc_planner only) gets,
+// and what happens when another libpardiso.so shadows ours. CTest runs this binary twice: plainly
+// (ours is loaded: automatic -> eigen_ldlt) and with a foreign libpardiso.so first on
+// LD_LIBRARY_PATH and BFTSMPC_EXPECT_FOREIGN_PARDISO=1 (automatic -> mumps, an explicit eigen_ldlt
+// is a configuration error). libs/planner/CMakeLists.txt.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "bftsmpc/planner/planner.hpp"
+
+using namespace bftsmpc::planner;
+
+namespace {
+
+bool foreign() { return std::getenv("BFTSMPC_EXPECT_FOREIGN_PARDISO") != nullptr; }
+
+TrafficParticipant slow_vehicle_ahead(const PlannerConfig& c) {
+  TrafficParticipant tp;
+  tp.id = 1;
+  TpCandidate cand;
+  for (int k = 1; k <= c.horizon_steps; ++k) {
+    cand.prediction.positions_m.emplace_back(30.0 + 20.0 * k * c.sample_time_s, 1.75);
+    cand.prediction.position_covariance_m2.push_back(Eigen::Matrix2d::Identity() * 0.01 * k);
+  }
+  tp.candidates.push_back(cand);
+  return tp;
+}
+
+}  // namespace
+
+TEST(LinkedKktSolver, AutomaticUsesOursOrFallsBackToMumps) {
+  PlannerConfig c;  // automatic, N = 8: eigen_ldlt if ours is the libpardiso.so Ipopt loads
+  auto p = Planner::create(c);
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  EXPECT_EQ(p->linear_solver(), foreign() ? LinearSolver::mumps : LinearSolver::eigen_ldlt);
+  const PlanResult r = p->plan(EgoState{0.0, 25.0, 1.75, 0.0}, {slow_vehicle_ahead(c)});
+  EXPECT_EQ(r.status, PlanStatus::optimal) << r.reason;
+}
+
+TEST(LinkedKktSolver, ExplicitEigenLdltNeedsOurLibrary) {
+  PlannerConfig c;
+  c.linear_solver = LinearSolver::eigen_ldlt;
+  auto p = Planner::create(c);
+  if (!foreign()) {
+    ASSERT_TRUE(p.ok()) << p.error().message;
+    EXPECT_EQ(p->linear_solver(), LinearSolver::eigen_ldlt);
+    return;
+  }
+  ASSERT_FALSE(p.ok()) << "a foreign libpardiso.so must not be used as eigen_ldlt";
+  EXPECT_NE(p.error().message.find("linear_solver eigen_ldlt unavailable: the loaded libpardiso.so is not bftsmpc_kkt_ldlt"),
+            std::string::npos)
+      << p.error().message;
+}
