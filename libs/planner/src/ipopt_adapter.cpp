@@ -4,11 +4,32 @@
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <dlfcn.h>
+#include <time.h>
 
 #include <cmath>
 
 #include "bftsmpc/common/check.hpp"
 #include "kkt_ldlt.h"
+
+// Ipopt 3.11 times every sub-task (TimedTask::Start/End: ~100 calls per iteration) with
+// Ipopt::CpuTime() and Ipopt::SysTime(), i.e. getrusage(RUSAGE_SELF) system calls: ~21 % of the
+// planner's time on this VM (perf, bench_planner 2x2x8; a per-thread CPU clock is a system call
+// too and saved little). libipopt calls both through its PLT, so these definitions in the
+// executable take their place for Ipopt, and only for Ipopt (nothing else calls them):
+//  - CpuTime(): the steady clock, read in user space (vDSO). Ipopt uses it for max_cpu_time and
+//    its timing statistics, so PlannerConfig::max_cpu_time_s is a wall-time limit per solve
+//    (the solve runs on one thread holding the process-wide solver lock; a real-time step has a
+//    wall-clock deadline anyway). It no longer runs out early while other threads of the process
+//    (DDS, logging) use CPU, which the process-wide CPU time did.
+//  - SysTime(): 0 (only Ipopt's timing statistics use it; the planner never prints them).
+namespace Ipopt {
+Number CpuTime() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<Number>(ts.tv_sec) + 1e-9 * static_cast<Number>(ts.tv_nsec);
+}
+Number SysTime() { return 0.0; }
+}  // namespace Ipopt
 
 namespace bftsmpc::planner::internal {
 

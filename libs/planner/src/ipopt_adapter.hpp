@@ -42,7 +42,7 @@ class IpoptSolver {
   /// Solves ocp from z0 (size ocp.n_vars()); with warm duals, Ipopt's warm-start initialisation
   /// is used. same_problem: ocp is the very problem of the previous call (only the starting point
   /// differs), so Ipopt's ReOptimizeTNLP can keep its symbolic factorisation. max_cpu_time_s: Ipopt's
-  /// CPU limit for this solve (process CPU time). warm_mu_init: the barrier parameter a warm
+  /// time limit for this solve (Ipopt's max_cpu_time; its clock is the steady wall clock here). warm_mu_init: the barrier parameter a warm
   /// start begins with (monotone strategy).
   /// Precondition: the caller holds lock_process_solver(). Never throws for solver failures
   /// (outcome failed, status in ipopt_status).

@@ -164,7 +164,9 @@ struct PlannerConfig {
   Formulation formulation = Formulation::automatic;
   LinearSolver linear_solver = LinearSolver::automatic;
   int max_iterations = 60;          ///< Ipopt max_iter per guess, >= 1
-  double max_cpu_time_s = 0.05;     ///< Ipopt max_cpu_time per guess (process CPU time), > 0
+  /// Ipopt's max_cpu_time per guess, > 0. Ipopt's clock is the steady wall clock in this library
+  /// (src/ipopt_adapter.cpp: Ipopt::CpuTime), so this is a wall-time limit per solve.
+  double max_cpu_time_s = 0.05;
   /// Wall-time budget of one plan() step [s]: no further guess is solved once it is used up,
   /// and each solve's CPU limit is cut to the rest (the first solve always runs). > 0.
   double step_time_budget_s = 0.1;
