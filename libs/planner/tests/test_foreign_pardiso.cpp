@@ -5,6 +5,9 @@
 // is a configuration error). libs/planner/CMakeLists.txt.
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+#include <time.h>
+
 #include <cstdlib>
 #include <string>
 
@@ -52,4 +55,22 @@ TEST(LinkedKktSolver, ExplicitEigenLdltNeedsOurLibrary) {
   EXPECT_NE(p.error().message.find("linear_solver eigen_ldlt unavailable: the loaded libpardiso.so is not bftsmpc_kkt_ldlt"),
             std::string::npos)
       << p.error().message;
+}
+
+// Ipopt's timing clock: libipopt resolves Ipopt::CpuTime / Ipopt::SysTime through the global
+// lookup scope, where the planner's definitions (src/ipopt_adapter.cpp) must come first. If the
+// executable stopped exporting them, Ipopt would be back on getrusage (~21 % of the solve time).
+TEST(IpoptClock, ThePlannersDefinitionsAreTheOnesIpoptCalls) {
+  using Clock = double (*)();
+  auto sys = reinterpret_cast<Clock>(dlsym(RTLD_DEFAULT, "_ZN5Ipopt7SysTimeEv"));
+  auto cpu = reinterpret_cast<Clock>(dlsym(RTLD_DEFAULT, "_ZN5Ipopt7CpuTimeEv"));
+  ASSERT_NE(sys, nullptr);
+  ASSERT_NE(cpu, nullptr);
+  EXPECT_EQ(sys(), 0.0);  // libipopt's own SysTime returns the process system time (> 0 by now)
+  Dl_info where{};
+  ASSERT_NE(dladdr(reinterpret_cast<void*>(cpu), &where), 0);
+  EXPECT_EQ(std::string(where.dli_fname).find("libipopt"), std::string::npos) << where.dli_fname;
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  EXPECT_NEAR(cpu(), static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec), 0.5);
 }
