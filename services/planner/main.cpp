@@ -72,8 +72,8 @@ class PlannerService {
     pending_.clear();
     last_done_ = -1;
     health_.set_counter("run_id", rc.run_id);
-    spdlog::info("run {}: scenario '{}', size law {}, deadline {} s", rc.run_id, scenario_->name,
-                 scenario::to_string(law), cfg_.deadline_s);
+    spdlog::info("run {}: scenario '{}', size law {}, linear solver {}, deadline {} s", rc.run_id, scenario_->name,
+                 scenario::to_string(law), planner::to_string(stage_->linear_solver()), cfg_.deadline_s);
     health_.set_state("ready");
   }
 

@@ -106,6 +106,8 @@ class PlanningStage {
   /// One step. Precondition: risk.size() == observation.tps.size(), each of the TP's candidate
   /// count (checked).
   planner::PlanResult plan(const Observation& observation, const std::vector<std::vector<belief::CandidateRisk>>& risk);
+  /// Ipopt's linear solver in use (automatic resolved; for logs).
+  planner::LinearSolver linear_solver() const { return planner_.linear_solver(); }
 
  private:
   explicit PlanningStage(planner::Planner p) : planner_(std::move(p)) {}
