@@ -18,14 +18,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/planner/prediction.hpp"
+#include "test_config_env.hpp"
 
 using namespace bftsmpc::planner;
 
@@ -40,18 +39,11 @@ Planner make_planner(const PlannerConfig& c) {
 }
 
 PlannerConfig config_for(SizeLaw law, DegradedChoice choice) {
-  PlannerConfig c;  // defaults (incl. time limits), only the size law and the degraded choice vary
+  // Defaults (incl. time limits) and the test run's linear solver (test_config_env.hpp); only the
+  // size law and the degraded choice vary.
+  PlannerConfig c = bftsmpc::planner::test::config_from_env();
   c.size_law = law;
   c.degraded_choice = choice;
-  // CTest runs this suite a second time with the other linear solver (libs/planner/CMakeLists.txt).
-  if (const char* name = std::getenv("BFTSMPC_TEST_LINEAR_SOLVER")) {
-    auto s = parse_linear_solver(name);
-    if (!s.ok()) {
-      std::fprintf(stderr, "BFTSMPC_TEST_LINEAR_SOLVER: %s\n", s.error().message.c_str());
-      std::abort();  // a misconfigured run must not pass silently with the default solver
-    }
-    c.linear_solver = s.value();
-  }
   return c;
 }
 

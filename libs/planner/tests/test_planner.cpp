@@ -12,25 +12,14 @@
 #include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/planner/prediction.hpp"
 #include "bftsmpc/planner/size_law.hpp"
+#include "test_config_env.hpp"
 
 using namespace bftsmpc::planner;
 
 namespace {
 
-// The whole suite runs once per linear solver: CTest runs this binary a second time with
-// BFTSMPC_TEST_LINEAR_SOLVER set (libs/planner/CMakeLists.txt); unset = the config default.
-PlannerConfig base_config() {
-  PlannerConfig c;
-  if (const char* name = std::getenv("BFTSMPC_TEST_LINEAR_SOLVER")) {
-    auto s = parse_linear_solver(name);
-    if (!s.ok()) {
-      std::fprintf(stderr, "BFTSMPC_TEST_LINEAR_SOLVER: %s\n", s.error().message.c_str());
-      std::abort();  // a misconfigured test run must not pass silently with the default solver
-    }
-    c.linear_solver = s.value();
-  }
-  return c;
-}
+// The whole suite runs once per linear solver (test_config_env.hpp).
+PlannerConfig base_config() { return test::config_from_env(); }
 
 // Closed-loop behaviour must not depend on how loaded the machine is: lift the wall/CPU limits
 // (they are tested on their own below).
