@@ -1,6 +1,7 @@
-// Conformance: every vector of ../shared/data/ds_vectors.json (transcribed from pyds, R dst,
-// THEGAME and go-subjectivelogic; definitions in verify_ds.py beside it) run through the library.
-// A vector whose op is implemented is never skipped; an op we do not implement is listed.
+// Conformance: every vector of tests/data/ds_vectors.json (transcribed from pyds, R dst, THEGAME
+// and go-subjectivelogic; provenance and licences in tests/data/README.md, exact definition of
+// every op in tests/data/verify_ds.py) run through the library. Every op in the file must have a
+// runner: a vector is never skipped, an op without a runner fails the test with its name and count.
 
 #include <gtest/gtest.h>
 
@@ -24,16 +25,14 @@ using nlohmann::json;
 namespace {
 
 #ifndef BFTSMPC_DS_VECTORS
-#error "BFTSMPC_DS_VECTORS must be defined by CMake (${CMAKE_SOURCE_DIR}/../shared/data/ds_vectors.json)"
+#error "BFTSMPC_DS_VECTORS must be defined by CMake (libs/belief/tests/data/ds_vectors.json)"
 #endif
 
 json load_vectors() {
   const std::filesystem::path path = BFTSMPC_DS_VECTORS;
   if (!std::filesystem::exists(path)) {
-    ADD_FAILURE()
-        << "conformance vectors not found at " << path
-        << " (expected ${CMAKE_SOURCE_DIR}/../shared/data/ds_vectors.json: the shared/ directory must sit "
-           "beside the repository)";
+    ADD_FAILURE() << "conformance vectors not found at " << path
+                  << " (libs/belief/tests/data/ds_vectors.json of the source tree, fixed at configure time)";
     return json();
   }
   std::ifstream in(path);
@@ -276,24 +275,26 @@ const std::map<std::string, Runner>& runners() {
   return r;
 }
 
-}  // namespace
-
-TEST(BeliefConformance, EveryVectorOfEveryImplementedOpPasses) {
-  json doc = load_vectors();
-  ASSERT_TRUE(doc.is_object()) << "could not load " << BFTSMPC_DS_VECTORS;
-  const auto& vectors = doc.at("vectors");
-  ASSERT_EQ(vectors.size(), doc.at("count").get<size_t>())
-      << "vector count does not match the file's 'count'";
-
+// The outcome of running every vector of a vector file.
+struct ConformanceReport {
   std::map<std::string, std::pair<int, int>> per_op;  // ok, failed
-  std::map<std::string, int> not_implemented;
-  std::vector<std::string> failures;
+  std::map<std::string, int> without_runner;          // op -> number of its vectors
+  std::vector<std::string> failures;                  // "id (op X): what"
+  int vectors_without_runner() const {
+    int n = 0;
+    for (const auto& [op, k] : without_runner) n += k;
+    return n;
+  }
+};
+
+ConformanceReport run_vectors(const json& vectors) {
+  ConformanceReport rep;
   for (const auto& v : vectors) {
     const std::string op = v.at("op").get<std::string>();
     const std::string id = v.at("id").get<std::string>();
     auto it = runners().find(op);
     if (it == runners().end()) {
-      ++not_implemented[op];
+      ++rep.without_runner[op];
       continue;
     }
     try {
@@ -305,39 +306,78 @@ TEST(BeliefConformance, EveryVectorOfEveryImplementedOpPasses) {
       }
       c.params["__raw_inputs"] = v.at("inputs");
       it->second(c);
-      ++per_op[op].first;
+      ++rep.per_op[op].first;
     } catch (const VectorFailure& f) {
-      ++per_op[op].second;
-      failures.push_back(id + " (op " + op + "): " + f.what);
+      ++rep.per_op[op].second;
+      rep.failures.push_back(id + " (op " + op + "): " + f.what);
     } catch (const std::exception& e) {
-      ++per_op[op].second;
-      failures.push_back(id + " (op " + op + "): exception " + e.what());
+      ++rep.per_op[op].second;
+      rep.failures.push_back(id + " (op " + op + "): exception " + e.what());
     }
   }
+  return rep;
+}
+
+}  // namespace
+
+TEST(BeliefConformance, EveryVectorOfEveryOpHasARunnerAndPasses) {
+  json doc = load_vectors();
+  ASSERT_TRUE(doc.is_object()) << "could not load " << BFTSMPC_DS_VECTORS;
+  const auto& vectors = doc.at("vectors");
+  ASSERT_EQ(vectors.size(), doc.at("count").get<size_t>())
+      << "vector count does not match the file's 'count'";
+
+  const ConformanceReport rep = run_vectors(vectors);
   int total_ok = 0, total_bad = 0;
   std::printf("conformance vectors per op (ok / failed):\n");
-  for (const auto& [op, n] : per_op) {
+  for (const auto& [op, n] : rep.per_op) {
     std::printf("  %-28s %3d / %d\n", op.c_str(), n.first, n.second);
     total_ok += n.first;
     total_bad += n.second;
   }
-  for (const auto& [op, n] : not_implemented) std::printf("  %-28s %3d NOT IMPLEMENTED\n", op.c_str(), n);
-  std::printf("total: %d ok, %d failed, %zu ops not implemented\n", total_ok, total_bad,
-              not_implemented.size());
-  for (const auto& f : failures) ADD_FAILURE() << f;
+  for (const auto& [op, n] : rep.without_runner) std::printf("  %-28s %3d NO RUNNER\n", op.c_str(), n);
+  std::printf("total: %d ok, %d failed, %d in %zu ops without a runner\n", total_ok, total_bad,
+              rep.vectors_without_runner(), rep.without_runner.size());
+  for (const auto& f : rep.failures) ADD_FAILURE() << f;
+  for (const auto& [op, n] : rep.without_runner)
+    ADD_FAILURE() << "op '" << op << "' has no runner: its " << n << " vector(s) were not checked";
 
-  // The minimum set must be implemented and exercised.
+  // The minimum set must be exercised.
   for (const char* op :
        {"bel", "pl", "q", "conjunctive", "dempster", "yager", "dubois_prade", "disjunctive", "discount",
         "pignistic", "plausibility_transform", "sl_cumulative_fusion", "sl_projected_probability"}) {
-    EXPECT_GT(per_op[op].first, 0) << "no vector of required op " << op << " ran";
+    const auto it = rep.per_op.find(op);
+    EXPECT_TRUE(it != rep.per_op.end() && it->second.first > 0)
+        << "no vector of required op " << op << " ran";
   }
-  EXPECT_EQ(total_ok + total_bad + static_cast<int>([&] {
-              int n = 0;
-              for (const auto& [op, k] : not_implemented) n += k;
-              return n;
-            }()),
-            static_cast<int>(vectors.size()));
+  EXPECT_EQ(total_ok + total_bad + rep.vectors_without_runner(), static_cast<int>(vectors.size()));
+}
+
+// The checks above can fail: an unknown op is reported with its count, a wrong expected value
+// and an unparsable vector are failures naming the vector.
+TEST(BeliefConformance, UnknownOpAndWrongAnswerAreReported) {
+  const json m = json::array({{{"set", {"a"}}, {"m", 0.4}}, {{"set", {"a", "b"}}, {"m", 0.6}}});
+  auto vec = [&](const std::string& id, const std::string& op, double expected) {
+    return json{{"id", id},
+                {"op", op},
+                {"frame", {"a", "b"}},
+                {"inputs", json::array({m})},
+                {"params", {{"query", {"a"}}}},
+                {"expected", expected},
+                {"tol", 1e-9}};
+  };
+  json bad_set = vec("bad_set", "bel", 0.4);
+  bad_set["params"]["query"] = json::array({"z"});
+  const json vectors = json::array({vec("ok", "bel", 0.4), vec("wrong", "pl", 0.5),
+                                    vec("u1", "no_such_op", 0), vec("u2", "no_such_op", 0), bad_set});
+  const ConformanceReport rep = run_vectors(vectors);
+  ASSERT_EQ(rep.without_runner.size(), 1u);
+  EXPECT_EQ(rep.without_runner.at("no_such_op"), 2);
+  EXPECT_EQ(rep.per_op.at("bel"), std::make_pair(1, 1));
+  EXPECT_EQ(rep.per_op.at("pl"), std::make_pair(0, 1));
+  ASSERT_EQ(rep.failures.size(), 2u);
+  EXPECT_NE(rep.failures[0].find("wrong (op pl): value: got 1"), std::string::npos) << rep.failures[0];
+  EXPECT_NE(rep.failures[1].find("bad_set (op bel)"), std::string::npos) << rep.failures[1];
 }
 
 // verify_ds.py's extra checks: expected failures and documented facts.
