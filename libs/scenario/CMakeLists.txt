@@ -11,6 +11,7 @@ bftsmpc_core_library(bftsmpc_scenario
   src/metrics.cpp
   src/world.cpp
   src/pipeline.cpp
+  src/run_spec.cpp
   src/runner.cpp
   src/claims.cpp)
 target_link_libraries(bftsmpc_scenario

@@ -26,6 +26,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <random>
 #include <thread>
 
 #include "bftsmpc/belief/risk.hpp"
@@ -242,18 +243,26 @@ class Session {
     return os.str();
   }
 
+  /// The run ids of this session, one per run, chosen before the services start: each stage
+  /// serves only these (--run-id), so another launcher's run on the same domain is never taken.
+  void set_run_ids(std::vector<uint32_t> ids) { run_ids_ = std::move(ids); }
+
   Status start_services() {
     fs::create_directories(dir_ + "/config");
     fs::create_directories(dir_ + "/logs");
     write_config(dir_ + "/config/fusion.yaml", service_block("fusion"), "fusion:\n  max_pending_steps: 16\n");
     write_config(dir_ + "/config/belief.yaml", service_block("belief"), "belief:\n  method: from_run\n");
     write_config(dir_ + "/config/planner.yaml", service_block("planner"),
-                 "planner:\n  size_law: scenario\n  deadline_s: 0.2\n  max_pending_steps: 16\n");
+                 "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: 16\n");
     for (const auto& s : kStageServices) {
       auto c = std::make_unique<Child>();
       c->name = s;
       std::vector<std::string> argv = {p_.exe_dir + "/bftsmpc-" + s, "--config", dir_ + "/config/" + s + ".yaml",
                                        "--domain", std::to_string(p_.domain), "--transport", p_.transport.at(s)};
+      for (uint32_t id : run_ids_) {
+        argv.push_back("--run-id");
+        argv.push_back(std::to_string(id));
+      }
       auto pid = spawn(argv, dir_ + "/logs/" + s + ".log");
       if (!pid) return make_error(pid.error().message);
       c->pid = pid.value();
@@ -264,7 +273,7 @@ class Session {
   }
 
   /// One scenario run into `run_dir`; returns its summary (completed or not).
-  json run_one(const std::string& method, const std::string& run_dir) {
+  json run_one(const std::string& method, const std::string& run_dir, uint32_t run_id) {
     fs::create_directories(run_dir);
     write_config(dir_ + "/config/scenario.yaml", service_block("scenario"),
                  "scenario:\n  scenario: " + p_.scenario_path + "\n  method: " + method + "\n  seed: " +
@@ -274,7 +283,7 @@ class Session {
                      (o_.no_plots ? "false" : "true") + "\n");
     std::vector<std::string> argv = {p_.exe_dir + "/bftsmpc-scenario", "--config", dir_ + "/config/scenario.yaml",
                                      "--out", run_dir, "--domain", std::to_string(p_.domain), "--transport",
-                                     p_.transport.at("scenario"), "--progress"};
+                                     p_.transport.at("scenario"), "--progress", "--run-id", std::to_string(run_id)};
     const std::string log = run_dir == dir_ ? dir_ + "/logs/scenario.log" : dir_ + "/logs/scenario-" + method + ".log";
     Child sc;
     sc.name = "scenario";
@@ -349,6 +358,7 @@ class Session {
   const Plan& p_;
   std::string dir_;
   std::vector<std::unique_ptr<Child>> children_;
+  std::vector<uint32_t> run_ids_;
 };
 
 std::string num(const json& j, const char* key, int prec) {
@@ -422,6 +432,16 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
   std::cerr << "bftsmpc: " << plan->scenario_name << " on DDS domain " << plan->domain << ", " << transports_text(*plan)
             << "; starting the services\n";
   Session session(o, plan.value(), dir);
+  // Random run ids (never 0): two launchers on one domain must not pick the same ones.
+  std::vector<uint32_t> run_ids;
+  {
+    std::random_device rd;
+    while (run_ids.size() < methods.size()) {
+      const uint32_t id = rd();
+      if (id != 0 && std::find(run_ids.begin(), run_ids.end(), id) == run_ids.end()) run_ids.push_back(id);
+    }
+  }
+  session.set_run_ids(run_ids);
   if (auto st = session.start_services(); !st) {
     std::cerr << "bftsmpc: " << st.error().message << "\n";
     session.stop_services();
@@ -429,12 +449,13 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
   }
   std::vector<json> runs;
   std::vector<std::string> run_dirs;
-  for (const auto& m : methods) {
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    const std::string& m = methods[i];
     if (shutdown.requested()) break;
     const std::string run_dir = compare ? dir + "/" + m : dir;
     std::cerr << "bftsmpc: running " << plan->scenario_name << " / " << m << "\n";
     const auto tr = std::chrono::steady_clock::now();
-    json s = session.run_one(m, run_dir);
+    json s = session.run_one(m, run_dir, run_ids[i]);
     s["run_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
     runs.push_back(s);
     run_dirs.push_back(run_dir);

@@ -1,6 +1,6 @@
 if(NOT TARGET bftsmpc_service)
   return()
 endif()
-add_executable(bftsmpc-fusion main.cpp fusion_core.cpp)
+add_executable(bftsmpc-fusion main.cpp)
 target_compile_options(bftsmpc-fusion PRIVATE ${BFTSMPC_WARNINGS})
 target_link_libraries(bftsmpc-fusion PRIVATE bftsmpc_service)

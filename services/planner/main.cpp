@@ -1,21 +1,26 @@
 // bftsmpc-planner: the SMPC planner service. For step k it waits for the tick
 // (bftsmpc/scenario_step), the EV state (bftsmpc/ego_state), the candidates of every TP
 // (bftsmpc/candidate_trajectories) and their risk parameters (bftsmpc/risk_assessment), plans with
-// scenario::PlanningStage (libs/planner, Ipopt) and publishes bftsmpc/control_command.
-// Inputs, outputs, QoS and failure modes: docs/services.md.
+// scenario::PlanningStage (libs/planner, Ipopt) and publishes bftsmpc/control_command. The
+// planning problem and the TPs come from bftsmpc/run_spec (the service opens no scenario file);
+// the solver settings are the library's, with the lockstep limits in lockstep runs and the
+// library's real-time limits in real-time runs. Inputs, outputs, QoS and failure modes:
+// docs/services.md.
 //
 //   bftsmpc-planner --config deploy/config/planner.yaml [--transport T] [--domain N] [--log-level L]
+//                   [--run-id ID]...
 
 #include <spdlog/spdlog.h>
 
 #include <map>
 
 #include "bftsmpc/scenario/pipeline.hpp"
-#include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/config.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/service/stage_main.hpp"
+#include "bftsmpc/service/step_assembler.hpp"
 
 using namespace bftsmpc;
 using namespace bftsmpc::service;
@@ -24,8 +29,8 @@ namespace {
 
 struct PlannerServiceConfig {
   CommonConfig service;
-  /// "scenario" (the scenario file's planner.size_law) | confidence_region | linearized_gaussian.
-  std::string size_law = "scenario";
+  /// "from_run" (the run spec's size law) | confidence_region | linearized_gaussian.
+  std::string size_law = "from_run";
   /// A solve longer than this is counted (deadline_misses) and reported; the command is still sent.
   double deadline_s = 0.2;
   int max_pending_steps = 16;
@@ -38,7 +43,7 @@ Result<PlannerServiceConfig> load_config(const std::string& path) {
   PlannerServiceConfig c;
   c.service = read_common_config(r);
   r.push("planner");
-  c.size_law = r.string("size_law", {"scenario", "confidence_region", "linearized_gaussian"});
+  c.size_law = r.string("size_law", {"from_run", "confidence_region", "linearized_gaussian"});
   c.deadline_s = r.number("deadline_s", 0.001, 60.0);
   c.max_pending_steps = static_cast<int>(r.integer("max_pending_steps", 1, 1000));
   r.pop();
@@ -46,55 +51,64 @@ Result<PlannerServiceConfig> load_config(const std::string& path) {
   return c;
 }
 
-struct PendingStep {
+/// What step k needs: the tick, the EV state, and the candidates and risk of every TP of the tick.
+struct PlannerStep {
   std::optional<msg::ScenarioStep> tick;
   std::optional<std::pair<scenario::EgoState, msg::EgoState>> ego;
   std::map<int, scenario::TpObservation> candidates;
   std::map<int, std::vector<belief::CandidateRisk>> risk;
 };
 
+bool complete(const PlannerStep& p) {
+  if (!p.tick || !p.ego) return false;
+  for (int32_t t : p.tick->tp_ids)
+    if (!p.candidates.count(t) || !p.risk.count(t)) return false;
+  return true;
+}
+
 class PlannerService {
  public:
   PlannerService(const PlannerServiceConfig& cfg, HealthReporter& health,
-                 std::unique_ptr<transport::Publisher<msg::ControlCommand>> pub, ShutdownWatcher& shutdown)
-      : cfg_(cfg), health_(health), pub_(std::move(pub)), shutdown_(shutdown) {}
+                 std::unique_ptr<transport::Publisher<msg::ControlCommand>> pub, RunGate& gate)
+      : cfg_(cfg), health_(health), pub_(std::move(pub)), gate_(gate) {}
 
-  void on_run_control(const msg::RunControl& rc) {
-    auto sc = begin_run(rc, stage_ != nullptr, run_id_, health_, shutdown_, [this] { stage_.reset(); });
-    if (!sc) return;
-    scenario_ = std::make_unique<scenario::Scenario>(std::move(*sc));
-    scenario::SizeLaw law = scenario_->planner.size_law;
-    if (cfg_.size_law != "scenario") law = scenario::parse_size_law(cfg_.size_law).value();
-    auto stage = scenario::PlanningStage::create(*scenario_, law);
-    if (!stage) return fail_run(health_, rc.run_id, stage.error().message);
+  /// The library's settings; the run spec adds the problem (and the lockstep limits in lockstep).
+  planner::PlannerConfig solver_settings() const { return {}; }
+
+  Status configure(const scenario::RunSpec& spec) {
+    spec_ = spec;
+    if (cfg_.size_law != "from_run") {
+      spec_.planner.size_law = cfg_.size_law == "confidence_region" ? planner::SizeLaw::confidence_region
+                                                                    : planner::SizeLaw::linearized_gaussian;
+    }
+    auto stage = scenario::PlanningStage::create(spec_);
+    if (!stage) return make_error(stage.error().message);
     stage_ = std::make_unique<scenario::PlanningStage>(std::move(stage.value()));
-    run_id_ = rc.run_id;
-    pending_.clear();
-    last_done_ = -1;
-    health_.set_counter("run_id", rc.run_id);
-    spdlog::info("run {}: scenario '{}', size law {}, linear solver {}, deadline {} s", rc.run_id, scenario_->name,
-                 scenario::to_string(law), planner::to_string(stage_->linear_solver()), cfg_.deadline_s);
-    health_.set_state("ready");
+    steps_ = std::make_unique<StepAssembler<PlannerStep>>(
+        ServeRule::newest_only, static_cast<std::size_t>(cfg_.max_pending_steps), complete);
+    const auto& c = spec_.planner;
+    spdlog::info("run {}: size law {}, linear solver {}, N = {}, limits per solve {} s / per step {} s, deadline {} s",
+                 spec.run_id, planner::to_string(c.size_law), planner::to_string(stage_->linear_solver()),
+                 c.horizon_steps, c.max_cpu_time_s, c.step_time_budget_s, cfg_.deadline_s);
+    return Ok{};
+  }
+
+  void unload() {
+    stage_.reset();
+    steps_.reset();
   }
 
   void on_step(const msg::ScenarioStep& s) {
-    if (!stage_ || s.run_id != run_id_) {
-      health_.add_counter("ignored_samples");
-      return;
-    }
+    if (!gate_.admits(s.run_id)) return;
     for (int32_t t : s.tp_ids)
-      if (t < 0 || static_cast<std::size_t>(t) >= scenario_->tps.size()) {
-        health_.add_counter("malformed_samples");
-        health_.report_error(
-            "scenario_step " + std::to_string(s.step) + ": unknown tp_id " + std::to_string(t), s.step);
-        return;
-      }
+      if (t < 0 || static_cast<std::size_t>(t) >= spec_.tps.size())
+        return malformed("scenario_step " + std::to_string(s.step) + ": unknown tp_id " + std::to_string(t), s.step);
     if (auto* p = slot(s.step)) p->tick = s;
     try_plan();
   }
 
   void on_ego(const msg::EgoState& e) {
-    if (!stage_) return;
+    if (!gate_.admits(e.run_id)) return;
     auto d = decode_ego(e);
     if (!d) return malformed(d.error().message, e.step);
     if (auto* p = slot(e.step)) p->ego = std::make_pair(d.value(), e);
@@ -102,20 +116,16 @@ class PlannerService {
   }
 
   void on_candidates(const msg::CandidateTrajectories& c) {
-    if (!stage_) return;
-    auto d = decode_candidates(c, *scenario_);
+    if (!gate_.admits(c.run_id)) return;
+    auto d = decode_candidates(c, spec_);
     if (!d) return malformed(d.error().message, c.step);
     if (auto* p = slot(c.step)) p->candidates[c.tp_id] = std::move(d.value());
     try_plan();
   }
 
   void on_risk(const msg::RiskAssessment& r) {
-    if (!stage_) return;
-    if (r.tp_id < 0 || static_cast<std::size_t>(r.tp_id) >= scenario_->tps.size())
-      return malformed(
-          "risk_assessment step " + std::to_string(r.step) + ": unknown tp_id " + std::to_string(r.tp_id),
-          r.step);
-    auto d = decode_risk(r, static_cast<int>(scenario_->tps[r.tp_id].candidates.size()));
+    if (!gate_.admits(r.run_id)) return;
+    auto d = decode_risk(r, &spec_);
     if (!d) return malformed(d.error().message, r.step);
     if (auto* p = slot(r.step)) p->risk[r.tp_id] = std::move(d.value());
     try_plan();
@@ -127,39 +137,22 @@ class PlannerService {
     health_.report_error(what, step);
   }
 
-  PendingStep* slot(int64_t step) {
-    if (step <= last_done_) {
-      health_.add_counter("stale_samples");
-      return nullptr;
-    }
-    pending_[step];
-    while (static_cast<int>(pending_.size()) > cfg_.max_pending_steps) pending_.erase(pending_.begin());
-    auto it = pending_.find(step);
-    return it == pending_.end() ? nullptr : &it->second;
-  }
-
-  static bool complete(const PendingStep& p) {
-    if (!p.tick || !p.ego) return false;
-    for (int32_t t : p.tick->tp_ids)
-      if (!p.candidates.count(t) || !p.risk.count(t)) return false;
-    return true;
+  PlannerStep* slot(int64_t step) {
+    PlannerStep* p = steps_->slot(step);
+    (void)steps_->take_overflowed();  // newest_only: a backlog is expected in real time; counted
+    const auto& n = steps_->counts();
+    health_.set_counter("stale_samples", n.stale);
+    health_.set_counter("overflow_dropped_steps", n.overflow_dropped);
+    return p;
   }
 
   void try_plan() {
-    // The newest complete step wins (real-time mode); in lockstep there is never more than one.
-    auto newest = pending_.end();
-    for (auto it = pending_.begin(); it != pending_.end(); ++it)
-      if (complete(it->second)) newest = it;
-    if (newest == pending_.end()) return;
-    const int64_t k = newest->first;
-    PendingStep p = std::move(newest->second);
-    int skipped = 0;
-    for (auto it = pending_.begin(); it != newest; ++it)
-      if (complete(it->second)) ++skipped;
-    if (skipped) health_.add_counter("skipped_steps", skipped);
-    pending_.erase(pending_.begin(), std::next(newest));
-    last_done_ = k;
-
+    auto next = steps_->next();
+    if (!next) return;
+    health_.set_counter("skipped_steps", steps_->counts().skipped);
+    health_.set_counter("dropped_incomplete_steps", steps_->counts().dropped_incomplete);
+    const int64_t k = next->first;
+    PlannerStep& p = next->second;
     scenario::Observation obs;
     obs.step = static_cast<int>(k);
     obs.time_s = p.tick->time_s;
@@ -171,8 +164,8 @@ class PlannerService {
       risk.push_back(p.risk.at(t));
     }
     planner::PlanResult pr = stage_->plan(obs, risk);
-    msg::ControlCommand c = encode_command(pr, k, p.ego->second.step, p.ego->second.source_timestamp_ns,
-                                           scenario_->simulation.step_s);
+    msg::ControlCommand c = encode_command(pr, spec_.run_id, k, p.ego->second.step, p.ego->second.source_timestamp_ns,
+                                           spec_.step_s);
     c.source_timestamp_ns = wall_now_ns();
     if (auto st = pub_->write(c); !st) health_.report_error("command write: " + st.error().message, k);
     health_.add_counter("commands_out");
@@ -180,23 +173,20 @@ class PlannerService {
       health_.add_counter(std::string("status_") + planner::to_string(pr.status));
     if (pr.solve_ms > cfg_.deadline_s * 1e3) {
       health_.add_counter("deadline_misses");
-      spdlog::warn("step {}: solve took {:.1f} ms > deadline {:.1f} ms", k, pr.solve_ms,
-                   cfg_.deadline_s * 1e3);
+      spdlog::warn("step {}: solve took {:.1f} ms > deadline {:.1f} ms", k, pr.solve_ms, cfg_.deadline_s * 1e3);
     }
-    spdlog::debug("step {}: {} in {:.2f} ms, u = ({:.3f}, {:.3f})", k, planner::to_string(pr.status),
-                  pr.solve_ms, pr.u0(0), pr.u0(1));
+    spdlog::debug("step {}: {} in {:.2f} ms, u = ({:.3f}, {:.3f})", k, planner::to_string(pr.status), pr.solve_ms,
+                  pr.u0(0), pr.u0(1));
     health_.set_state("running", k);
   }
 
   const PlannerServiceConfig& cfg_;
   HealthReporter& health_;
   std::unique_ptr<transport::Publisher<msg::ControlCommand>> pub_;
-  ShutdownWatcher& shutdown_;
-  std::unique_ptr<scenario::Scenario> scenario_;
+  RunGate& gate_;
+  scenario::RunSpec spec_;
   std::unique_ptr<scenario::PlanningStage> stage_;
-  uint32_t run_id_ = 0;
-  std::map<int64_t, PendingStep> pending_;
-  int64_t last_done_ = -1;
+  std::unique_ptr<StepAssembler<PlannerStep>> steps_;
 };
 
 }  // namespace
@@ -205,7 +195,6 @@ int main(int argc, char** argv) {
   return run_stage_service<PlannerService>(
       argc, argv, StageSpec{"bftsmpc-planner", "planner", "SMPC planner on Ipopt (DDS service)"}, load_config,
       topics::control_command, [](auto& in) {
-        in(topics::run_control, &PlannerService::on_run_control);
         in(topics::scenario_step, &PlannerService::on_step);
         in(topics::ego_state, &PlannerService::on_ego);
         in(topics::candidate_trajectories, &PlannerService::on_candidates);

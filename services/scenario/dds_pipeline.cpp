@@ -16,17 +16,18 @@ const char* const kStages[] = {"perception_fusion", "belief", "planner"};
 double ms_between(int64_t a_ns, int64_t b_ns) { return static_cast<double>(b_ns - a_ns) * 1e-6; }
 }  // namespace
 
-Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant& part, const scenario::Scenario& sc,
-                                                         uint32_t run_id, const Options& options,
-                                                         service::ShutdownWatcher& shutdown,
+Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant& part, const scenario::RunSpec& spec,
+                                                         const Options& options, service::ShutdownWatcher& shutdown,
                                                          service::HealthReporter& health) {
   std::unique_ptr<DdsPipeline> p(new DdsPipeline());
-  p->scenario_ = &sc;
+  p->spec_ = &spec;
   p->options_ = options;
-  p->run_id_ = run_id;
   p->shutdown_ = &shutdown;
   p->health_ = &health;
   auto fail = [](const std::string& what, const Error& e) { return make_error(what + ": " + e.message); };
+  auto rp = part.create_publisher(topics::run_spec);
+  if (!rp) return fail("run_spec publisher", rp.error());
+  p->spec_pub_ = std::move(rp.value());
   auto sp = part.create_publisher(topics::scenario_step);
   if (!sp) return fail("scenario_step publisher", sp.error());
   p->step_pub_ = std::move(sp.value());
@@ -41,8 +42,19 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
   p->ev_pub_ = std::move(vp.value());
 
   DdsPipeline* self = p.get();
-  auto cs = part.create_subscriber(topics::control_command, [self](const msg::ControlCommand& c, const transport::SampleInfo&) {
+  const uint32_t run_id = spec.run_id;
+  // Samples of another run (another player on this domain) are counted and ignored.
+  auto mine = [self, run_id](uint32_t id) {
+    if (id == run_id) return true;
+    ++self->foreign_;
+    return false;
+  };
+  auto cs = part.create_subscriber(topics::control_command, [self, mine](const msg::ControlCommand& c, const transport::SampleInfo&) {
     const int64_t now = service::wall_now_ns();
+    {
+      std::lock_guard<std::mutex> lk(self->mutex_);
+      if (!mine(c.run_id)) return;
+    }
     if (auto d = service::decode_command(c); !d) {
       // A malformed command is reported and ignored; the step keeps waiting (and times out).
       self->health_->add_counter("malformed_samples");
@@ -57,27 +69,37 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
   });
   if (!cs) return fail("control_command subscriber", cs.error());
   p->cmd_sub_ = std::move(cs.value());
-  auto os = part.create_subscriber(topics::opinion, [self](const msg::Opinion& o, const transport::SampleInfo&) {
+  auto os = part.create_subscriber(topics::opinion, [self, mine](const msg::Opinion& o, const transport::SampleInfo&) {
     std::lock_guard<std::mutex> lk(self->mutex_);
+    if (!mine(o.run_id)) return;
     self->rx_[o.step].opinions[o.tp_id] = o;
     self->cv_.notify_all();
   });
   if (!os) return fail("opinion subscriber", os.error());
   p->op_sub_ = std::move(os.value());
-  auto rs = part.create_subscriber(topics::risk_assessment, [self](const msg::RiskAssessment& r, const transport::SampleInfo&) {
+  auto rs = part.create_subscriber(topics::risk_assessment, [self, mine](const msg::RiskAssessment& r, const transport::SampleInfo&) {
     std::lock_guard<std::mutex> lk(self->mutex_);
+    if (!mine(r.run_id)) return;
     self->rx_[r.step].risks[r.tp_id] = r;
     self->cv_.notify_all();
   });
   if (!rs) return fail("risk_assessment subscriber", rs.error());
   p->risk_sub_ = std::move(rs.value());
-  auto hs = part.create_subscriber(topics::heartbeat, [self](const msg::Heartbeat& h, const transport::SampleInfo&) {
+  auto hs = part.create_subscriber(topics::heartbeat, [self, run_id](const msg::Heartbeat& h, const transport::SampleInfo&) {
     std::lock_guard<std::mutex> lk(self->mutex_);
-    self->heartbeats_[h.service_name] = h;
+    self->heartbeats_[{h.service_name, h.pid}] = h;
+    if (h.run_id != 0 && h.run_id != run_id && h.state != "stopped" && !self->other_runs_.count(h.run_id))
+      self->other_runs_[h.run_id] = "";
     self->cv_.notify_all();
   });
   if (!hs) return fail("heartbeat subscriber", hs.error());
   p->hb_sub_ = std::move(hs.value());
+  auto ss = part.create_subscriber(topics::run_spec, [self, run_id](const msg::RunSpec& m, const transport::SampleInfo&) {
+    std::lock_guard<std::mutex> lk(self->mutex_);
+    if (m.run_id != run_id) self->other_runs_[m.run_id] = m.scenario + ", " + m.method;
+  });
+  if (!ss) return fail("run_spec subscriber", ss.error());
+  p->spec_sub_ = std::move(ss.value());
   return p;
 }
 
@@ -87,6 +109,14 @@ DdsPipeline::~DdsPipeline() {
   op_sub_.reset();
   risk_sub_.reset();
   hb_sub_.reset();
+  spec_sub_.reset();
+}
+
+Status DdsPipeline::publish_spec() {
+  msg::RunSpec m = service::encode_run_spec(*spec_);
+  m.source_timestamp_ns = service::wall_now_ns();
+  if (auto st = spec_pub_->write(m); !st) return make_error("run_spec write: " + st.error().message);
+  return Ok{};
 }
 
 std::string DdsPipeline::services_state() const {
@@ -94,32 +124,57 @@ std::string DdsPipeline::services_state() const {
   std::string s;
   for (const char* name : kStages) {
     s += (s.empty() ? "" : "; ") + std::string(name) + ": ";
-    auto it = heartbeats_.find(name);
-    if (it == heartbeats_.end()) {
-      s += "no heartbeat";
+    const msg::Heartbeat* mine = nullptr;
+    for (const auto& [key, h] : heartbeats_)
+      if (key.first == name && h.run_id == spec_->run_id) mine = &h;
+    if (!mine)
+      for (const auto& [key, h] : heartbeats_)
+        if (key.first == name && h.run_id == 0) mine = &h;
+    if (!mine) {
+      s += "no heartbeat for this run";
       continue;
     }
-    s += it->second.state + " at step " + std::to_string(it->second.step);
-    if (!it->second.last_error.empty()) s += " (last error: " + it->second.last_error + ")";
+    s += mine->state + " at step " + std::to_string(mine->step);
+    if (!mine->last_error.empty()) s += " (last error: " + mine->last_error + ")";
   }
   return s;
 }
 
-Status DdsPipeline::wait_ready(uint32_t run_id, milliseconds timeout) {
+std::string DdsPipeline::other_runs() const {
+  std::lock_guard<std::mutex> lk(mutex_);
+  std::string s;
+  for (const auto& [id, what] : other_runs_)
+    s += (s.empty() ? "" : ", ") + std::string("run ") + std::to_string(id) + (what.empty() ? "" : " (" + what + ")");
+  return s;
+}
+
+int64_t DdsPipeline::foreign_samples() const {
+  std::lock_guard<std::mutex> lk(mutex_);
+  return foreign_;
+}
+
+Status DdsPipeline::wait_ready(milliseconds timeout) {
   const auto deadline = steady_clock::now() + timeout;
+  const uint32_t run_id = spec_->run_id;
   auto missing = [&]() -> std::string {
     std::string m;
     {
       std::lock_guard<std::mutex> lk(mutex_);
       for (const char* name : kStages) {
-        auto it = heartbeats_.find(name);
         bool ok = false;
-        if (it != heartbeats_.end() && (it->second.state == "ready" || it->second.state == "running"))
-          for (const auto& c : it->second.counters)
-            if (c.name == "run_id" && c.value == static_cast<int64_t>(run_id)) ok = true;
+        std::string failed;
+        for (const auto& [key, h] : heartbeats_) {
+          if (key.first != name || h.run_id != run_id) continue;
+          if (h.state == "ready" || h.state == "running") ok = true;
+        }
+        // A stage that could not configure this run reports "failed" with run_id 0 and names the run.
+        for (const auto& [key, h] : heartbeats_)
+          if (key.first == name && h.state == "failed" &&
+              h.last_error.rfind("run " + std::to_string(run_id) + ":", 0) == 0)
+            failed = h.last_error;
         if (!ok) {
           m += (m.empty() ? "" : ", ") + std::string(name);
-          if (it != heartbeats_.end() && it->second.state == "failed") m += " FAILED: " + it->second.last_error;
+          if (!failed.empty()) m += " FAILED: " + failed;
         }
       }
     }
@@ -134,12 +189,17 @@ Status DdsPipeline::wait_ready(uint32_t run_id, milliseconds timeout) {
   for (;;) {
     m = missing();
     if (m.empty()) return Ok{};
+    if (m.find("FAILED") != std::string::npos) break;
     if (shutdown_->requested()) return make_error("interrupted while waiting for the services");
     if (steady_clock::now() >= deadline) break;
     std::unique_lock<std::mutex> lk(mutex_);
     cv_.wait_for(lk, milliseconds(20));
   }
-  return make_error("services not ready after " + std::to_string(timeout.count()) + " ms; missing: " + m);
+  std::string msg = "services not ready for run " + std::to_string(run_id) + " after " +
+                    std::to_string(timeout.count()) + " ms; missing: " + m;
+  if (auto others = other_runs(); !others.empty())
+    msg += "; other runs on this DDS domain: " + others + " (a stage serves one run at a time: use another --domain)";
+  return make_error(msg);
 }
 
 void DdsPipeline::clear() {
@@ -148,9 +208,9 @@ void DdsPipeline::clear() {
 }
 
 Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs) {
-  const scenario::Scenario& sc = *scenario_;
+  const scenario::RunSpec& spec = *spec_;
   const int64_t k = obs.step;
-  const auto period = duration<double>(sc.simulation.step_s);
+  const auto period = duration<double>(spec.step_s);
   if (k == 0) t0_ = steady_clock::now();
   steady_clock::time_point deadline;
   if (options_.realtime) {
@@ -173,30 +233,30 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   // (the fusion starts on them), then what only the planner needs (it waits for the risk anyway).
   const int64_t t_pub = service::wall_now_ns();
   for (const auto& e : obs.evidence) {
-    auto m = service::encode_evidence(e, sc, k);
-    if (!m) return make_error(m.error().message);
-    m->source_timestamp_ns = service::wall_now_ns();
-    if (auto st = ev_pub_->write(m.value()); !st) return make_error("evidence write: " + st.error().message);
+    msg::Evidence m = service::encode_evidence(e, spec.run_id, k);
+    m.source_timestamp_ns = service::wall_now_ns();
+    if (auto st = ev_pub_->write(m); !st) return make_error("evidence write: " + st.error().message);
   }
   msg::ScenarioStep tick;
   tick.source_timestamp_ns = service::wall_now_ns();
   tick.step = k;
   tick.time_s = obs.time_s;
-  tick.dt_s = sc.simulation.step_s;
-  tick.total_steps = sc.simulation.steps;
-  tick.run_id = run_id_;
-  tick.scenario = sc.name;
-  tick.method = options_.method;
+  tick.dt_s = spec.step_s;
+  tick.total_steps = spec.total_steps;
+  tick.run_id = spec.run_id;
+  tick.scenario = spec.scenario;
+  tick.method = std::string(belief::to_string(spec.method));
   for (const auto& tp : obs.tps) tick.tp_ids.push_back(static_cast<int32_t>(tp.tp));
-  for (std::size_t s = 0; s < sc.evidence.size(); ++s) tick.source_ids.push_back(static_cast<int32_t>(s));
-  tick.final_step = k + 1 == sc.simulation.steps;
+  for (std::size_t s = 0; s < spec.sources.size(); ++s) tick.source_ids.push_back(static_cast<int32_t>(s));
+  tick.final_step = k + 1 == spec.total_steps;
   if (auto st = step_pub_->write(tick); !st) return make_error("scenario_step write: " + st.error().message);
   for (const auto& tp : obs.tps) {
-    msg::CandidateTrajectories c = service::encode_candidates(tp, sc, k);
+    msg::CandidateTrajectories c = service::encode_candidates(tp, spec, k);
     c.source_timestamp_ns = service::wall_now_ns();
     if (auto st = cand_pub_->write(c); !st) return make_error("candidate_trajectories write: " + st.error().message);
   }
-  msg::EgoState ego = service::encode_ego(obs.ego, last_command_, k, obs.time_s, sc);
+  // u_{-1}: what the world applied (in real time a reused command when the planner was late).
+  msg::EgoState ego = service::encode_ego(obs.ego, obs.last_applied, spec, k, obs.time_s);
   ego.source_timestamp_ns = service::wall_now_ns();
   if (auto st = ego_pub_->write(ego); !st) return make_error("ego_state write: " + st.error().message);
 
@@ -251,14 +311,14 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     const int tp = static_cast<int>(obs.tps[i].tp);
     scenario::TpDecision td;
     if (auto it = r.opinions.find(tp); it != r.opinions.end() && it->second.source_timestamp_ns >= t_pub) {
-      auto op = service::decode_opinion(it->second);
+      auto op = service::decode_opinion(it->second, &spec);
       if (op) {
         td.masses = op->singleton_masses();
         td.uncertainty = op->uncertainty();
       }
     }
     if (auto it = r.risks.find(tp); it != r.risks.end() && it->second.source_timestamp_ns >= t_pub) {
-      auto rk = service::decode_risk(it->second);
+      auto rk = service::decode_risk(it->second, &spec);
       if (rk) td.risk = rk.value();
     }
     d->tps.push_back(std::move(td));
@@ -282,14 +342,14 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   last_command_ = d->command;
   last_decision_ = d.value();
   if (options_.progress) {
-    const int n = sc.simulation.steps;
+    const int n = spec.total_steps;
     if (isatty(STDOUT_FILENO)) {
       std::printf("\r  step %4lld/%d  t = %5.1f s  latency %6.2f ms  solve %6.2f ms", static_cast<long long>(k + 1), n,
-                  obs.time_s + sc.simulation.step_s, t.latency_ms, t.solve_ms);
+                  obs.time_s + spec.step_s, t.latency_ms, t.solve_ms);
       if (k + 1 == n) std::printf("\n");
       std::fflush(stdout);
     } else if ((k + 1) % std::max(1, n / 10) == 0 || k + 1 == n) {
-      std::printf("  step %lld/%d  (t = %.1f s)\n", static_cast<long long>(k + 1), n, obs.time_s + sc.simulation.step_s);
+      std::printf("  step %lld/%d  (t = %.1f s)\n", static_cast<long long>(k + 1), n, obs.time_s + spec.step_s);
       std::fflush(stdout);
     }
   }

@@ -19,6 +19,7 @@
 #include <mutex>
 
 #include "bftsmpc/scenario/pipeline.hpp"
+#include "bftsmpc/scenario/run_spec.hpp"
 #include "bftsmpc/service/runtime.hpp"
 
 namespace bftsmpc::scenario_service {
@@ -41,16 +42,20 @@ class DdsPipeline final : public scenario::DecisionPipeline {
     bool progress = false;
     std::string method;  ///< for ScenarioStep.method
   };
-  /// Creates the endpoints. Errors: a publisher/subscriber could not be created.
+  /// Creates the endpoints. `spec` (the run's specification, published by publish_spec) must
+  /// outlive the pipeline. Errors: a publisher/subscriber could not be created.
   static Result<std::unique_ptr<DdsPipeline>> create(transport::Participant& participant,
-                                                     const scenario::Scenario& scenario, uint32_t run_id,
-                                                     const Options& options, service::ShutdownWatcher& shutdown,
+                                                     const scenario::RunSpec& spec, const Options& options,
+                                                     service::ShutdownWatcher& shutdown,
                                                      service::HealthReporter& health);
   ~DdsPipeline() override;
 
-  /// Waits until the stage services report "ready" for run_id (heartbeats) and the volatile topics
-  /// are matched. Error: timeout (names what is missing) or shutdown.
-  Status wait_ready(uint32_t run_id, std::chrono::milliseconds timeout);
+  /// Publishes the run spec (latched: stages that start later receive it too).
+  Status publish_spec();
+  /// Waits until the stage services report "ready" for this run (heartbeats) and the volatile
+  /// topics are matched. Error: timeout (names what is missing, and any other run seen on the
+  /// domain) or shutdown.
+  Status wait_ready(std::chrono::milliseconds timeout);
   /// Forgets everything received so far (stale transient-local samples of earlier runs).
   void clear();
   /// Wakes a waiting decide()/wait_ready() (call from the signal handler thread).
@@ -63,8 +68,12 @@ class DdsPipeline final : public scenario::DecisionPipeline {
 
   const std::vector<StepTiming>& timings() const { return timings_; }
   int reused_commands() const { return reused_; }
-  /// Snapshot of the last heartbeat of every service, "name: state (last error)".
+  /// Snapshot of the last heartbeat of every stage service of this run, "name: state (last error)".
   std::string services_state() const;
+  /// Other runs seen on the domain (their run specs or heartbeats), "run N (scenario S)"; empty if none.
+  std::string other_runs() const;
+  /// Samples of other runs received (and ignored).
+  int64_t foreign_samples() const;
 
  private:
   DdsPipeline() = default;
@@ -75,11 +84,11 @@ class DdsPipeline final : public scenario::DecisionPipeline {
     std::map<int, msg::RiskAssessment> risks;
   };
 
-  const scenario::Scenario* scenario_ = nullptr;
+  const scenario::RunSpec* spec_ = nullptr;
   Options options_;
-  uint32_t run_id_ = 0;
   service::ShutdownWatcher* shutdown_ = nullptr;
   service::HealthReporter* health_ = nullptr;
+  std::unique_ptr<transport::Publisher<msg::RunSpec>> spec_pub_;
   std::unique_ptr<transport::Publisher<msg::ScenarioStep>> step_pub_;
   std::unique_ptr<transport::Publisher<msg::EgoState>> ego_pub_;
   std::unique_ptr<transport::Publisher<msg::CandidateTrajectories>> cand_pub_;
@@ -88,13 +97,17 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   std::unique_ptr<transport::Subscriber<msg::Opinion>> op_sub_;
   std::unique_ptr<transport::Subscriber<msg::RiskAssessment>> risk_sub_;
   std::unique_ptr<transport::Subscriber<msg::Heartbeat>> hb_sub_;
+  std::unique_ptr<transport::Subscriber<msg::RunSpec>> spec_sub_;
 
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::map<int64_t, Received> rx_;
-  std::map<std::string, msg::Heartbeat> heartbeats_;
+  std::map<std::pair<std::string, uint32_t>, msg::Heartbeat> heartbeats_;  // (service, pid)
+  std::map<uint32_t, std::string> other_runs_;                             // run id -> scenario
+  int64_t foreign_ = 0;
 
   scenario::Command last_command_{};
+
   std::optional<scenario::Decision> last_decision_;
   std::chrono::steady_clock::time_point t0_;
   std::vector<StepTiming> timings_;

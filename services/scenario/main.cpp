@@ -120,6 +120,14 @@ int main(int argc, char** argv) {
   const uint32_t run_id =
       run_id_arg.value_or(static_cast<uint32_t>((static_cast<uint64_t>(::getpid()) << 16) ^
                                                 static_cast<uint64_t>(wall_now_ns() / 1000)) | 1u);
+  // What the stage services learn of the run: they open no scenario file.
+  const scenario::RunSpec spec = scenario::make_run_spec(
+      sc.value(), opt.method, opt.size_law, opt.seed, rt ? scenario::RunMode::realtime : scenario::RunMode::lockstep,
+      run_id);
+  if (auto st = scenario::validate(spec); !st) {
+    spdlog::error("{}", st.error().message);
+    return kExitConfig;
+  }
 
   auto conn = connect(cfg->service, args.transport, args.domain, "scenario");
   if (!conn) {
@@ -141,7 +149,7 @@ int main(int argc, char** argv) {
   popt.step_timeout_s = cfg->step_timeout_s;
   popt.progress = progress;
   popt.method = std::string(belief::to_string(opt.method));
-  auto pipeline = scenario_service::DdsPipeline::create(part, sc.value(), run_id, popt, shutdown, *health.value());
+  auto pipeline = scenario_service::DdsPipeline::create(part, spec, popt, shutdown, *health.value());
   if (!pipeline) {
     spdlog::error("{}", pipeline.error().message);
     return kExitTransport;
@@ -154,29 +162,28 @@ int main(int argc, char** argv) {
 
   msg::RunControl rc;
   rc.run_id = run_id;
-  rc.command = "start";
   rc.mode = rt ? "realtime" : "lockstep";
-  rc.scenario = path.value();
+  rc.scenario = sc->name;
   rc.method = std::string(belief::to_string(opt.method));
   rc.seed = opt.seed;
   rc.total_steps = sc->simulation.steps;
   rc.step = -1;
-  rc.source_timestamp_ns = wall_now_ns();
-  if (auto st = rc_pub.value()->write(rc); !st) {
-    spdlog::error("run_control write: {}", st.error().message);
+  if (auto st = pl.publish_spec(); !st) {
+    spdlog::error("{}", st.error().message);
     return kExitTransport;
   }
   spdlog::info("run {}: {} / {} / seed {} / {} on {} domain {}", run_id, sc->name, rc.method, opt.seed, rc.mode,
                transport_name, conn->domain_id);
   health.value()->set_state("starting");
   const auto t_ready0 = std::chrono::steady_clock::now();
-  auto ready = pl.wait_ready(run_id, std::chrono::milliseconds(static_cast<int64_t>(cfg->startup_timeout_s * 1000)));
+  auto ready = pl.wait_ready(std::chrono::milliseconds(static_cast<int64_t>(cfg->startup_timeout_s * 1000)));
   const double ready_wait_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ready0).count();
   std::error_code ec;
   fs::create_directories(out, ec);
   nlohmann::json summary;
   scenario::RunSummary rs;
   bool completed = false;
+  bool ran = false;  // steps ran (completed or not): metrics, recording and plots of what ran
   std::string reason;
   if (!ready) {
     reason = ready.error().message;
@@ -185,22 +192,33 @@ int main(int argc, char** argv) {
     pl.clear();
     std::ofstream rec;
     if (cfg->record) rec.open(out + "/record.jsonl");
-    auto r = scenario::run_scenario(sc.value(), opt, pl, cfg->record ? &rec : nullptr);
+    scenario::RunSummary partial;
+    auto r = scenario::run_scenario(sc.value(), opt, pl, cfg->record ? &rec : nullptr, nullptr, &partial);
     if (r) {
       rs = r.value();
       completed = true;
     } else {
       reason = r.error().message;
+      rs = partial;
     }
+    ran = rs.metrics.steps > 0;
   }
-  const int exit_code = completed ? kExitOk : (shutdown.requested() ? kExitInterrupted : kExitRunFailed);
-  if (completed) {
+  const bool interrupted = !completed && shutdown.requested();
+  const int exit_code = completed ? kExitOk : (interrupted ? kExitInterrupted : kExitRunFailed);
+  if (completed || ran) {
     summary = scenario::to_json(rs);
   } else {
-    spdlog::error("run {} failed: {}", run_id, reason);
     summary["scenario"] = sc->name;
     summary["method"] = rc.method;
     summary["seed"] = opt.seed;
+    summary["steps"] = 0;
+  }
+  summary["status"] = completed ? "completed" : (interrupted ? "interrupted" : "failed");
+  if (interrupted) {
+    summary["interrupted_at_step"] = rs.metrics.steps;
+    spdlog::warn("run {} interrupted at step {} of {}", run_id, rs.metrics.steps, sc->simulation.steps);
+  } else if (!completed) {
+    spdlog::error("run {} failed: {}", run_id, reason);
   }
   std::vector<double> lat, solve, overhead, hop_f, hop_b, hop_p, hop_c;
   for (const auto& t : pl.timings()) {
@@ -231,6 +249,8 @@ int main(int argc, char** argv) {
   summary["loop_wall_s"] = completed ? rs.wall_s : 0.0;
   summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   summary["services"] = pl.services_state();
+  summary["foreign_samples"] = pl.foreign_samples();
+  if (auto others = pl.other_runs(); !others.empty()) summary["other_runs_on_domain"] = others;
   std::ofstream(out + "/summary.json") << summary.dump(2) << "\n";
 
   msg::RunSummary m;
@@ -263,7 +283,7 @@ int main(int argc, char** argv) {
   rc.source_timestamp_ns = wall_now_ns();
   (void)rc_pub.value()->write(rc);
 
-  if (completed && cfg->plots && !no_plots) {
+  if ((completed || ran) && cfg->plots && !no_plots) {
     if (auto st = make_plots({out}, out); !st) spdlog::warn("{}", st.error().message);
   }
   if (completed)

@@ -14,10 +14,14 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bftsmpc/scenario/run_spec.hpp"
+#include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/transport/topics.hpp"
 
 namespace bftsmpc::test {
@@ -202,15 +206,27 @@ class Collector {
   std::unique_ptr<transport::Subscriber<T>> sub_;
 };
 
-inline msg::RunControl start_command(uint32_t run_id, const std::string& scenario_path, const std::string& method) {
+/// The run spec a scenario player would publish for `scenario_path` (lockstep, the file's seed
+/// and size law) — the only thing a stage service learns of the run.
+inline scenario::RunSpec run_spec_of(const std::string& scenario_path, const std::string& method, uint32_t run_id) {
+  auto sc = scenario::load_scenario(scenario_path);
+  if (!sc) throw std::runtime_error(sc.error().message);
+  return scenario::make_run_spec(sc.value(), belief::parse_risk_method(method).value(), sc->planner.size_law, sc->seed,
+                                 scenario::RunMode::lockstep, run_id);
+}
+
+/// run_spec_of on the wire.
+inline msg::RunSpec start_spec(uint32_t run_id, const std::string& scenario_path, const std::string& method) {
+  msg::RunSpec m = service::encode_run_spec(run_spec_of(scenario_path, method, run_id));
+  m.source_timestamp_ns = service::wall_now_ns();
+  return m;
+}
+
+inline msg::RunControl stop_command(uint32_t run_id) {
   msg::RunControl rc;
   rc.step = -1;
   rc.run_id = run_id;
-  rc.command = "start";
-  rc.mode = "lockstep";
-  rc.scenario = scenario_path;
-  rc.method = method;
-  rc.seed = 1;
+  rc.command = "stop";
   return rc;
 }
 

@@ -22,6 +22,7 @@ struct BeliefFixture {
     hb = std::make_unique<test::HeartbeatWatch>(*part);
     risks = std::make_unique<test::Collector<msg::RiskAssessment>>(*part, topics::risk_assessment);
     rc_pub = std::move(part->create_publisher(topics::run_control).value());
+    spec_pub = std::move(part->create_publisher(topics::run_spec).value());
     op_pub = std::move(part->create_publisher(topics::opinion).value());
   }
   ~BeliefFixture() {
@@ -34,6 +35,7 @@ struct BeliefFixture {
   std::unique_ptr<test::HeartbeatWatch> hb;
   std::unique_ptr<test::Collector<msg::RiskAssessment>> risks;
   std::unique_ptr<transport::Publisher<msg::RunControl>> rc_pub;
+  std::unique_ptr<transport::Publisher<msg::RunSpec>> spec_pub;
   std::unique_ptr<transport::Publisher<msg::Opinion>> op_pub;
 };
 }  // namespace
@@ -49,10 +51,11 @@ TEST(BeliefService, AppliesEachMethodAsTheLibraryDoes) {
   uint32_t run_id = 100;
   int64_t step = 0;
   for (belief::RiskMethod m : belief::all_risk_methods()) {
+    if (run_id > 100) ASSERT_TRUE(f.rc_pub->write(test::stop_command(run_id)).ok());  // one run at a time
     ++run_id;
-    ASSERT_TRUE(f.rc_pub->write(test::start_command(run_id, kHighway, std::string(belief::to_string(m)))).ok());
+    ASSERT_TRUE(f.spec_pub->write(test::start_spec(run_id, kHighway, std::string(belief::to_string(m)))).ok());
     ASSERT_TRUE(f.hb->wait_ready("belief", run_id, 20s)) << belief::to_string(m);
-    msg::Opinion o = service::encode_opinion(op.value(), step, 1, 0.0, 1);
+    msg::Opinion o = service::encode_opinion({op.value(), 0.0, 1}, run_id, step, 1);
     ASSERT_TRUE(f.op_pub->write(o).ok());
     auto at = [step](const msg::RiskAssessment& r) { return r.step == step && r.tp_id == 1; };
     ASSERT_TRUE(f.risks->wait_count(at, 1, 10s)) << belief::to_string(m);
@@ -73,9 +76,10 @@ TEST(BeliefService, AppliesEachMethodAsTheLibraryDoes) {
 
 TEST(BeliefService, MalformedOpinionGetsADiagnosticAndTheServiceKeepsRunning) {
   BeliefFixture f(54);
-  ASSERT_TRUE(f.rc_pub->write(test::start_command(7, kHighway, "tightening")).ok());
+  ASSERT_TRUE(f.spec_pub->write(test::start_spec(7, kHighway, "tightening")).ok());
   ASSERT_TRUE(f.hb->wait_ready("belief", 7, 20s));
   msg::Opinion bad;  // masses sum to 1.5
+  bad.run_id = 7;
   bad.step = 3;
   bad.tp_id = 0;
   bad.frame_size = 2;
@@ -88,8 +92,62 @@ TEST(BeliefService, MalformedOpinionGetsADiagnosticAndTheServiceKeepsRunning) {
   EXPECT_NE(h.last_error.find("opinion step 3 tp_id 0"), std::string::npos) << h.last_error;
   EXPECT_EQ(h.last_error_step, 3);
   auto op = belief::MassFunction::create(2, {{1u, 0.5}, {3u, 0.5}});
-  ASSERT_TRUE(f.op_pub->write(service::encode_opinion(op.value(), 4, 0, 0.0, 1)).ok());
+  ASSERT_TRUE(f.op_pub->write(service::encode_opinion({op.value(), 0.0, 1}, 7, 4, 0)).ok());
   EXPECT_TRUE(f.risks->wait_count([](const msg::RiskAssessment& r) { return r.step == 4; }, 1, 10s));
   EXPECT_EQ(f.risks->matching([](const msg::RiskAssessment& r) { return r.step == 3; }).size(), 0u);
   EXPECT_EQ(f.proc->terminate(), 0);
+}
+
+// Isolated runs: while serving run 21 the service ignores (and counts) the samples and the run
+// spec of run 22; after run 21 stops it serves run 22, which waited.
+TEST(BeliefService, ServesOneRunAtATimeAndIgnoresSamplesOfAnotherRun) {
+  BeliefFixture f(46);
+  ASSERT_TRUE(f.spec_pub->write(test::start_spec(21, kHighway, "tightening")).ok());
+  ASSERT_TRUE(f.hb->wait_ready("belief", 21, 20s));
+  ASSERT_TRUE(f.spec_pub->write(test::start_spec(22, kHighway, "all")).ok());
+  auto op = belief::MassFunction::create(2, {{1u, 0.5}, {3u, 0.5}}).value();
+  ASSERT_TRUE(f.op_pub->write(service::encode_opinion({op, 0.0, 1}, 22, 0, 0)).ok());  // another run's
+  msg::Heartbeat h;
+  EXPECT_TRUE(f.hb->wait(
+      "belief",
+      [](const msg::Heartbeat& x) {
+        return test::HeartbeatWatch::counter(x, "foreign_samples") >= 1 &&
+               test::HeartbeatWatch::counter(x, "foreign_run_specs") >= 1;
+      },
+      10s, &h))
+      << h.last_error;
+  EXPECT_EQ(h.run_id, 21u);
+  EXPECT_NE(h.last_error.find("run_spec of run 22 while serving run 21"), std::string::npos) << h.last_error;
+  ASSERT_TRUE(f.op_pub->write(service::encode_opinion({op, 0.0, 1}, 21, 0, 0)).ok());
+  ASSERT_TRUE(f.risks->wait_count([](const msg::RiskAssessment& r) { return r.run_id == 21; }, 1, 10s));
+  EXPECT_EQ(f.risks->matching([](const msg::RiskAssessment& r) { return r.run_id == 22; }).size(), 0u);
+  EXPECT_EQ(f.risks->matching([](const msg::RiskAssessment& r) { return r.run_id == 21; }).front().method, "tightening");
+  ASSERT_TRUE(f.rc_pub->write(test::stop_command(21)).ok());
+  ASSERT_TRUE(f.hb->wait_ready("belief", 22, 20s)) << "the waiting run starts after the stop";
+  ASSERT_TRUE(f.op_pub->write(service::encode_opinion({op, 0.0, 1}, 22, 1, 0)).ok());
+  ASSERT_TRUE(f.risks->wait_count([](const msg::RiskAssessment& r) { return r.run_id == 22 && r.step == 1; }, 1, 10s));
+  EXPECT_EQ(f.risks->matching([](const msg::RiskAssessment& r) { return r.run_id == 22; }).back().method, "all");
+  EXPECT_EQ(f.proc->terminate(), 0);
+}
+
+// A service started with --run-id serves only those runs (as the launcher starts them), so a
+// second launcher's run on the same domain is never taken.
+TEST(BeliefService, WithRunIdsServesOnlyThoseRuns) {
+  const int domain = 47;
+  const std::string dir = test::temp_dir("belief-runid");
+  test::write_file(dir + "/belief.yaml", test::service_block(domain, "fastdds") + "belief:\n  method: from_run\n");
+  test::Process proc({test::bin("bftsmpc-belief"), "--config", dir + "/belief.yaml", "--run-id", "31"},
+                     dir + "/belief.log");
+  auto part = std::move(transport::make_participant("fastdds", domain).value());
+  test::HeartbeatWatch hb(*part);
+  auto spec_pub = std::move(part->create_publisher(topics::run_spec).value());
+  ASSERT_TRUE(spec_pub->write(test::start_spec(30, kHighway, "all")).ok());
+  msg::Heartbeat h;
+  EXPECT_TRUE(hb.wait(
+      "belief", [](const msg::Heartbeat& x) { return test::HeartbeatWatch::counter(x, "foreign_run_specs") >= 1; }, 20s,
+      &h));
+  EXPECT_EQ(h.run_id, 0u) << "run 30 is not one of this service's runs";
+  ASSERT_TRUE(spec_pub->write(test::start_spec(31, kHighway, "all")).ok());
+  EXPECT_TRUE(hb.wait_ready("belief", 31, 20s));
+  EXPECT_EQ(proc.terminate(), 0);
 }

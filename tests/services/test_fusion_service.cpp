@@ -21,7 +21,7 @@ struct FusionFixture {
     part = std::move(transport::make_participant("fastdds", domain).value());
     hb = std::make_unique<test::HeartbeatWatch>(*part);
     opinions = std::make_unique<test::Collector<msg::Opinion>>(*part, topics::opinion);
-    rc_pub = std::move(part->create_publisher(topics::run_control).value());
+    spec_pub = std::move(part->create_publisher(topics::run_spec).value());
     step_pub = std::move(part->create_publisher(topics::scenario_step).value());
     ev_pub = std::move(part->create_publisher(topics::evidence).value());
   }
@@ -30,7 +30,7 @@ struct FusionFixture {
     hb.reset();
   }
   void start(uint32_t run_id) {
-    ASSERT_TRUE(rc_pub->write(test::start_command(run_id, kTwoSources, "inverse_plausibility")).ok());
+    ASSERT_TRUE(spec_pub->write(test::start_spec(run_id, kTwoSources, "inverse_plausibility")).ok());
     ASSERT_TRUE(hb->wait_ready("perception_fusion", run_id, 20s)) << "log: " << dir << "/fusion.log";
     ASSERT_TRUE(step_pub->wait_for_matched(1, 10s));
   }
@@ -45,7 +45,7 @@ struct FusionFixture {
   std::unique_ptr<transport::Participant> part;
   std::unique_ptr<test::HeartbeatWatch> hb;
   std::unique_ptr<test::Collector<msg::Opinion>> opinions;
-  std::unique_ptr<transport::Publisher<msg::RunControl>> rc_pub;
+  std::unique_ptr<transport::Publisher<msg::RunSpec>> spec_pub;
   std::unique_ptr<transport::Publisher<msg::ScenarioStep>> step_pub;
   std::unique_ptr<transport::Publisher<msg::Evidence>> ev_pub;
 };
@@ -58,16 +58,12 @@ TEST(FusionService, FusesTwoSourcesExactlyAsTheLibraryDoes) {
   auto sc = scenario::load_scenario(kTwoSources);
   ASSERT_TRUE(sc.ok()) << sc.error().message;
   scenario::World world(sc.value(), 3, scenario::cost_weights(sc.value()));
-  auto lib = scenario::FusionStage::create(sc.value());
+  auto lib = scenario::FusionStage::create(test::run_spec_of(kTwoSources, "inverse_plausibility", 11));
   ASSERT_TRUE(lib.ok());
   for (int k = 0; k < 12; ++k) {
     scenario::Observation obs = world.observe();
     ASSERT_EQ(obs.evidence.size(), 4u);  // two sources x two TPs
-    for (const auto& e : obs.evidence) {
-      auto m = service::encode_evidence(e, sc.value(), k);
-      ASSERT_TRUE(m.ok());
-      ASSERT_TRUE(f.ev_pub->write(m.value()).ok());
-    }
+    for (const auto& e : obs.evidence) ASSERT_TRUE(f.ev_pub->write(service::encode_evidence(e, 11, k)).ok());
     f.tick(k, 11);
     auto expected = lib->fuse(obs.evidence);
     ASSERT_TRUE(expected.ok()) << expected.error().message;
@@ -76,7 +72,7 @@ TEST(FusionService, FusesTwoSourcesExactlyAsTheLibraryDoes) {
     for (const auto& o : f.opinions->matching(at_k)) {
       ASSERT_LT(o.tp_id, 2);
       EXPECT_EQ(o.num_sources, 2u);
-      const auto& want = expected.value()[o.tp_id];
+      const auto& want = expected.value()[o.tp_id].opinion;
       ASSERT_EQ(o.focal_sets.size(), want.focal().size());
       for (std::size_t i = 0; i < want.focal().size(); ++i) {
         EXPECT_EQ(o.focal_sets[i].set_mask, want.focal()[i].set);
@@ -97,6 +93,7 @@ TEST(FusionService, MalformedEvidenceGetsADiagnosticAndTheServiceKeepsRunning) {
   auto sc = scenario::load_scenario(kTwoSources);
   ASSERT_TRUE(sc.ok());
   msg::Evidence bad;
+  bad.run_id = 12;
   bad.step = 0;
   bad.tp_id = 99;
   bad.source_id = 0;
@@ -109,6 +106,8 @@ TEST(FusionService, MalformedEvidenceGetsADiagnosticAndTheServiceKeepsRunning) {
       << "last error: " << h.last_error;
   EXPECT_GE(test::HeartbeatWatch::counter(h, "malformed_samples"), 1);
   msg::Evidence neg;  // a negative mass on a scripted source
+  neg.run_id = 12;
+  neg.kind = "mass_function";
   neg.step = 0;
   neg.tp_id = 0;
   neg.source_id = 0;
@@ -122,7 +121,7 @@ TEST(FusionService, MalformedEvidenceGetsADiagnosticAndTheServiceKeepsRunning) {
   // Still working: a valid step gives opinions.
   scenario::World world(sc.value(), 1, scenario::cost_weights(sc.value()));
   scenario::Observation obs = world.observe();
-  for (const auto& e : obs.evidence) ASSERT_TRUE(f.ev_pub->write(service::encode_evidence(e, sc.value(), 0).value()).ok());
+  for (const auto& e : obs.evidence) ASSERT_TRUE(f.ev_pub->write(service::encode_evidence(e, 12, 0)).ok());
   f.tick(0, 12);
   EXPECT_TRUE(f.opinions->wait_count([](const msg::Opinion& o) { return o.step == 0; }, 2, 10s));
   EXPECT_TRUE(f.proc->running());

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bftsmpc/scenario/world.hpp"
+#include "bftsmpc/service/codec.hpp"
 #include "service_test_support.hpp"
 
 using namespace bftsmpc;
@@ -17,6 +18,7 @@ msg::Heartbeat ready_heartbeat(const std::string& name, uint32_t run_id) {
   h.step = -1;
   h.service_name = name;
   h.state = "ready";
+  h.run_id = run_id;
   h.counters = {{"run_id", static_cast<int64_t>(run_id)}};
   return h;
 }
@@ -32,7 +34,7 @@ TEST(ScenarioService, LockstepAdvancesOnlyOnTheCommandOfTheStep) {
                        "  step_timeout_s: 60\n  startup_timeout_s: 30\n  record: true\n  plots: false\n");
   auto part = std::move(transport::make_participant("fastdds", domain).value());
   auto part2 = std::move(transport::make_participant("cyclonedds", domain).value());  // the "planner" side
-  test::Collector<msg::RunControl> control(*part, topics::run_control);
+  test::Collector<msg::RunSpec> specs(*part, topics::run_spec);
   test::Collector<msg::ScenarioStep> steps(*part, topics::scenario_step);
   test::Collector<msg::ScenarioStep> steps2(*part2, topics::scenario_step);
   test::Collector<msg::EgoState> egos(*part2, topics::ego_state);
@@ -46,11 +48,14 @@ TEST(ScenarioService, LockstepAdvancesOnlyOnTheCommandOfTheStep) {
   test::Process proc({test::bin("bftsmpc-scenario"), "--config", dir + "/scenario.yaml", "--out", dir + "/out",
                       "--run-id", std::to_string(run_id), "--no-plots"},
                      dir + "/scenario.log");
-  ASSERT_TRUE(control.wait_count([](const msg::RunControl& r) { return r.command == "start"; }, 1, 20s));
-  const msg::RunControl rc = control.matching([](const msg::RunControl& r) { return r.command == "start"; }).back();
-  EXPECT_EQ(rc.run_id, run_id);
-  EXPECT_EQ(rc.method, "inverse_plausibility");
-  EXPECT_EQ(rc.scenario.front(), '/') << "absolute scenario path for the stage services: " << rc.scenario;
+  ASSERT_TRUE(specs.wait_count([](const msg::RunSpec&) { return true; }, 1, 20s));
+  const msg::RunSpec rs = specs.matching([](const msg::RunSpec&) { return true; }).back();
+  EXPECT_EQ(rs.run_id, run_id);
+  EXPECT_EQ(rs.method, "inverse_plausibility");
+  EXPECT_EQ(rs.scenario, "highway") << "a name, not a path: the stage services open no file";
+  EXPECT_EQ(rs.tps.size(), 2u);
+  auto decoded = service::decode_run_spec(rs, {});
+  EXPECT_TRUE(decoded.ok()) << decoded.error().message;
 
   auto step_is = [](int64_t k) { return [k](const msg::ScenarioStep& s) { return s.step == k; }; };
   ASSERT_TRUE(steps.wait_count(step_is(0), 1, 20s)) << dir << "/scenario.log";
@@ -66,6 +71,7 @@ TEST(ScenarioService, LockstepAdvancesOnlyOnTheCommandOfTheStep) {
   EXPECT_FALSE(steps.wait_count(step_is(1), 1, 500ms));
   // A command for another EV state (stale input timestamp): still no step 1.
   msg::ControlCommand c;
+  c.run_id = run_id;
   c.step = 0;
   c.ax_mps2 = 1.0;
   c.ay_mps2 = 0.0;
@@ -111,6 +117,9 @@ TEST(ScenarioService, LockstepAdvancesOnlyOnTheCommandOfTheStep) {
   in >> s;
   EXPECT_FALSE(s["completed"].get<bool>());
   EXPECT_NE(s["reason"].get<std::string>().find("interrupted"), std::string::npos) << s["reason"];
+  EXPECT_EQ(s["status"], "interrupted");
+  EXPECT_EQ(s["interrupted_at_step"], 2) << "steps 0 and 1 ran";
+  EXPECT_EQ(s["steps"], 2) << "the metrics of what ran";
 }
 
 TEST(ScenarioService, RealtimeReusesTheLastCommandWhenThePlannerIsLate) {
@@ -147,6 +156,7 @@ TEST(ScenarioService, RealtimeReusesTheLastCommandWhenThePlannerIsLate) {
   ASSERT_TRUE(egos.wait_count([](const msg::EgoState& e) { return e.step == 1; }, 1, 3s));
   const msg::EgoState ego1 = egos.matching([](const msg::EgoState& e) { return e.step == 1; }).back();
   msg::ControlCommand c;
+  c.run_id = run_id;
   c.step = 1;
   c.ax_mps2 = -0.5;
   c.solver_status = "optimal";

@@ -7,8 +7,10 @@
 
 #include "bftsmpc/scenario/runner.hpp"
 #include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/step_assembler.hpp"
 #include "bftsmpc/service/config.hpp"
 #include "bftsmpc/service/paths.hpp"
+#include "service_test_support.hpp"
 
 using namespace bftsmpc;
 using namespace bftsmpc::service;
@@ -86,25 +88,21 @@ TEST(ServicePaths, ResolvesBuiltInScenariosAndListsThemOnError) {
 TEST(ServiceCodec, RoundTripsEveryStageBitExactly) {
   auto sc = scenario::load_scenario(std::string(BFTSMPC_TEST_DATA) + "/two_sources.yaml");
   ASSERT_TRUE(sc.ok()) << sc.error().message;
+  const scenario::RunSpec spec = test::run_spec_of(std::string(BFTSMPC_TEST_DATA) + "/two_sources.yaml", "tightening", 5);
   scenario::World world(sc.value(), 2, scenario::cost_weights(sc.value()));
   scenario::Observation obs = world.observe();
   for (const auto& e : obs.evidence) {
-    auto m = encode_evidence(e, sc.value(), 0);
-    ASSERT_TRUE(m.ok());
-    auto d = decode_evidence(m.value(), sc.value());
+    msg::Evidence m = encode_evidence(e, 5, 0);
+    EXPECT_EQ(m.run_id, 5u);
+    auto d = decode_evidence(m, spec);
     ASSERT_TRUE(d.ok()) << d.error().message;
     EXPECT_EQ(d->kind, e.kind);
-    if (e.kind == scenario::EvidenceKind::scripted) {
-      EXPECT_EQ(d->masses, e.masses);
-      EXPECT_EQ(d->uncertainty, e.uncertainty);
-    } else {
-      const double sigma = sc->evidence[e.source].likelihood_std_m;
-      auto b = belief::likelihood_beliefs(0.0, e.candidate_offsets_m, std::span<const double>(&sigma, 1));
-      EXPECT_EQ(d->beliefs, b.value());
-    }
+    EXPECT_EQ(d->masses, e.masses);
+    EXPECT_EQ(d->uncertainty, e.uncertainty);
+    EXPECT_EQ(d->candidate_offsets_m, e.candidate_offsets_m);
   }
   for (const auto& tp : obs.tps) {
-    auto d = decode_candidates(encode_candidates(tp, sc.value(), 0), sc.value());
+    auto d = decode_candidates(encode_candidates(tp, spec, 0), spec);
     ASSERT_TRUE(d.ok()) << d.error().message;
     ASSERT_EQ(d->candidates.size(), tp.candidates.size());
     for (std::size_t c = 0; c < tp.candidates.size(); ++c) {
@@ -115,7 +113,7 @@ TEST(ServiceCodec, RoundTripsEveryStageBitExactly) {
     EXPECT_EQ(d->position_m.x, tp.position_m.x);
   }
   auto op = belief::MassFunction::create(3, {{1u, 0.1}, {2u, 0.2}, {6u, 0.3}, {7u, 0.4}}).value();
-  auto back = decode_opinion(encode_opinion(op, 4, 0, 0.0, 1));
+  auto back = decode_opinion(encode_opinion({op, 0.0, 1}, 5, 4, 0));
   ASSERT_TRUE(back.ok());
   ASSERT_EQ(back->focal().size(), op.focal().size());
   for (std::size_t i = 0; i < op.focal().size(); ++i) {
@@ -123,7 +121,7 @@ TEST(ServiceCodec, RoundTripsEveryStageBitExactly) {
     EXPECT_EQ(back->focal()[i].mass, op.focal()[i].mass);
   }
   auto risk = belief::compute_risk(op, belief::RiskMethod::tightening).value();
-  auto rb = decode_risk(encode_risk(risk, belief::RiskMethod::tightening, 4, 0), 3);
+  auto rb = decode_risk(encode_risk(risk, belief::RiskMethod::tightening, 5, 4, 0));
   ASSERT_TRUE(rb.ok());
   for (std::size_t i = 0; i < risk.size(); ++i) {
     EXPECT_EQ((*rb)[i].beta, risk[i].beta);
@@ -133,25 +131,45 @@ TEST(ServiceCodec, RoundTripsEveryStageBitExactly) {
 }
 
 TEST(ServiceCodec, ValidationErrorsNameTheTopicKeyAndValue) {
-  auto sc = scenario::load_scenario(std::string(BFTSMPC_TEST_DATA) + "/two_sources.yaml");
-  ASSERT_TRUE(sc.ok());
+  const scenario::RunSpec spec = test::run_spec_of(std::string(BFTSMPC_TEST_DATA) + "/two_sources.yaml", "all", 1);
   msg::Evidence e;
   e.step = 5;
   e.tp_id = 0;
-  e.source_id = 1;  // measurement source: expects 2 singletons
+  e.source_id = 1;  // the measurement source
   e.frame_size = 2;
-  e.discount_rate = 0.1;
+  e.kind = "mass_function";
   e.focal_sets = {{1u, 0.5}, {2u, 0.5}, {3u, 0.0}};
-  auto d = decode_evidence(e, sc.value());
+  auto d = decode_evidence(e, spec);
   ASSERT_FALSE(d.ok());
-  EXPECT_NE(d.error().message.find("evidence step 5 tp_id 0 source_id 1: 3 focal sets, expected 2"), std::string::npos)
+  EXPECT_NE(d.error().message.find("evidence step 5 tp_id 0 source_id 1: kind 'mass_function' but source 'radar' sends "
+                                   "'measurement'"),
+            std::string::npos)
       << d.error().message;
-  e.focal_sets = {{1u, 0.5}, {2u, 0.5}};
-  e.discount_rate = 0.3;
-  d = decode_evidence(e, sc.value());
+  e.kind = "measurement";
+  d = decode_evidence(e, spec);
   ASSERT_FALSE(d.ok());
-  EXPECT_NE(d.error().message.find("discount_rate 0.300000 but source 'radar' has 0.100000"), std::string::npos)
+  EXPECT_NE(d.error().message.find("3 focal sets on a measurement sample"), std::string::npos) << d.error().message;
+  e.focal_sets.clear();
+  e.candidate_offsets_m = {0.5, NAN};
+  d = decode_evidence(e, spec);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("offset 1 is nan"), std::string::npos) << d.error().message;
+  e.candidate_offsets_m = {0.5};
+  d = decode_evidence(e, spec);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("1 offsets, expected 2"), std::string::npos) << d.error().message;
+  e.kind = "likelihood";
+  d = decode_evidence(e, spec);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("kind 'likelihood' unknown (valid: mass_function, measurement)"), std::string::npos)
       << d.error().message;
+  e.kind = "mass_function";
+  e.source_id = 0;
+  e.candidate_offsets_m.clear();
+  e.focal_sets = {{1u, -0.5}, {2u, 0.5}, {3u, 1.0}};
+  d = decode_evidence(e, spec);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("outside [0, 1]"), std::string::npos) << d.error().message;
   msg::Opinion o;
   o.step = 2;
   o.tp_id = 1;
@@ -170,4 +188,106 @@ TEST(ServiceCodec, ValidationErrorsNameTheTopicKeyAndValue) {
   auto cd = decode_command(c);
   ASSERT_FALSE(cd.ok());
   EXPECT_NE(cd.error().message.find("unknown solver_status 'great'"), std::string::npos);
+}
+
+TEST(ServiceCodec, RunSpecRoundTripsAndTakesTheSolverSettingsOfTheReceiver) {
+  scenario::RunSpec spec = test::run_spec_of(std::string(BFTSMPC_TEST_DATA) + "/two_sources.yaml", "tightening", 77);
+  spec.planner.q_diag = {0.5, 1.5, 2.5, 3.5};
+  planner::PlannerConfig settings;
+  settings.max_iterations = 23;
+  auto back = decode_run_spec(encode_run_spec(spec), settings);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->run_id, 77u);
+  EXPECT_EQ(back->method, belief::RiskMethod::tightening);
+  EXPECT_EQ(back->seed, spec.seed);
+  EXPECT_EQ(back->total_steps, spec.total_steps);
+  ASSERT_EQ(back->tps.size(), spec.tps.size());
+  for (std::size_t t = 0; t < spec.tps.size(); ++t) {
+    EXPECT_EQ(back->tps[t].name, spec.tps[t].name);
+    EXPECT_EQ(back->tps[t].type, spec.tps[t].type);
+    EXPECT_EQ(back->tps[t].candidates, spec.tps[t].candidates);
+  }
+  ASSERT_EQ(back->sources.size(), spec.sources.size());
+  for (std::size_t i = 0; i < spec.sources.size(); ++i) {
+    EXPECT_EQ(back->sources[i].kind, spec.sources[i].kind);
+    EXPECT_EQ(back->sources[i].tps, spec.sources[i].tps);
+    EXPECT_EQ(back->sources[i].likelihood_std_m, spec.sources[i].likelihood_std_m);
+    EXPECT_EQ(back->sources[i].discount_rate, spec.sources[i].discount_rate);
+  }
+  EXPECT_EQ(back->risk.gamma, spec.risk.gamma);
+  EXPECT_EQ(back->risk.alpha, spec.risk.alpha);
+  EXPECT_EQ(back->planner.q_diag, spec.planner.q_diag);
+  EXPECT_EQ(back->planner.lane_centres_m, spec.planner.lane_centres_m);
+  EXPECT_EQ(back->planner.size_law, spec.planner.size_law);
+  EXPECT_EQ(back->planner.max_iterations, 23);           // the receiver's solver setting
+  EXPECT_DOUBLE_EQ(back->planner.max_cpu_time_s, 10.0);  // lockstep limits
+  // In real time the receiver's limits stay.
+  msg::RunSpec rt = encode_run_spec(spec);
+  rt.mode = "realtime";
+  auto back_rt = decode_run_spec(rt, settings);
+  ASSERT_TRUE(back_rt.ok()) << back_rt.error().message;
+  EXPECT_DOUBLE_EQ(back_rt->planner.max_cpu_time_s, settings.max_cpu_time_s);
+  EXPECT_DOUBLE_EQ(back_rt->planner.step_time_budget_s, settings.step_time_budget_s);
+}
+
+TEST(ServiceCodec, RunSpecErrorsAreAllReportedWithTheField) {
+  msg::RunSpec m = encode_run_spec(test::run_spec_of(std::string(BFTSMPC_TEST_DATA) + "/two_sources.yaml", "all", 3));
+  m.method = "fastest";
+  m.mode = "turbo";
+  m.sources[0].kind = "guess";
+  m.planner.size_law = "huge";
+  m.tps[0].tp_kind = "tank";
+  auto r = decode_run_spec(m, {});
+  ASSERT_FALSE(r.ok());
+  const std::string& e = r.error().message;
+  for (const char* want : {"run_spec run_id 3", "fastest", "turbo", "kind 'guess' unknown", "planner.size_law 'huge'",
+                           "tps[0].tp_kind 'tank' unknown"})
+    EXPECT_NE(e.find(want), std::string::npos) << want << " in: " << e;
+  msg::RunSpec bad = encode_run_spec(test::run_spec_of(std::string(BFTSMPC_TEST_DATA) + "/two_sources.yaml", "all", 4));
+  bad.sources[1].tp_ids = {5};
+  bad.planner.horizon_steps = 0;
+  auto r2 = decode_run_spec(bad, {});
+  ASSERT_FALSE(r2.ok());
+  EXPECT_NE(r2.error().message.find("tp_id 5 unknown"), std::string::npos) << r2.error().message;
+  EXPECT_NE(r2.error().message.find("horizon_steps=0"), std::string::npos) << r2.error().message;
+}
+
+TEST(ServiceStepAssembler, OldestFirstServesInOrderAndWaitsForTheOldest) {
+  StepAssembler<int> a(ServeRule::oldest_first, 3, [](const int& n) { return n >= 2; });
+  *a.slot(1) += 2;  // step 1 complete
+  *a.slot(0) += 1;  // step 0 not yet
+  EXPECT_FALSE(a.next()) << "step 1 waits for step 0";
+  *a.slot(0) += 1;
+  auto s0 = a.next();
+  ASSERT_TRUE(s0);
+  EXPECT_EQ(s0->first, 0);
+  auto s1 = a.next();
+  ASSERT_TRUE(s1);
+  EXPECT_EQ(s1->first, 1);
+  EXPECT_EQ(a.slot(1), nullptr);  // already served: stale
+  EXPECT_EQ(a.counts().stale, 1);
+  a.slot(2);
+  a.slot(3);
+  a.slot(4);
+  a.slot(5);  // a fourth pending step drops the oldest (2)
+  EXPECT_EQ(a.counts().overflow_dropped, 1);
+  EXPECT_EQ(a.take_overflowed(), std::vector<int64_t>{2});
+  EXPECT_EQ(a.slot(2), nullptr);
+  EXPECT_EQ(a.pending(), 3u);
+}
+
+TEST(ServiceStepAssembler, NewestOnlyServesTheNewestCompleteAndCountsWhatItDrops) {
+  StepAssembler<int> a(ServeRule::newest_only, 8, [](const int& n) { return n >= 1; });
+  *a.slot(3) = 1;  // complete
+  a.slot(4);       // incomplete
+  *a.slot(5) = 1;  // complete, newest
+  *a.slot(6) = 0;  // incomplete, newer than the newest complete: kept
+  auto s = a.next();
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->first, 5);
+  EXPECT_EQ(a.counts().skipped, 1);             // step 3
+  EXPECT_EQ(a.counts().dropped_incomplete, 1);  // step 4
+  EXPECT_EQ(a.pending(), 1u);
+  EXPECT_FALSE(a.next());
+  EXPECT_EQ(a.last_served(), 5);
 }

@@ -1,5 +1,6 @@
 #include "bftsmpc/scenario/pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "bftsmpc/belief/combination.hpp"
@@ -7,20 +8,21 @@
 
 namespace bftsmpc::scenario {
 
-Result<FusionStage> FusionStage::create(const Scenario& scenario) {
+Result<FusionStage> FusionStage::create(const RunSpec& spec) {
   FusionStage f;
-  f.scenario_ = &scenario;
-  for (const auto& tp : scenario.tps) f.frame_sizes_.push_back(static_cast<int>(tp.candidates.size()));
-  f.estimate_.resize(scenario.tps.size());
-  f.estimators_.resize(scenario.evidence.size());
-  for (std::size_t s = 0; s < scenario.evidence.size(); ++s) {
-    const auto& src = scenario.evidence[s];
+  f.tps_ = spec.tps;
+  f.sources_ = spec.sources;
+  f.time_update_ = spec.fusion_time_update;
+  f.estimate_.resize(spec.tps.size());
+  f.estimators_.resize(spec.sources.size());
+  for (std::size_t s = 0; s < spec.sources.size(); ++s) {
+    const auto& src = spec.sources[s];
     if (src.kind != EvidenceKind::measurement) continue;
     belief::PerturbationConfig cfg;
     cfg.gain = src.perturbation_gain;
     cfg.window = src.perturbation_window_steps;
-    for (std::size_t t = 0; t < scenario.tps.size(); ++t) {
-      auto est = belief::PerturbationEstimator::create(f.frame_sizes_[t], cfg);
+    for (std::size_t t = 0; t < spec.tps.size(); ++t) {
+      auto est = belief::PerturbationEstimator::create(static_cast<int>(spec.tps[t].candidates.size()), cfg);
       if (!est) return make_error("evidence source '" + src.name + "': " + est.error().message);
       f.estimators_[s].push_back(std::move(est.value()));
     }
@@ -28,47 +30,31 @@ Result<FusionStage> FusionStage::create(const Scenario& scenario) {
   return f;
 }
 
-Result<std::vector<double>> measurement_beliefs(const EvidenceSample& e, const EvidenceSource& src) {
+Result<std::vector<double>> measurement_beliefs(const EvidenceSample& e, const SourceModel& src) {
   const double sigma = src.likelihood_std_m;
   return belief::likelihood_beliefs(0.0, e.candidate_offsets_m, std::span<const double>(&sigma, 1));
 }
 
-Result<std::vector<belief::Opinion>> FusionStage::fuse(const std::vector<EvidenceSample>& evidence) {
-  const Scenario& sc = *scenario_;
-  std::vector<SourceEvidence> inputs;
-  inputs.reserve(evidence.size());
+Result<std::vector<FusedOpinion>> FusionStage::fuse(std::vector<EvidenceSample> evidence) {
+  // World::observe's order (by source, then TP): the fusion of several sources is order-dependent
+  // in floating point, and the perturbation estimators are per (source, TP).
+  std::stable_sort(evidence.begin(), evidence.end(), [](const auto& a, const auto& b) {
+    return a.source != b.source ? a.source < b.source : a.tp < b.tp;
+  });
+  std::vector<std::vector<belief::Opinion>> per_tp(tps_.size());
   for (const auto& e : evidence) {
-    BFTSMPC_CHECK(e.tp < sc.tps.size() && e.source < sc.evidence.size(), "tp=" << e.tp << " source=" << e.source);
-    SourceEvidence in{e.source, e.tp, e.kind, e.masses, e.uncertainty, {}};
-    if (e.kind == EvidenceKind::measurement) {
-      auto b = measurement_beliefs(e, sc.evidence[e.source]);
-      if (!b) return make_error("TP '" + sc.tps[e.tp].id + "', source '" + sc.evidence[e.source].name + "': " +
-                                b.error().message);
-      in.beliefs = std::move(b.value());
-    }
-    inputs.push_back(std::move(in));
-  }
-  auto fused = fuse_sources(inputs);
-  if (!fused) return fused.error();
-  std::vector<belief::Opinion> out;
-  out.reserve(fused->size());
-  for (auto& f : fused.value()) out.push_back(std::move(f.opinion));
-  return out;
-}
-
-Result<std::vector<FusedOpinion>> FusionStage::fuse_sources(const std::vector<SourceEvidence>& evidence) {
-  const Scenario& sc = *scenario_;
-  std::vector<std::vector<belief::Opinion>> per_tp(sc.tps.size());
-  for (const auto& e : evidence) {
-    BFTSMPC_CHECK(e.tp < sc.tps.size() && e.source < sc.evidence.size(), "tp=" << e.tp << " source=" << e.source);
-    const auto& src = sc.evidence[e.source];
-    const std::string where = "TP '" + sc.tps[e.tp].id + "', source '" + src.name + "': ";
+    BFTSMPC_CHECK(e.tp < tps_.size() && e.source < sources_.size(), "tp=" << e.tp << " source=" << e.source);
+    const auto& src = sources_[e.source];
+    BFTSMPC_CHECK(e.kind == src.kind, "source " << src.name << ": sample kind " << to_string(e.kind));
+    const std::string where = "TP '" + tps_[e.tp].name + "', source '" + src.name + "': ";
     if (e.kind == EvidenceKind::scripted) {
       auto op = belief::MassFunction::from_singletons(e.masses, e.uncertainty, 1e-9);
       if (!op) return make_error(where + op.error().message);
       per_tp[e.tp].push_back(std::move(op.value()));
     } else {
-      auto op = estimators_[e.source][e.tp].update_opinion(e.beliefs);
+      auto b = measurement_beliefs(e, src);
+      if (!b) return make_error(where + b.error().message);
+      auto op = estimators_[e.source][e.tp].update_opinion(b.value());
       if (!op) return make_error(where + op.error().message);
       auto disc = belief::discount(op.value(), src.discount_rate);
       if (!disc) return make_error(where + disc.error().message);
@@ -76,16 +62,17 @@ Result<std::vector<FusedOpinion>> FusionStage::fuse_sources(const std::vector<So
     }
   }
   std::vector<FusedOpinion> out;
-  for (std::size_t t = 0; t < sc.tps.size(); ++t) {
+  for (std::size_t t = 0; t < tps_.size(); ++t) {
     const auto& ops = per_tp[t];
-    if (ops.empty()) return make_error("TP '" + sc.tps[t].id + "': no evidence this step");
+    const std::string who = "TP '" + tps_[t].name + "': ";
+    if (ops.empty()) return make_error(who + "no evidence this step");
     belief::Opinion fused = ops.front();
     double conflict = 0.0;
     if (ops.size() > 1) {
       auto cbf = belief::cumulative_fusion(ops);
-      if (!cbf) return make_error("TP '" + sc.tps[t].id + "': " + cbf.error().message);
+      if (!cbf) return make_error(who + cbf.error().message);
       auto c2u = belief::conflict_to_uncertainty(cbf.value(), ops);
-      if (!c2u) return make_error("TP '" + sc.tps[t].id + "': " + c2u.error().message);
+      if (!c2u) return make_error(who + c2u.error().message);
       fused = c2u.value();
       int pairs = 0;
       for (std::size_t i = 0; i < ops.size(); ++i)
@@ -96,14 +83,14 @@ Result<std::vector<FusedOpinion>> FusionStage::fuse_sources(const std::vector<So
         }
       conflict /= pairs;
     }
-    if (sc.fusion.time_update) {
+    if (time_update_) {
       if (!estimate_[t]) {
-        auto init = belief::initial_opinion(frame_sizes_[t]);
+        auto init = belief::initial_opinion(static_cast<int>(tps_[t].candidates.size()));
         if (!init) return make_error(init.error().message);
         estimate_[t] = init.value();
       }
       auto upd = belief::time_update(*estimate_[t], fused);
-      if (!upd) return make_error("TP '" + sc.tps[t].id + "': " + upd.error().message);
+      if (!upd) return make_error(who + upd.error().message);
       fused = upd.value();
     }
     estimate_[t] = fused;
@@ -139,11 +126,6 @@ planner::PlannerConfig planner_config(const Scenario& sc, SizeLaw size_law) {
   c.beta_cap = sc.planner.beta_cap;
   c.degraded_choice = sc.planner.degraded_choice;
   c.linear_solver = sc.planner.linear_solver;
-  // Determinism over real time: a CPU-time or wall-time limit that binds depends on the machine's load, and a
-  // different plan at one step changes the rest of the closed-loop run. The iteration limit
-  // (max_iterations) stays the bound on each solve.
-  c.max_cpu_time_s = 10.0;
-  c.step_time_budget_s = 60.0;  // the planner's wall-time budget per step: same reason
   return c;
 }
 
@@ -156,11 +138,11 @@ belief::RiskParams risk_params(const Scenario& sc) {
   return p;
 }
 
-Result<PlanningStage> PlanningStage::create(const Scenario& scenario, SizeLaw size_law) {
-  auto p = planner::Planner::create(planner_config(scenario, size_law));
+Result<PlanningStage> PlanningStage::create(const RunSpec& spec) {
+  auto p = planner::Planner::create(spec.planner);
   if (!p) return make_error(p.error().message);
   PlanningStage s(std::move(p.value()));
-  s.scenario_ = &scenario;
+  s.tps_ = spec.tps;
   return s;
 }
 
@@ -169,14 +151,13 @@ planner::PlanResult PlanningStage::plan(const Observation& obs, const std::vecto
   std::vector<planner::TrafficParticipant> tps;
   for (std::size_t i = 0; i < obs.tps.size(); ++i) {
     const auto& o = obs.tps[i];
-    const auto& spec = scenario_->tps[o.tp];
-    BFTSMPC_CHECK(risk[i].size() == o.candidates.size(), "TP " << spec.id << ": " << risk[i].size() << " risks, "
+    BFTSMPC_CHECK(o.tp < tps_.size(), "tp " << o.tp << " of " << tps_.size());
+    const auto& spec = tps_[o.tp];
+    BFTSMPC_CHECK(risk[i].size() == o.candidates.size(), "TP " << spec.name << ": " << risk[i].size() << " risks, "
                                                                 << o.candidates.size() << " candidates");
     planner::TrafficParticipant tp;
     tp.id = static_cast<int>(o.tp);
-    tp.type = spec.type == TpType::vehicle   ? planner::TpType::vehicle
-              : spec.type == TpType::cyclist ? planner::TpType::cyclist
-                                             : planner::TpType::pedestrian;
+    tp.type = spec.type;
     tp.length_m = o.extent_x_m;
     tp.width_m = o.extent_y_m;
     for (std::size_t c = 0; c < o.candidates.size(); ++c) {
@@ -194,17 +175,15 @@ planner::PlanResult PlanningStage::plan(const Observation& obs, const std::vecto
   return planner_.plan(ego, tps);
 }
 
-Result<std::unique_ptr<InProcessPipeline>> InProcessPipeline::create(const Scenario& scenario, belief::RiskMethod method,
-                                                                     SizeLaw size_law) {
-  auto params = risk_params(scenario);
-  if (auto st = params.validate(); !st) return make_error(st.error().message);
-  auto f = FusionStage::create(scenario);
+Result<std::unique_ptr<InProcessPipeline>> InProcessPipeline::create(const RunSpec& spec) {
+  if (auto st = validate(spec); !st) return make_error(st.error().message);
+  auto f = FusionStage::create(spec);
   if (!f) return make_error(f.error().message);
-  auto p = PlanningStage::create(scenario, size_law);
+  auto p = PlanningStage::create(spec);
   if (!p) return make_error(p.error().message);
   std::unique_ptr<InProcessPipeline> out(new InProcessPipeline(std::move(f.value()), std::move(p.value())));
-  out->method_ = method;
-  out->params_ = params;
+  out->method_ = spec.method;
+  out->params_ = spec.risk;
   return out;
 }
 
@@ -213,7 +192,8 @@ Result<Decision> InProcessPipeline::decide(const Observation& obs) {
   if (!opinions) return make_error(opinions.error().message);
   Decision d;
   std::vector<std::vector<belief::CandidateRisk>> risk;
-  for (const auto& op : opinions.value()) {
+  for (const auto& fused : opinions.value()) {
+    const auto& op = fused.opinion;
     auto r = belief::compute_risk(op, method_, params_);
     if (!r) return make_error(r.error().message);
     TpDecision td;

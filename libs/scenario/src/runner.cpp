@@ -139,7 +139,7 @@ void write_record_step(std::ostream& out, const Observation& obs, const Decision
 }
 
 Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, DecisionPipeline& pipeline,
-                                std::ostream* record, const Clock* wall_clock) {
+                                std::ostream* record, const Clock* wall_clock, RunSummary* partial) {
   SteadyClock steady;
   const Clock& clock = wall_clock ? *wall_clock : steady;
   const int64_t t0 = clock.now_ns();
@@ -157,7 +157,15 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
   while (!world.done()) {
     Observation obs = world.observe();
     auto d = pipeline.decide(obs);
-    if (!d) return make_error("step " + std::to_string(obs.step) + ": " + d.error().message);
+    if (!d) {
+      if (partial) {
+        *partial = s;
+        partial->metrics = world.metrics().summary();
+        partial->solve_ms = summarize(solve);
+        partial->wall_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+      }
+      return make_error("step " + std::to_string(obs.step) + ": " + d.error().message);
+    }
     StepMetrics m = world.step(d->command);
     solve.push_back(d->solve_ms);
     s.status_counts[planner::to_string(d->status)] += 1;
@@ -177,7 +185,7 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
 }
 
 Result<RunSummary> run_in_process(const Scenario& sc, const RunOptions& opt, std::ostream* record) {
-  auto p = InProcessPipeline::create(sc, opt.method, opt.size_law);
+  auto p = InProcessPipeline::create(make_run_spec(sc, opt.method, opt.size_law, opt.seed, RunMode::lockstep, 0));
   if (!p) return make_error(p.error().message);
   return run_scenario(sc, opt, *p.value(), record);
 }

@@ -37,25 +37,29 @@ EvidenceSource measurement_source(double discount) {
   return m;
 }
 
+RunSpec spec_of(const Scenario& sc, SizeLaw law = SizeLaw::confidence_region) {
+  return make_run_spec(sc, belief::RiskMethod::inverse_plausibility, law, 1, RunMode::lockstep, 1);
+}
+
 }  // namespace
 
 TEST(ScenarioFusion, ScriptedSampleIsTheOpinion) {
   Scenario sc = minimal();
-  auto f = FusionStage::create(sc);
+  auto f = FusionStage::create(spec_of(sc));
   ASSERT_TRUE(f.ok()) << f.error().message;
   EvidenceSample e{0, 0, EvidenceKind::scripted, {0.3, 0.2}, 0.5, {}};
   auto ops = f->fuse({e});
   ASSERT_TRUE(ops.ok()) << ops.error().message;
   ASSERT_EQ(ops->size(), 1u);
-  EXPECT_NEAR((*ops)[0].mass(belief::singleton(0)), 0.3, 1e-12);
-  EXPECT_NEAR((*ops)[0].mass(belief::singleton(1)), 0.2, 1e-12);
-  EXPECT_NEAR((*ops)[0].uncertainty(), 0.5, 1e-12);
+  EXPECT_NEAR((*ops)[0].opinion.mass(belief::singleton(0)), 0.3, 1e-12);
+  EXPECT_NEAR((*ops)[0].opinion.mass(belief::singleton(1)), 0.2, 1e-12);
+  EXPECT_NEAR((*ops)[0].opinion.uncertainty(), 0.5, 1e-12);
 }
 
 TEST(ScenarioFusion, MeasurementFavoursTheCandidateTheTpIsOnAndDiscountingLeavesUncertainty) {
   Scenario sc = minimal();
   sc.evidence = {measurement_source(0.1)};
-  auto f = FusionStage::create(sc);
+  auto f = FusionStage::create(spec_of(sc));
   ASSERT_TRUE(f.ok()) << f.error().message;
   World w(sc, 3, CostWeights{});
   belief::Opinion last = belief::MassFunction::vacuous(2);
@@ -67,7 +71,7 @@ TEST(ScenarioFusion, MeasurementFavoursTheCandidateTheTpIsOnAndDiscountingLeaves
     EXPECT_NEAR(o.evidence[0].candidate_offsets_m[1], -3.5, 0.3);  // 3.5 m right of the change path
     auto ops = f->fuse(o.evidence);
     ASSERT_TRUE(ops.ok()) << ops.error().message;
-    last = (*ops)[0];
+    last = (*ops)[0].opinion;
     w.step({0, 0});
   }
   // On the keep path, 3.5 m (3.5 σ) from the change path: keep dominates; μ >= the discount rate.
@@ -79,7 +83,7 @@ TEST(ScenarioFusion, MeasurementFavoursTheCandidateTheTpIsOnAndDiscountingLeaves
 TEST(ScenarioFusion, TwoSourcesAreCumulativelyFusedAndTimeUpdateStartsFromIgnorance) {
   Scenario sc = minimal();
   sc.evidence.push_back(measurement_source(0.3));
-  auto f = FusionStage::create(sc);
+  auto f = FusionStage::create(spec_of(sc));
   ASSERT_TRUE(f.ok());
   EvidenceSample scripted{0, 0, EvidenceKind::scripted, {0.3, 0.2}, 0.5, {}};
   EvidenceSample measured{1, 0, EvidenceKind::measurement, {}, 0.0, {0.0, -3.5}};
@@ -88,29 +92,29 @@ TEST(ScenarioFusion, TwoSourcesAreCumulativelyFusedAndTimeUpdateStartsFromIgnora
   // By hand: measured b = softmax(-d²/2) = [.99782, .00218], μ = 0 (first sample), discounted by .3
   // → [.69847, .00153 | .3]; CBF with [.3, .2 | .5] → [.67575, .09348 | .23077]; the sources
   // disagree (doc = .23529, α = .76471) → [.51671, .07148 | .41181].
-  EXPECT_NEAR((*ops)[0].mass(belief::singleton(0)), 0.5167093, 1e-6);
-  EXPECT_NEAR((*ops)[0].mass(belief::singleton(1)), 0.0714816, 1e-6);
-  EXPECT_NEAR((*ops)[0].uncertainty(), 0.4118091, 1e-6);
+  EXPECT_NEAR((*ops)[0].opinion.mass(belief::singleton(0)), 0.5167093, 1e-6);
+  EXPECT_NEAR((*ops)[0].opinion.mass(belief::singleton(1)), 0.0714816, 1e-6);
+  EXPECT_NEAR((*ops)[0].opinion.uncertainty(), 0.4118091, 1e-6);
 
   Scenario tu = minimal();
   tu.fusion.time_update = true;
-  auto g = FusionStage::create(tu);
+  auto g = FusionStage::create(spec_of(tu));
   ASSERT_TRUE(g.ok());
   EvidenceSample sure{0, 0, EvidenceKind::scripted, {0.8, 0.1}, 0.1, {}};
   auto first = g->fuse({sure});
   ASSERT_TRUE(first.ok());
   // WBF of ω0 = [.05, .05 | .9] with [.8, .1 | .1]: pulled towards the new evidence, not equal to it.
-  double b0 = (*first)[0].mass(belief::singleton(0));
+  double b0 = (*first)[0].opinion.mass(belief::singleton(0));
   EXPECT_GT(b0, 0.5);
   EXPECT_LT(b0, 0.8);
   auto second = g->fuse({sure});
   ASSERT_TRUE(second.ok());
-  EXPECT_GT((*second)[0].mass(belief::singleton(0)), b0);  // converging over time
+  EXPECT_GT((*second)[0].opinion.mass(belief::singleton(0)), b0);  // converging over time
 }
 
 TEST(ScenarioFusion, MissingEvidenceIsAnError) {
   Scenario sc = minimal();
-  auto f = FusionStage::create(sc);
+  auto f = FusionStage::create(spec_of(sc));
   ASSERT_TRUE(f.ok());
   auto ops = f->fuse({});
   ASSERT_FALSE(ops.ok());
@@ -192,7 +196,7 @@ TEST(ScenarioPlanning, UsesTheInputTheWorldApplied) {
   std::vector<std::vector<belief::CandidateRisk>> risk;
   for (const auto& tp : o.tps) risk.emplace_back(tp.candidates.size(), belief::CandidateRisk{0.85, 1.0, true});
   auto u0_after = [&](double applied_ay) {
-    auto stage = PlanningStage::create(sc, SizeLaw::confidence_region);
+    auto stage = PlanningStage::create(spec_of(sc));
     EXPECT_TRUE(stage.ok()) << stage.error().message;
     Observation obs = o;
     obs.last_applied = {0.0, applied_ay};
@@ -205,7 +209,7 @@ TEST(ScenarioPlanning, UsesTheInputTheWorldApplied) {
   // The world reports what it applied: after stepping with the planner's u0 (lockstep) the next
   // observation carries exactly that u0, so lockstep runs plan as before (the scenario claims and
   // the DDS == in-process matrix tests check the whole runs).
-  auto stage = PlanningStage::create(sc, SizeLaw::confidence_region);
+  auto stage = PlanningStage::create(spec_of(sc));
   ASSERT_TRUE(stage.ok());
   Observation obs = o;
   const auto first = stage->plan(obs, risk);
@@ -213,4 +217,62 @@ TEST(ScenarioPlanning, UsesTheInputTheWorldApplied) {
   Observation o2 = w.observe();
   EXPECT_DOUBLE_EQ(o2.last_applied.ax_mps2, first.u0(0));
   EXPECT_DOUBLE_EQ(o2.last_applied.ay_mps2, first.u0(1));
+}
+
+TEST(ScenarioRunSpec, CarriesWhatTheStagesNeedAndTheModeDecidesTheTimeLimits) {
+  Scenario sc = minimal();
+  sc.evidence.push_back(measurement_source(0.3));
+  RunSpec lock = make_run_spec(sc, belief::RiskMethod::tightening, SizeLaw::linearized_gaussian, 9, RunMode::lockstep, 42);
+  EXPECT_TRUE(validate(lock).ok()) << validate(lock).error().message;
+  EXPECT_EQ(lock.run_id, 42u);
+  EXPECT_EQ(lock.seed, 9u);
+  EXPECT_EQ(lock.method, belief::RiskMethod::tightening);
+  ASSERT_EQ(lock.tps.size(), sc.tps.size());
+  EXPECT_EQ(lock.tps[0].candidates.size(), sc.tps[0].candidates.size());
+  ASSERT_EQ(lock.sources.size(), 2u);
+  EXPECT_EQ(lock.sources[1].kind, EvidenceKind::measurement);
+  EXPECT_EQ(lock.sources[1].tps, std::vector<std::size_t>{0});
+  EXPECT_DOUBLE_EQ(lock.sources[1].discount_rate, 0.3);
+  EXPECT_EQ(lock.planner.size_law, planner::SizeLaw::linearized_gaussian);
+  EXPECT_DOUBLE_EQ(lock.planner.max_cpu_time_s, 10.0);  // lockstep: determinism over real time
+  EXPECT_DOUBLE_EQ(lock.planner.step_time_budget_s, 60.0);
+  RunSpec rt = make_run_spec(sc, belief::RiskMethod::tightening, SizeLaw::linearized_gaussian, 9, RunMode::realtime, 42);
+  EXPECT_DOUBLE_EQ(rt.planner.max_cpu_time_s, planner::PlannerConfig{}.max_cpu_time_s);  // the library's limits
+  EXPECT_DOUBLE_EQ(rt.planner.step_time_budget_s, planner::PlannerConfig{}.step_time_budget_s);
+}
+
+TEST(ScenarioRunSpec, WithProblemCopiesTheProblemAndKeepsTheSolverSettings) {
+  Scenario sc = minimal();
+  RunSpec spec = spec_of(sc, SizeLaw::linearized_gaussian);
+  planner::PlannerConfig settings;
+  settings.max_iterations = 17;
+  settings.tolerance = 1e-5;
+  settings.horizon_steps = 3;
+  auto c = with_problem(settings, spec.planner);
+  EXPECT_EQ(c.max_iterations, 17);
+  EXPECT_DOUBLE_EQ(c.tolerance, 1e-5);
+  EXPECT_EQ(c.horizon_steps, spec.planner.horizon_steps);
+  EXPECT_DOUBLE_EQ(c.v_ref_mps, spec.planner.v_ref_mps);
+  EXPECT_EQ(c.lane_centres_m, spec.planner.lane_centres_m);
+  EXPECT_EQ(c.size_law, planner::SizeLaw::linearized_gaussian);
+}
+
+TEST(ScenarioRunSpec, ValidateNamesEveryInconsistency) {
+  RunSpec s = spec_of(minimal());
+  s.tps[0].candidates.push_back(s.tps[0].candidates[0]);  // duplicate name
+  s.sources[0].tps.push_back(7);                          // unknown TP
+  s.planner.horizon_steps = 0;
+  s.step_s = 0.1;                                         // differs from the planner's T
+  auto st = validate(s);
+  ASSERT_FALSE(st.ok());
+  const std::string& m = st.error().message;
+  EXPECT_NE(m.find("duplicate candidate names"), std::string::npos) << m;
+  EXPECT_NE(m.find("tp_id 7 unknown"), std::string::npos) << m;
+  EXPECT_NE(m.find("horizon_steps=0"), std::string::npos) << m;
+  EXPECT_NE(m.find("differs from dt_s"), std::string::npos) << m;
+  RunSpec silent = spec_of(minimal());
+  silent.sources[0].tps.clear();
+  auto st2 = validate(silent);
+  ASSERT_FALSE(st2.ok());
+  EXPECT_NE(st2.error().message.find("no source reports on it"), std::string::npos) << st2.error().message;
 }

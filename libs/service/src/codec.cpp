@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "bftsmpc/belief/frame.hpp"
@@ -27,91 +28,293 @@ bool finite_all(std::initializer_list<double> xs) {
 
 }  // namespace
 
-Result<msg::Evidence> encode_evidence(const scenario::EvidenceSample& s, const scenario::Scenario& sc, int64_t step) {
+namespace {
+
+/// The enum value whose to_string() is `name`, among `values`; the error lists the valid names.
+template <typename E>
+Result<E> by_name(const std::string& what, const std::string& name, std::initializer_list<E> values) {
+  std::string valid;
+  for (E v : values) {
+    if (name == to_string(v)) return v;
+    valid += (valid.empty() ? "" : ", ") + std::string(to_string(v));
+  }
+  return make_error(what + " '" + name + "' unknown (valid: " + valid + ")");
+}
+
+const char* wire_kind(scenario::EvidenceKind k) {
+  return k == scenario::EvidenceKind::scripted ? "mass_function" : "measurement";
+}
+
+Result<scenario::EvidenceKind> parse_wire_kind(const std::string& name) {
+  if (name == "mass_function") return scenario::EvidenceKind::scripted;
+  if (name == "measurement") return scenario::EvidenceKind::measurement;
+  return make_error("kind '" + name + "' unknown (valid: mass_function, measurement)");
+}
+
+}  // namespace
+
+msg::RunSpec encode_run_spec(const scenario::RunSpec& s) {
+  msg::RunSpec m;
+  m.step = -1;
+  m.run_id = s.run_id;
+  m.scenario = s.scenario;
+  m.mode = scenario::to_string(s.mode);
+  m.seed = s.seed;
+  m.total_steps = s.total_steps;
+  m.dt_s = s.step_s;
+  for (const auto& tp : s.tps) {
+    msg::RunSpecTp t;
+    t.name = tp.name;
+    t.tp_kind = planner::to_string(tp.type);
+    t.length_m = tp.length_m;
+    t.width_m = tp.width_m;
+    t.candidate_labels = tp.candidates;
+    m.tps.push_back(std::move(t));
+  }
+  for (const auto& src : s.sources) {
+    msg::RunSpecSource w;
+    w.name = src.name;
+    w.kind = wire_kind(src.kind);
+    for (std::size_t t : src.tps) w.tp_ids.push_back(static_cast<int32_t>(t));
+    w.likelihood_std_m = src.likelihood_std_m;
+    w.discount_rate = src.discount_rate;
+    w.perturbation_gain = src.perturbation_gain;
+    w.perturbation_window_steps = src.perturbation_window_steps;
+    m.sources.push_back(std::move(w));
+  }
+  m.fusion_time_update = s.fusion_time_update;
+  m.method = std::string(belief::to_string(s.method));
+  m.beta_most_likely = s.risk.beta_most_likely;
+  m.beta_all = s.risk.beta_all;
+  m.gamma = s.risk.gamma;
+  m.alpha = s.risk.alpha;
+  const auto& c = s.planner;
+  auto& p = m.planner;
+  p.sample_time_s = c.sample_time_s;
+  p.horizon_steps = c.horizon_steps;
+  std::copy(c.q_diag.begin(), c.q_diag.end(), p.q_diag.begin());
+  std::copy(c.p_diag.begin(), c.p_diag.end(), p.p_diag.begin());
+  std::copy(c.r_diag.begin(), c.r_diag.end(), p.r_diag.begin());
+  std::copy(c.s_diag.begin(), c.s_diag.end(), p.s_diag.begin());
+  p.v_ref_mps = c.v_ref_mps;
+  p.lane_centre_y_m = c.lane_centre_y_m;
+  p.lane_centres_m = c.lane_centres_m;
+  p.y_min_m = c.y_min_m;
+  p.y_max_m = c.y_max_m;
+  p.vx_min_mps = c.vx_min_mps;
+  p.vx_max_mps = c.vx_max_mps;
+  p.vy_min_mps = c.vy_min_mps;
+  p.vy_max_mps = c.vy_max_mps;
+  p.ax_min_mps2 = c.ax_min_mps2;
+  p.ax_max_mps2 = c.ax_max_mps2;
+  p.ay_min_mps2 = c.ay_min_mps2;
+  p.ay_max_mps2 = c.ay_max_mps2;
+  p.ev_length_m = c.ev_length_m;
+  p.ev_width_m = c.ev_width_m;
+  p.size_law = planner::to_string(c.size_law);
+  p.footprint_enclosing_factor = c.footprint_enclosing_factor;
+  p.beta_cap = c.beta_cap;
+  p.degraded_choice = planner::to_string(c.degraded_choice);
+  p.linear_solver = planner::to_string(c.linear_solver);
+  return m;
+}
+
+Result<scenario::RunSpec> decode_run_spec(const msg::RunSpec& m, const planner::PlannerConfig& settings) {
+  std::vector<std::string> errors;
+  auto note = [&errors](const std::string& e) { errors.push_back(e); };
+  scenario::RunSpec s;
+  s.run_id = m.run_id;
+  s.scenario = m.scenario;
+  if (auto mode = scenario::parse_run_mode(m.mode)) s.mode = *mode; else note("mode: " + mode.error().message);
+  s.seed = m.seed;
+  if (m.total_steps < 1 || m.total_steps > std::numeric_limits<int>::max())
+    note("total_steps " + std::to_string(m.total_steps) + " out of range");
+  else
+    s.total_steps = static_cast<int>(m.total_steps);
+  s.step_s = m.dt_s;
+  for (std::size_t i = 0; i < m.tps.size(); ++i) {
+    const auto& w = m.tps[i];
+    scenario::RunTp t;
+    t.name = w.name;
+    auto type = by_name<planner::TpType>("tps[" + std::to_string(i) + "].tp_kind", w.tp_kind,
+                        {planner::TpType::vehicle, planner::TpType::cyclist, planner::TpType::pedestrian});
+    if (type) t.type = *type; else note(type.error().message);
+    t.length_m = w.length_m;
+    t.width_m = w.width_m;
+    t.candidates = w.candidate_labels;
+    s.tps.push_back(std::move(t));
+  }
+  for (std::size_t i = 0; i < m.sources.size(); ++i) {
+    const auto& w = m.sources[i];
+    scenario::SourceModel src;
+    src.name = w.name;
+    if (auto k = parse_wire_kind(w.kind)) src.kind = *k; else note("sources[" + std::to_string(i) + "]: " + k.error().message);
+    for (int32_t t : w.tp_ids) {
+      if (t < 0) note("sources[" + std::to_string(i) + "]: tp_id " + std::to_string(t) + " negative");
+      else src.tps.push_back(static_cast<std::size_t>(t));
+    }
+    src.likelihood_std_m = w.likelihood_std_m;
+    src.discount_rate = w.discount_rate;
+    src.perturbation_gain = w.perturbation_gain;
+    src.perturbation_window_steps = w.perturbation_window_steps;
+    s.sources.push_back(std::move(src));
+  }
+  s.fusion_time_update = m.fusion_time_update;
+  if (auto meth = belief::parse_risk_method(m.method)) s.method = *meth; else note("method: " + meth.error().message);
+  s.risk.beta_most_likely = m.beta_most_likely;
+  s.risk.beta_all = m.beta_all;
+  s.risk.gamma = m.gamma;
+  s.risk.alpha = m.alpha;
+  const auto& p = m.planner;
+  planner::PlannerConfig c;
+  c.sample_time_s = p.sample_time_s;
+  c.horizon_steps = p.horizon_steps;
+  std::copy(p.q_diag.begin(), p.q_diag.end(), c.q_diag.begin());
+  std::copy(p.p_diag.begin(), p.p_diag.end(), c.p_diag.begin());
+  std::copy(p.r_diag.begin(), p.r_diag.end(), c.r_diag.begin());
+  std::copy(p.s_diag.begin(), p.s_diag.end(), c.s_diag.begin());
+  c.v_ref_mps = p.v_ref_mps;
+  c.lane_centre_y_m = p.lane_centre_y_m;
+  c.lane_centres_m = p.lane_centres_m;
+  c.y_min_m = p.y_min_m;
+  c.y_max_m = p.y_max_m;
+  c.vx_min_mps = p.vx_min_mps;
+  c.vx_max_mps = p.vx_max_mps;
+  c.vy_min_mps = p.vy_min_mps;
+  c.vy_max_mps = p.vy_max_mps;
+  c.ax_min_mps2 = p.ax_min_mps2;
+  c.ax_max_mps2 = p.ax_max_mps2;
+  c.ay_min_mps2 = p.ay_min_mps2;
+  c.ay_max_mps2 = p.ay_max_mps2;
+  c.ev_length_m = p.ev_length_m;
+  c.ev_width_m = p.ev_width_m;
+  if (auto v = by_name<planner::SizeLaw>("planner.size_law", p.size_law,
+                       {planner::SizeLaw::confidence_region, planner::SizeLaw::linearized_gaussian}))
+    c.size_law = *v;
+  else
+    note(v.error().message);
+  c.footprint_enclosing_factor = p.footprint_enclosing_factor;
+  c.beta_cap = p.beta_cap;
+  if (auto v = by_name<planner::DegradedChoice>("planner.degraded_choice", p.degraded_choice,
+                       {planner::DegradedChoice::soft_optimum, planner::DegradedChoice::collision_outcome}))
+    c.degraded_choice = *v;
+  else
+    note(v.error().message);
+  if (auto v = planner::parse_linear_solver(p.linear_solver)) c.linear_solver = *v; else note("planner.linear_solver: " + v.error().message);
+  s.planner = scenario::with_problem(settings, c);
+  if (s.mode == scenario::RunMode::lockstep) s.planner = scenario::apply_lockstep_limits(s.planner);
+  if (errors.empty())
+    if (auto st = scenario::validate(s); !st) errors.push_back(st.error().message);
+  if (!errors.empty()) {
+    std::string all;
+    for (const auto& e : errors) all += (all.empty() ? "" : "; ") + e;
+    return make_error("run_spec run_id " + std::to_string(m.run_id) + ": " + all);
+  }
+  return s;
+}
+
+msg::Evidence encode_evidence(const scenario::EvidenceSample& s, uint32_t run_id, int64_t step) {
   msg::Evidence e;
   e.step = step;
+  e.run_id = run_id;
   e.tp_id = static_cast<int32_t>(s.tp);
   e.source_id = static_cast<int32_t>(s.source);
-  const auto& src = sc.evidence.at(s.source);
+  e.kind = wire_kind(s.kind);
   if (s.kind == scenario::EvidenceKind::scripted) {
     e.frame_size = static_cast<uint32_t>(s.masses.size());
     for (std::size_t i = 0; i < s.masses.size(); ++i)
       e.focal_sets.push_back({belief::singleton(static_cast<int>(i)), s.masses[i]});
     e.focal_sets.push_back({belief::full_set(static_cast<int>(s.masses.size())), s.uncertainty});
-    e.discount_rate = 0.0;
   } else {
-    // The same call FusionStage::fuse makes (offset of the measurement from each candidate path).
-    auto b = scenario::measurement_beliefs(s, src);
-    if (!b) return make_error(key_of("evidence", step, e.tp_id, e.source_id) + b.error().message);
-    e.frame_size = static_cast<uint32_t>(b->size());
-    for (std::size_t i = 0; i < b->size(); ++i) e.focal_sets.push_back({belief::singleton(static_cast<int>(i)), (*b)[i]});
-    e.discount_rate = src.discount_rate;
+    e.frame_size = static_cast<uint32_t>(s.candidate_offsets_m.size());
+    e.candidate_offsets_m = s.candidate_offsets_m;
   }
   return e;
 }
 
-Result<DecodedEvidence> decode_evidence(const msg::Evidence& e, const scenario::Scenario& sc) {
+Result<scenario::EvidenceSample> decode_evidence(const msg::Evidence& e, const scenario::RunSpec& spec) {
   const std::string where = key_of("evidence", e.step, e.tp_id, e.source_id);
-  if (e.tp_id < 0 || static_cast<std::size_t>(e.tp_id) >= sc.tps.size())
-    return make_error(where + "unknown tp_id " + std::to_string(e.tp_id) + " (scenario has " +
-                      std::to_string(sc.tps.size()) + " TPs)");
-  if (e.source_id < 0 || static_cast<std::size_t>(e.source_id) >= sc.evidence.size())
-    return make_error(where + "unknown source_id " + std::to_string(e.source_id) + " (scenario has " +
-                      std::to_string(sc.evidence.size()) + " sources)");
-  const auto& src = sc.evidence[e.source_id];
-  const std::size_t m = sc.tps[e.tp_id].candidates.size();
+  if (e.tp_id < 0 || static_cast<std::size_t>(e.tp_id) >= spec.tps.size())
+    return make_error(where + "unknown tp_id " + std::to_string(e.tp_id) + " (run has " +
+                      std::to_string(spec.tps.size()) + " TPs)");
+  if (e.source_id < 0 || static_cast<std::size_t>(e.source_id) >= spec.sources.size())
+    return make_error(where + "unknown source_id " + std::to_string(e.source_id) + " (run has " +
+                      std::to_string(spec.sources.size()) + " sources)");
+  const auto& src = spec.sources[e.source_id];
+  const auto& tps = src.tps;
+  if (std::find(tps.begin(), tps.end(), static_cast<std::size_t>(e.tp_id)) == tps.end())
+    return make_error(where + "source '" + src.name + "' does not report on TP '" + spec.tps[e.tp_id].name + "'");
+  auto kind = parse_wire_kind(e.kind);
+  if (!kind) return make_error(where + kind.error().message);
+  if (*kind != src.kind)
+    return make_error(where + "kind '" + e.kind + "' but source '" + src.name + "' sends '" + wire_kind(src.kind) + "'");
+  const std::size_t m = spec.tps[e.tp_id].candidates.size();
   if (e.frame_size != m)
-    return make_error(where + "frame_size " + std::to_string(e.frame_size) + " but TP '" + sc.tps[e.tp_id].id +
+    return make_error(where + "frame_size " + std::to_string(e.frame_size) + " but TP '" + spec.tps[e.tp_id].name +
                       "' has " + std::to_string(m) + " candidates");
-  DecodedEvidence d;
-  d.source = e.source_id;
-  d.tp = e.tp_id;
+  scenario::EvidenceSample d;
+  d.source = static_cast<std::size_t>(e.source_id);
+  d.tp = static_cast<std::size_t>(e.tp_id);
   d.kind = src.kind;
-  const std::size_t expected = src.kind == scenario::EvidenceKind::scripted ? m + 1 : m;
-  if (e.focal_sets.size() != expected)
-    return make_error(where + std::to_string(e.focal_sets.size()) + " focal sets, expected " +
-                      std::to_string(expected) + " for a " + scenario::to_string(src.kind) + " source");
-  for (std::size_t i = 0; i < e.focal_sets.size(); ++i) {
-    const auto& f = e.focal_sets[i];
-    const uint32_t want = i < m ? belief::singleton(static_cast<int>(i)) : belief::full_set(static_cast<int>(m));
-    if (f.set_mask != want)
-      return make_error(where + "focal set " + std::to_string(i) + " has mask " + std::to_string(f.set_mask) +
-                        ", expected " + std::to_string(want));
-    if (!std::isfinite(f.mass) || f.mass < 0.0 || f.mass > 1.0)
-      return make_error(where + "mass " + std::to_string(f.mass) + " of focal set " + std::to_string(f.set_mask) +
-                        " outside [0, 1]");
-  }
   if (src.kind == scenario::EvidenceKind::scripted) {
+    if (!e.candidate_offsets_m.empty())
+      return make_error(where + std::to_string(e.candidate_offsets_m.size()) + " offsets on a mass_function sample");
+    if (e.focal_sets.size() != m + 1)
+      return make_error(where + std::to_string(e.focal_sets.size()) + " focal sets, expected " + std::to_string(m + 1) +
+                        " (the singletons, then Theta)");
+    for (std::size_t i = 0; i < e.focal_sets.size(); ++i) {
+      const auto& f = e.focal_sets[i];
+      const uint32_t want = i < m ? belief::singleton(static_cast<int>(i)) : belief::full_set(static_cast<int>(m));
+      if (f.set_mask != want)
+        return make_error(where + "focal set " + std::to_string(i) + " has mask " + std::to_string(f.set_mask) +
+                          ", expected " + std::to_string(want));
+      if (!std::isfinite(f.mass) || f.mass < 0.0 || f.mass > 1.0)
+        return make_error(where + "mass " + std::to_string(f.mass) + " of focal set " + std::to_string(f.set_mask) +
+                          " outside [0, 1]");
+    }
     for (std::size_t i = 0; i < m; ++i) d.masses.push_back(e.focal_sets[i].mass);
     d.uncertainty = e.focal_sets[m].mass;
-    if (e.discount_rate != 0.0)
-      return make_error(where + "discount_rate " + std::to_string(e.discount_rate) + " on a scripted source (expected 0)");
   } else {
-    for (std::size_t i = 0; i < m; ++i) d.beliefs.push_back(e.focal_sets[i].mass);
-    if (e.discount_rate != src.discount_rate)
-      return make_error(where + "discount_rate " + std::to_string(e.discount_rate) + " but source '" + src.name +
-                        "' has " + std::to_string(src.discount_rate));
+    if (!e.focal_sets.empty())
+      return make_error(where + std::to_string(e.focal_sets.size()) + " focal sets on a measurement sample");
+    if (e.candidate_offsets_m.size() != m)
+      return make_error(where + std::to_string(e.candidate_offsets_m.size()) + " offsets, expected " +
+                        std::to_string(m) + " (one per candidate)");
+    for (std::size_t i = 0; i < m; ++i)
+      if (!std::isfinite(e.candidate_offsets_m[i]))
+        return make_error(where + "offset " + std::to_string(i) + " is " + std::to_string(e.candidate_offsets_m[i]));
+    d.candidate_offsets_m = e.candidate_offsets_m;
   }
   return d;
 }
 
-msg::Opinion encode_opinion(const belief::Opinion& fused, int64_t step, int tp_id, double conflict,
-                            uint32_t num_sources) {
+msg::Opinion encode_opinion(const scenario::FusedOpinion& f, uint32_t run_id, int64_t step, int tp_id) {
+  const belief::Opinion& fused = f.opinion;
   msg::Opinion o;
   o.step = step;
+  o.run_id = run_id;
   o.tp_id = tp_id;
   o.frame_size = static_cast<uint32_t>(fused.frame_size());
-  for (const auto& f : fused.focal()) o.focal_sets.push_back({f.set, f.mass});
+  for (const auto& fe : fused.focal()) o.focal_sets.push_back({fe.set, fe.mass});
   o.uncertainty = fused.uncertainty();
-  o.conflict = conflict;
+  o.conflict = f.conflict;
   for (int i = 0; i < fused.frame_size(); ++i) o.belief.push_back(belief::belief(fused, belief::singleton(i)));
   o.plausibility = belief::singleton_plausibilities(fused);
-  o.num_sources = num_sources;
+  o.num_sources = f.num_sources;
   return o;
 }
 
-Result<belief::Opinion> decode_opinion(const msg::Opinion& o) {
+Result<belief::Opinion> decode_opinion(const msg::Opinion& o, const scenario::RunSpec* spec) {
   const std::string where = key_of("opinion", o.step, o.tp_id);
+  if (spec) {
+    if (o.tp_id < 0 || static_cast<std::size_t>(o.tp_id) >= spec->tps.size())
+      return make_error(where + "unknown tp_id " + std::to_string(o.tp_id) + " (run has " +
+                        std::to_string(spec->tps.size()) + " TPs)");
+    const std::size_t m = spec->tps[o.tp_id].candidates.size();
+    if (o.frame_size != m)
+      return make_error(where + "frame_size " + std::to_string(o.frame_size) + " but TP '" + spec->tps[o.tp_id].name +
+                        "' has " + std::to_string(m) + " candidates");
+  }
   if (o.frame_size < 1 || o.frame_size > static_cast<uint32_t>(belief::kMaxFrameSize))
     return make_error(where + "frame_size " + std::to_string(o.frame_size) + " outside 1..16");
   std::vector<belief::FocalEntry> entries;
@@ -127,10 +330,11 @@ Result<belief::Opinion> decode_opinion(const msg::Opinion& o) {
   return m;
 }
 
-msg::RiskAssessment encode_risk(const std::vector<belief::CandidateRisk>& risk, belief::RiskMethod method, int64_t step,
-                                int tp_id) {
+msg::RiskAssessment encode_risk(const std::vector<belief::CandidateRisk>& risk, belief::RiskMethod method,
+                                uint32_t run_id, int64_t step, int tp_id) {
   msg::RiskAssessment r;
   r.step = step;
+  r.run_id = run_id;
   r.tp_id = tp_id;
   r.method = std::string(belief::to_string(method));
   for (std::size_t i = 0; i < risk.size(); ++i)
@@ -138,10 +342,17 @@ msg::RiskAssessment encode_risk(const std::vector<belief::CandidateRisk>& risk, 
   return r;
 }
 
-Result<std::vector<belief::CandidateRisk>> decode_risk(const msg::RiskAssessment& r, int expected) {
+Result<std::vector<belief::CandidateRisk>> decode_risk(const msg::RiskAssessment& r, const scenario::RunSpec* spec) {
   const std::string where = key_of("risk_assessment", r.step, r.tp_id);
-  if (expected >= 0 && r.candidates.size() != static_cast<std::size_t>(expected))
-    return make_error(where + std::to_string(r.candidates.size()) + " candidates, expected " + std::to_string(expected));
+  if (spec) {
+    if (r.tp_id < 0 || static_cast<std::size_t>(r.tp_id) >= spec->tps.size())
+      return make_error(where + "unknown tp_id " + std::to_string(r.tp_id) + " (run has " +
+                        std::to_string(spec->tps.size()) + " TPs)");
+    const std::size_t m = spec->tps[r.tp_id].candidates.size();
+    if (r.candidates.size() != m)
+      return make_error(where + std::to_string(r.candidates.size()) + " candidates, TP '" + spec->tps[r.tp_id].name +
+                        "' has " + std::to_string(m));
+  }
   std::vector<belief::CandidateRisk> out;
   for (std::size_t i = 0; i < r.candidates.size(); ++i) {
     const auto& c = r.candidates[i];
@@ -155,10 +366,11 @@ Result<std::vector<belief::CandidateRisk>> decode_risk(const msg::RiskAssessment
   return out;
 }
 
-msg::EgoState encode_ego(const scenario::EgoState& ego, const scenario::Command& last_u, int64_t step, double time_s,
-                         const scenario::Scenario& sc) {
+msg::EgoState encode_ego(const scenario::EgoState& ego, const scenario::Command& last_u, const scenario::RunSpec& spec,
+                         int64_t step, double time_s) {
   msg::EgoState e;
   e.step = step;
+  e.run_id = spec.run_id;
   e.time_s = time_s;
   e.x_m = ego.x_m;
   e.vx_mps = ego.vx_mps;
@@ -166,8 +378,8 @@ msg::EgoState encode_ego(const scenario::EgoState& ego, const scenario::Command&
   e.vy_mps = ego.vy_mps;
   e.ax_mps2 = last_u.ax_mps2;
   e.ay_mps2 = last_u.ay_mps2;
-  e.length_m = sc.ego.length_m;
-  e.width_m = sc.ego.width_m;
+  e.length_m = spec.planner.ev_length_m;
+  e.width_m = spec.planner.ev_width_m;
   return e;
 }
 
@@ -182,20 +394,21 @@ Result<scenario::EgoState> decode_ego(const msg::EgoState& e) {
   return scenario::EgoState{e.x_m, e.vx_mps, e.y_m, e.vy_mps};
 }
 
-msg::CandidateTrajectories encode_candidates(const scenario::TpObservation& tp, const scenario::Scenario& sc,
+msg::CandidateTrajectories encode_candidates(const scenario::TpObservation& tp, const scenario::RunSpec& run,
                                              int64_t step) {
   msg::CandidateTrajectories c;
   c.step = step;
+  c.run_id = run.run_id;
   c.tp_id = static_cast<int32_t>(tp.tp);
-  const auto& spec = sc.tps.at(tp.tp);
-  c.tp_kind = scenario::to_string(spec.type);
+  const auto& spec = run.tps.at(tp.tp);
+  c.tp_kind = planner::to_string(spec.type);
   c.length_m = tp.extent_x_m;
   c.width_m = tp.extent_y_m;
-  c.dt_s = sc.simulation.step_s;
+  c.dt_s = run.step_s;
   for (std::size_t i = 0; i < tp.candidates.size(); ++i) {
     msg::Candidate cand;
     cand.candidate_index = static_cast<int32_t>(i);
-    cand.label = spec.candidates.at(i).name;
+    cand.label = spec.candidates.at(i);
     msg::TrajectoryPoint p0;
     p0.t_s = 0.0;
     p0.x_m = tp.position_m.x;
@@ -206,7 +419,7 @@ msg::CandidateTrajectories encode_candidates(const scenario::TpObservation& tp, 
     const auto& pred = tp.candidates[i];
     for (std::size_t k = 0; k < pred.positions_m.size(); ++k) {
       msg::TrajectoryPoint p;
-      p.t_s = static_cast<double>(k + 1) * sc.simulation.step_s;
+      p.t_s = static_cast<double>(k + 1) * run.step_s;
       p.x_m = pred.positions_m[k](0);
       p.y_m = pred.positions_m[k](1);
       const auto& cv = pred.position_covariance_m2.at(k);
@@ -219,18 +432,18 @@ msg::CandidateTrajectories encode_candidates(const scenario::TpObservation& tp, 
   return c;
 }
 
-Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectories& c, const scenario::Scenario& sc) {
+Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectories& c, const scenario::RunSpec& run) {
   const std::string where = key_of("candidate_trajectories", c.step, c.tp_id);
-  if (c.tp_id < 0 || static_cast<std::size_t>(c.tp_id) >= sc.tps.size())
+  if (c.tp_id < 0 || static_cast<std::size_t>(c.tp_id) >= run.tps.size())
     return make_error(where + "unknown tp_id " + std::to_string(c.tp_id));
-  const auto& spec = sc.tps[c.tp_id];
+  const auto& spec = run.tps[c.tp_id];
   if (c.candidates.size() != spec.candidates.size())
-    return make_error(where + std::to_string(c.candidates.size()) + " candidates, TP '" + spec.id + "' has " +
+    return make_error(where + std::to_string(c.candidates.size()) + " candidates, TP '" + spec.name + "' has " +
                       std::to_string(spec.candidates.size()));
   if (!finite_all({c.length_m, c.width_m}) || c.length_m <= 0.0 || c.width_m <= 0.0)
     return make_error(where + "footprint extents " + std::to_string(c.length_m) + " x " + std::to_string(c.width_m) +
                       " must be finite and > 0");
-  const std::size_t n = static_cast<std::size_t>(sc.planner.horizon_steps);
+  const std::size_t n = static_cast<std::size_t>(run.planner.horizon_steps);
   scenario::TpObservation o;
   o.tp = static_cast<std::size_t>(c.tp_id);
   o.extent_x_m = c.length_m;
@@ -272,10 +485,11 @@ Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectori
   return o;
 }
 
-msg::ControlCommand encode_command(const planner::PlanResult& plan, int64_t step, int64_t input_step,
+msg::ControlCommand encode_command(const planner::PlanResult& plan, uint32_t run_id, int64_t step, int64_t input_step,
                                    int64_t input_source_timestamp_ns, double step_s) {
   msg::ControlCommand c;
   c.step = step;
+  c.run_id = run_id;
   c.ax_mps2 = plan.u0(0);
   c.ay_mps2 = plan.u0(1);
   for (std::size_t k = 0; k < plan.states.size(); ++k) {

@@ -125,6 +125,7 @@ msg::Heartbeat HealthReporter::snapshot_locked() const {
   hb.state = state_;
   hb.transport = transport_;
   hb.pid = static_cast<uint32_t>(::getpid());
+  if (auto it = counters_.find("run_id"); it != counters_.end()) hb.run_id = static_cast<uint32_t>(it->second);
   hb.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   for (const auto& [k, v] : counters_) hb.counters.push_back({k, v});
   hb.last_error = last_error_;

@@ -270,6 +270,9 @@ class FastParticipant final : public Participant {
 
 Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, const ParticipantOptions& options) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // The XML profiles ($FASTRTPS_DEFAULT_PROFILES_FILE, e.g. UDPv4 only) are otherwise loaded only
+  // inside create_participant, after this default QoS was read: load them first so they apply.
+  factory->load_profiles();
   fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
   pqos.name(options.name);
   if (options.fastdds_transport == FastddsTransport::udp_only) {

@@ -127,13 +127,14 @@ BFTSMPC_DOMAIN(Opinion, 17)
 BFTSMPC_DOMAIN(RiskAssessment, 18)
 BFTSMPC_DOMAIN(ControlCommand, 19)
 BFTSMPC_DOMAIN(Heartbeat, 20)
+BFTSMPC_DOMAIN(RunSpec, 21)
 #undef BFTSMPC_DOMAIN
 
 template <typename T>
 class TransportEveryType : public ::testing::Test {};
 using AllTypes = ::testing::Types<msg::ScenarioStep, msg::RunControl, msg::RunSummary, msg::EgoState,
                                   msg::TpObservation, msg::CandidateTrajectories, msg::Evidence, msg::Opinion,
-                                  msg::RiskAssessment, msg::ControlCommand, msg::Heartbeat>;
+                                  msg::RiskAssessment, msg::ControlCommand, msg::Heartbeat, msg::RunSpec>;
 class TypeNames {
  public:
   template <typename T>
@@ -146,7 +147,7 @@ TYPED_TEST_SUITE(TransportEveryType, AllTypes, TypeNames);
 
 TYPED_TEST(TransportEveryType, RoundTripsThroughEachBackendAndAcross) {
   using T = TypeParam;
-  static_assert(msg::kNumTypes == 11, "a new topic type needs a DomainOf entry and a place in AllTypes");
+  static_assert(msg::kNumTypes == 12, "a new topic type needs a DomainOf entry and a place in AllTypes");
   const int domain = DomainOf<T>::value;
   auto f1 = participant(Backend::fastdds, domain, "f1");
   auto f2 = participant(Backend::fastdds, domain, "f2");

@@ -1,9 +1,10 @@
 #pragma once
 // The decision pipeline between World::observe() and World::step(): evidence → opinion per TP
 // (fusion, libs/belief), opinion → per-candidate risk (compute_risk, libs/belief), risk +
-// predictions → command (SMPC, libs/planner). Each stage is its own class so that the DDS
-// services of issue 6 can run them in separate processes (perception_fusion: FusionStage;
-// belief: risk_for; planner: PlanningStage) and the scenario player keeps only the World.
+// predictions → command (SMPC, libs/planner). Each stage is its own class, configured from the
+// run spec only, so that the DDS services run them in separate processes (perception_fusion:
+// FusionStage; belief: compute_risk; planner: PlanningStage) and the scenario player keeps only
+// the World.
 //
 // Thread-safety: not thread-safe (one pipeline per run); Planner solves are serialised process-wide
 // by libs/planner.
@@ -16,22 +17,11 @@
 #include "bftsmpc/belief/risk.hpp"
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/planner/planner.hpp"
+#include "bftsmpc/scenario/run_spec.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/scenario/world.hpp"
 
 namespace bftsmpc::scenario {
-
-/// One source's evidence about one TP at one step, after the sensor model (MATH.md §2 step 1):
-/// a scripted profile's singleton masses and μ, or a measurement source's likelihood beliefs.
-/// This is what crosses the wire between the scenario player and the fusion service.
-struct SourceEvidence {
-  std::size_t source = 0;
-  std::size_t tp = 0;
-  EvidenceKind kind = EvidenceKind::scripted;
-  std::vector<double> masses;   ///< scripted: singleton masses, candidate order
-  double uncertainty = 0.0;     ///< scripted: μ
-  std::vector<double> beliefs;  ///< measurement: likelihood beliefs b_j (Σ = 1)
-};
 
 /// The fused opinion of one TP at one step.
 struct FusedOpinion {
@@ -43,40 +33,38 @@ struct FusedOpinion {
 /// Likelihood beliefs of a measurement sample: b_j ∝ N(z; ŷ_j, σ²) with z − ŷ_j = the offset of
 /// the measurement from candidate j's path and σ = the source's likelihood_std_m.
 /// Errors: as belief::likelihood_beliefs (names the offending offset).
-Result<std::vector<double>> measurement_beliefs(const EvidenceSample& sample, const EvidenceSource& source);
+Result<std::vector<double>> measurement_beliefs(const EvidenceSample& sample, const SourceModel& source);
 
-/// Turns the evidence of one step into one opinion per TP (MATH.md §2):
-///  - scripted sample: the opinion as given;
-///  - measurement sample: likelihood beliefs from the candidate offsets (σ = likelihood_std_m),
-///    perturbation uncertainty over the source's window, Shafer discounting by discount_rate;
+/// Turns the evidence of one step into one opinion per TP (docs/maths.md §2):
+///  - scripted sample (a mass function over singletons and Θ): the opinion as given;
+///  - measurement sample (offsets from the candidate paths): likelihood beliefs (σ =
+///    likelihood_std_m), perturbation uncertainty over the source's window, Shafer discounting;
 ///  - several sources about one TP: cumulative belief fusion, then conflict → uncertainty;
-///  - with fusion.time_update: WBF of the previous estimate with the fused one (from ω0).
-/// The in-process pipeline calls fuse(); the fusion service, which receives the likelihood
-/// beliefs over DDS, calls fuse_sources() — the same computation from step 2 on.
+///  - with fusion_time_update: WBF of the previous estimate with the fused one (from ω0).
+/// The in-process pipeline and the fusion service both call fuse() with the samples as the
+/// scenario player makes them, so the two compute the same opinions bit for bit.
 class FusionStage {
  public:
   /// Errors: a perturbation config the belief library rejects (names the source).
-  static Result<FusionStage> create(const Scenario& scenario);
-  /// One opinion per TP, in TP order. Errors: a sample the belief library rejects (names the TP
-  /// and source); a TP without any sample this step.
-  Result<std::vector<belief::Opinion>> fuse(const std::vector<EvidenceSample>& evidence);
-  /// Steps 2–5 on evidence whose likelihood beliefs are already computed, in the order of
-  /// World::observe (by source, then TP). One result per TP, in TP order. Errors: as fuse().
-  Result<std::vector<FusedOpinion>> fuse_sources(const std::vector<SourceEvidence>& evidence);
+  static Result<FusionStage> create(const RunSpec& spec);
+  /// One step: the samples in any order (processed by source, then TP: World::observe's order).
+  /// One result per TP, in TP order. Errors: a sample the belief library rejects (names the TP
+  /// and source); a TP without any sample this step. Precondition: tp/source indices in range
+  /// (checked; the wire decoder rejects others).
+  Result<std::vector<FusedOpinion>> fuse(std::vector<EvidenceSample> evidence);
 
  private:
   FusionStage() = default;
-  const Scenario* scenario_ = nullptr;
+  std::vector<RunTp> tps_;
+  std::vector<SourceModel> sources_;
+  bool time_update_ = false;
   std::vector<std::vector<belief::PerturbationEstimator>> estimators_;  // [source][tp]
   std::vector<std::optional<belief::Opinion>> estimate_;               // [tp]
-  std::vector<int> frame_sizes_;
 };
 
-/// The planner config of a scenario: its T, N, reference, bounds, EV size and planner section;
-/// every other field is libs/planner's default, except max_cpu_time_s = 10 s and
-/// step_time_budget_s = 60 s (a binding CPU- or wall-time limit depends on the machine's load and
-/// would make runs non-deterministic; max_iterations still bounds each solve). `size_law`
-/// overrides the scenario's.
+/// The planner config of a scenario: its T, N, reference, bounds, EV size and planner section on
+/// libs/planner's defaults. `size_law` overrides the scenario's. (make_run_spec adds the lockstep
+/// limits.)
 planner::PlannerConfig planner_config(const Scenario& scenario, SizeLaw size_law);
 /// The risk mapping parameters of a scenario's method section.
 belief::RiskParams risk_params(const Scenario& scenario);
@@ -101,8 +89,8 @@ struct Decision {
 /// Builds the planner input from predictions and risk, and plans.
 class PlanningStage {
  public:
-  /// Errors: the planner config is rejected (names the keys).
-  static Result<PlanningStage> create(const Scenario& scenario, SizeLaw size_law);
+  /// Plans with spec.planner for spec's TPs. Errors: the planner config is rejected (names the keys).
+  static Result<PlanningStage> create(const RunSpec& spec);
   /// One step. Precondition: risk.size() == observation.tps.size(), each of the TP's candidate
   /// count (checked).
   planner::PlanResult plan(const Observation& observation, const std::vector<std::vector<belief::CandidateRisk>>& risk);
@@ -112,7 +100,7 @@ class PlanningStage {
  private:
   explicit PlanningStage(planner::Planner p) : planner_(std::move(p)) {}
   planner::Planner planner_;
-  const Scenario* scenario_ = nullptr;
+  std::vector<RunTp> tps_;
 };
 
 /// Anything that maps an observation to a decision (in-process here; DDS topics in issue 6).
@@ -123,11 +111,11 @@ class DecisionPipeline {
   virtual Result<Decision> decide(const Observation& observation) = 0;
 };
 
-/// All three stages in this process. `scenario` must outlive the pipeline.
+/// All three stages in this process, configured from a run spec (as the services are).
 class InProcessPipeline final : public DecisionPipeline {
  public:
-  static Result<std::unique_ptr<InProcessPipeline>> create(const Scenario& scenario, belief::RiskMethod method,
-                                                           SizeLaw size_law);
+  /// Errors: validate(spec)'s.
+  static Result<std::unique_ptr<InProcessPipeline>> create(const RunSpec& spec);
   Result<Decision> decide(const Observation& observation) override;
 
  private:

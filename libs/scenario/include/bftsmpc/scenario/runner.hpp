@@ -54,9 +54,11 @@ void write_record_step(std::ostream& out, const Observation& observation, const 
                        const StepMetrics& metrics, const World& world_after);
 
 /// Runs the scenario to its end. `record` may be null (no recording). `wall_clock` measures wall_s
-/// (null: steady clock). Errors: the pipeline's errors, with the step index.
+/// (null: steady clock). Errors: the pipeline's errors, with the step index; then `partial` (if
+/// not null) receives the summary of the steps that ran (metrics.steps = their number).
 Result<RunSummary> run_scenario(const Scenario& scenario, const RunOptions& options, DecisionPipeline& pipeline,
-                                std::ostream* record, const Clock* wall_clock = nullptr);
+                                std::ostream* record, const Clock* wall_clock = nullptr,
+                                RunSummary* partial = nullptr);
 
 /// run_scenario with an InProcessPipeline.
 Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& options, std::ostream* record);

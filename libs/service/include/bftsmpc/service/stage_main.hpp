@@ -1,18 +1,23 @@
 #pragma once
 // The whole main() of a stage service (perception_fusion, belief, planner), so the three share
-// one start-up and shutdown sequence:
+// one start-up, run-configuration and shutdown sequence:
 //   1. block SIGINT/SIGTERM (before DDS starts threads), parse --config/--transport/--domain/
-//      --log-level, load and validate the config (exit kExitConfig with every error);
+//      --log-level/--run-id, load and validate the config (exit kExitConfig with every error);
 //   2. logging, the DDS connection, the heartbeat, the output publisher (exit kExitTransport);
-//   3. the service object, constructed as Service(config, health, publisher, shutdown);
+//   3. the service object, constructed as Service(config, health, publisher, gate);
 //   4. one subscriber per input; every DDS callback only enqueues, the handler runs on the main
 //      thread (so no exception can reach a DDS thread, and the core is single-threaded);
-//   5. on a signal: stop the subscribers, publish a final "stopped" heartbeat, exit kExitOk.
+//   5. runs: a RunSpec (admitted by the RunGate) is decoded with the service's solver settings
+//      and handed to Service::configure; RunControl "stop" calls Service::unload; "shutdown" and
+//      SIGINT/SIGTERM stop the subscribers, publish a final "stopped" heartbeat, exit kExitOk.
 //
-// Usage:
+// A Service provides:
+//   planner::PlannerConfig solver_settings() const;   // planner settings under the run's problem
+//   Status configure(const scenario::RunSpec& spec);  // set up run spec.run_id (errors: reported)
+//   void unload();                                    // drop the run
+//   void (Service::*)(const T&) handlers, registered by the `wire` callback:
 //   return run_stage_service<BeliefService>(argc, argv, spec, load_config, topics::risk_assessment,
-//       [](auto& in) { in(topics::run_control, &BeliefService::on_run_control);
-//                      in(topics::opinion, &BeliefService::on_opinion); });
+//       [](auto& in) { in(topics::opinion, &BeliefService::on_opinion); });
 
 #include <spdlog/spdlog.h>
 
@@ -26,8 +31,10 @@
 #include <vector>
 
 #include "bftsmpc/common/result.hpp"
-#include "bftsmpc/scenario/scenario.hpp"
+#include "bftsmpc/scenario/run_spec.hpp"
 #include "bftsmpc/service/app.hpp"
+#include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/run_gate.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/transport/topics.hpp"
 #include "bftsmpc/transport/transport.hpp"
@@ -49,40 +56,56 @@ inline void fail_run(HealthReporter& health, uint32_t run_id, const std::string&
   health.set_state("failed");
 }
 
-/// The part of on_run_control every stage service shares: "shutdown" requests the shutdown;
-/// "stop" of the loaded run sets the state "ready"; an unknown command is reported on the
-/// heartbeat; a "start" of the run already loaded (`loaded` and the same run id: transient-local
-/// history re-delivers it) is ignored. A "start" of another run calls `unload` (the previous run
-/// is dropped), then loads the run's scenario file: returns it for the caller to build its stage,
-/// or reports the failure (fail_run) and returns nullopt. nullopt in every handled case.
-inline std::optional<scenario::Scenario> begin_run(const msg::RunControl& rc, bool loaded, uint32_t loaded_run_id,
-                                                   HealthReporter& health, ShutdownWatcher& shutdown,
-                                                   const std::function<void()>& unload) {
-  if (rc.command == "shutdown") {
-    spdlog::info("shutdown requested by run_control (run {})", rc.run_id);
-    shutdown.request();
-    return std::nullopt;
+/// Starts or stops the runs of a stage service (RunSpec / RunControl through the RunGate).
+template <typename Service>
+class StageRuns {
+ public:
+  StageRuns(Service& svc, RunGate& gate, HealthReporter& health, ShutdownWatcher& shutdown)
+      : svc_(svc), gate_(gate), health_(health), shutdown_(shutdown) {}
+
+  void on_spec(const msg::RunSpec& m) {
+    if (auto admitted = gate_.on_spec(m)) start(*admitted);
   }
-  if (rc.command == "stop") {
-    if (loaded && rc.run_id == loaded_run_id) {
-      spdlog::info("run {} stopped", rc.run_id);
-      health.set_state("ready");
+
+  void on_control(const msg::RunControl& rc) {
+    switch (gate_.on_control(rc)) {
+      case RunGate::Action::shutdown:
+        spdlog::info("shutdown requested by run_control (run {})", rc.run_id);
+        shutdown_.request();
+        return;
+      case RunGate::Action::stop:
+        spdlog::info("run {} stopped", rc.run_id);
+        svc_.unload();
+        health_.set_state("idle");
+        if (auto next = gate_.take_pending()) start(*next);
+        return;
+      case RunGate::Action::none: return;
     }
-    return std::nullopt;
   }
-  if (rc.command != "start") {
-    health.report_error("run_control: unknown command '" + rc.command + "'", rc.step);
-    return std::nullopt;
+
+ private:
+  void start(const msg::RunSpec& m) {
+    auto spec = decode_run_spec(m, svc_.solver_settings());
+    if (!spec) {
+      gate_.failed(m.run_id);
+      return fail_run(health_, m.run_id, spec.error().message);
+    }
+    if (auto st = svc_.configure(spec.value()); !st) {
+      gate_.failed(m.run_id);
+      svc_.unload();
+      return fail_run(health_, m.run_id, st.error().message);
+    }
+    gate_.started(m.run_id);
+    spdlog::info("run {}: scenario '{}', method {}, {} mode, {} TPs, {} sources", m.run_id, m.scenario, m.method, m.mode,
+                 m.tps.size(), m.sources.size());
+    health_.set_state("ready");
   }
-  if (loaded && rc.run_id == loaded_run_id) return std::nullopt;
-  unload();
-  auto sc = scenario::load_scenario(rc.scenario);
-  if (!sc) {
-    fail_run(health, rc.run_id, "cannot load scenario: " + sc.error().message);
-    return std::nullopt;
-  }
-  return std::move(sc.value());
-}
+
+  Service& svc_;
+  RunGate& gate_;
+  HealthReporter& health_;
+  ShutdownWatcher& shutdown_;
+};
 
 /// Registers the inputs of a stage service; handed to the `wire` callback of run_stage_service.
 template <typename Service>
@@ -96,10 +119,16 @@ class StageInputs {
   template <typename T>
   void operator()(const transport::Topic<T>& topic, void (Service::*handler)(const T&)) {
     Service* svc = &svc_;
+    subscribe<T>(topic, [svc, handler](const T& m) { (svc->*handler)(m); });
+  }
+
+  /// As above, with any handler.
+  template <typename T>
+  void subscribe(const transport::Topic<T>& topic, std::function<void(const T&)> handler) {
     EventQueue* queue = &queue_;
     auto sub =
-        part_.create_subscriber(topic, [svc, queue, handler](const T& m, const transport::SampleInfo&) {
-          queue->push([svc, handler, m] { (svc->*handler)(m); });
+        part_.create_subscriber(topic, [queue, handler](const T& m, const transport::SampleInfo&) {
+          queue->push([handler, m] { handler(m); });
         });
     if (!sub) {
       if (error_.empty()) error_ = "subscriber of " + std::string(topic.name) + ": " + sub.error().message;
@@ -130,10 +159,14 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
   CLI::App app{std::string(spec.executable) + ": " + spec.description};
   ServiceArgs args;
   add_service_options(app, args);
+  std::vector<uint32_t> serve_runs;
+  app.add_option("--run-id", serve_runs,
+                 "serve only these run ids (repeatable; default: any run, one at a time)")
+      ->check(CLI::Range(1u, 0xffffffffu));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? kExitOk : kExitConfig;  // --help: 0; every bad command line: 2
   }
   auto cfg = load(args.config_path);
   if (!cfg) {
@@ -158,20 +191,25 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
     spdlog::error("{}", !health ? health.error().message : pub.error().message);
     return kExitTransport;
   }
-  Service svc(cfg.value(), *health.value(), std::move(pub.value()), shutdown);
+  RunGate gate(*health.value(), serve_runs);
+  Service svc(cfg.value(), *health.value(), std::move(pub.value()), gate);
+  StageRuns<Service> runs(svc, gate, *health.value(), shutdown);
   EventQueue queue;
   shutdown.on_signal([&](int sig) {
     spdlog::info("signal {}: shutting down", sig);
     queue.wake();
   });
   StageInputs<Service> inputs(part, queue, svc);
+  inputs.subscribe(topics::run_spec, std::function<void(const msg::RunSpec&)>(
+                                         [&runs](const msg::RunSpec& m) { runs.on_spec(m); }));
+  inputs.subscribe(topics::run_control, std::function<void(const msg::RunControl&)>(
+                                            [&runs](const msg::RunControl& m) { runs.on_control(m); }));
   wire(inputs);
   if (!inputs.error().empty()) {
     spdlog::error("{}", inputs.error());
     return kExitTransport;
   }
-  spdlog::info("up on {} domain {}; waiting for run_control", transport::to_string(conn->backend),
-               conn->domain_id);
+  spdlog::info("up on {} domain {}; waiting for a run_spec", transport::to_string(conn->backend), conn->domain_id);
   health.value()->set_state("idle");
   while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
   health.value()->set_state("stopping");
