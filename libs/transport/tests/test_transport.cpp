@@ -183,6 +183,7 @@ void keep_last_per_key(Backend wb, Backend rb, int domain) {
       e.tp_id = k % 4;
       e.source_id = k / 4;
       e.step = round * 100 + k;
+      e.run_id = 1;  // one run: the key is (run_id, tp_id, source_id)
       {
         auto w = pub->write(e);
         ASSERT_TRUE(w.ok()) << w.error().message;
@@ -275,6 +276,7 @@ TEST(TransportLatchedCommand, LateJoinerGetsTheLastCommandOnEveryRoute) {
     for (int step = 0; step < 5; ++step) {
       last = random_sample<msg::ControlCommand>(static_cast<uint64_t>(step), 8);
       last.step = step;
+      last.run_id = 7;  // one run: the newest command per run is latched
       ASSERT_TRUE(pub->write(last).ok());
     }
     auto rp = participant(rb, domain, "r");  // joins after the writes

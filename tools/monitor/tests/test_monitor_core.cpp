@@ -73,7 +73,7 @@ TEST(MonitorCore, GeneratedJsonRoundTripsEveryCanonicalTopicType) {
     }
   });
   EXPECT_EQ(types, kNumCanonicalTopics);
-  EXPECT_EQ(types, 11u);
+  EXPECT_EQ(types, 12u);
 }
 
 TEST(MonitorCore, JsonFieldsAreTheIdlFieldsInIdlOrder) {
@@ -84,7 +84,7 @@ TEST(MonitorCore, JsonFieldsAreTheIdlFieldsInIdlOrder) {
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
   EXPECT_EQ(keys,
-            (std::vector<std::string>{"source_timestamp_ns", "step", "service_name", "state", "transport",
+            (std::vector<std::string>{"source_timestamp_ns", "step", "run_id", "service_name", "state", "transport",
                                       "pid", "uptime_s", "counters", "last_error", "last_error_step"}));
   EXPECT_EQ(j["counters"][0]["name"], "solves");
   EXPECT_EQ(j["counters"][0]["value"], 3);
@@ -94,8 +94,8 @@ TEST(MonitorCore, JsonFieldsAreTheIdlFieldsInIdlOrder) {
 TEST(MonitorCore, CdrSizeFollowsXcdr1Alignment) {
   // Counter: string (4 + len + NUL) then int64 aligned to 8; plus the 4-byte encapsulation.
   msg::Heartbeat hb{};
-  // 2 x int64 = 16; service_name "ab": 16 + 4 + 3 = 23; state "": 23 -> 24 + 4 + 1 = 29;
-  // transport "": 29 -> 32 + 5 = 37; pid: 37 -> 40 + 4 = 44; uptime_s: 44 -> 48 + 8 = 56;
+  // 2 x int64 = 16; run_id 16 + 4 = 20; service_name "ab": 20 + 4 + 3 = 27; state "": 27 -> 28 + 4 + 1
+  // = 33; transport "": 33 -> 36 + 5 = 41; pid: 41 -> 44 + 4 = 48; uptime_s: 48 + 8 = 56;
   // counters (empty): 56 + 4 = 60; last_error "": 60 + 5 = 65; last_error_step: 65 -> 72 + 8 = 80.
   hb.service_name = "ab";
   EXPECT_EQ(cdr_size(hb), 4u + 80u);
@@ -103,21 +103,23 @@ TEST(MonitorCore, CdrSizeFollowsXcdr1Alignment) {
   // last_error 80 + 5 = 85, last_error_step 85 -> 88 + 8 = 96.
   hb.counters = {{"x", 1}};
   EXPECT_EQ(cdr_size(hb), 4u + 96u);
-  msg::TpObservation obs{};  // 2 x int64, 2 x int32, double, string "", 5 doubles, double[4], 2 doubles
-  // 16 + 8 = 24; time_s 24 + 8 = 32; tp_kind 32 + 5 = 37; x_m 37 -> 40 + 5*8 = 80; cov 80 + 32 = 112;
-  // length_m, width_m 112 + 16 = 128.
-  EXPECT_EQ(cdr_size(obs), 4u + 128u);
+  msg::TpObservation obs{};  // 2 x int64, 3 x int32, double, string "", 5 doubles, double[4], 2 doubles
+  // 16 + 12 = 28; time_s 28 -> 32 + 8 = 40; tp_kind 40 + 5 = 45; x_m 45 -> 48 + 5*8 = 88; cov 88 + 32 =
+  // 120; length_m, width_m 120 + 16 = 136.
+  EXPECT_EQ(cdr_size(obs), 4u + 136u);
 }
 
 TEST(MonitorCore, KeyTextNamesEveryKeyField) {
   msg::TpObservation obs{};
   obs.tp_id = 3;
   obs.source_id = 1;
-  EXPECT_EQ(key_text(obs), "tp_id=3,source_id=1");
+  obs.run_id = 9;
+  EXPECT_EQ(key_text(obs), "run_id=9,tp_id=3,source_id=1");
   msg::Heartbeat hb{};
   hb.service_name = "belief";
-  EXPECT_EQ(key_text(hb), "service_name=belief");
-  EXPECT_EQ(key_text(msg::EgoState{}), "");
+  hb.pid = 42;
+  EXPECT_EQ(key_text(hb), "service_name=belief,pid=42");
+  EXPECT_EQ(key_text(msg::EgoState{}), "run_id=0");
 }
 
 TEST(MonitorCore, TopicStatsRateLatencyAndHistory) {

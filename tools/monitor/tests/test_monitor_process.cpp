@@ -151,7 +151,7 @@ void check_cross_backend(transport::Backend monitor_backend, transport::Backend 
   const json j = *parse(*line);
   EXPECT_EQ(j["monitor"]["transport"], std::string(transport::to_string(monitor_backend)));
   EXPECT_EQ(j["monitor"]["domain_id"], domain);
-  EXPECT_EQ(j["topics"].size(), 11u);
+  EXPECT_EQ(j["topics"].size(), 12u);
 
   const json& step = *find_topic(j, "bftsmpc/scenario_step");
   EXPECT_EQ(step["type"], "bftsmpc::wire::ScenarioStep");
@@ -323,7 +323,7 @@ TEST(MonitorProcess, DurationEndsTheRunWithAFinalReport) {
   for (size_t i = 0; i < lines.size(); ++i) {
     auto j = parse(lines[i]);
     ASSERT_TRUE(j) << lines[i];
-    EXPECT_EQ((*j)["topics"].size(), 11u);
+    EXPECT_EQ((*j)["topics"].size(), 12u);
     EXPECT_TRUE((*j)["services"].empty());
     EXPECT_EQ((*j)["monitor"]["final"], i + 1 == lines.size());
   }
