@@ -1,6 +1,6 @@
 # The highway of highway.yaml with beliefs from simulated sensors instead of a scripted profile:
 # two measurement sources per TP, likelihood beliefs, perturbation uncertainty, CBF + conflict,
-# WBF time update (MATH.md §2). Numbers and reasons: docs/scenarios.md, "highway_sensors".
+# WBF time update (docs/maths.md §2). Numbers and reasons: docs/scenarios.md, "highway_sensors".
 name: highway_sensors
 description: >-
   highway.yaml's traffic, with each TP's opinion built from two noisy position sensors (camera,

@@ -1,5 +1,5 @@
 // bftsmpc-belief: the belief service. Fused opinion per TP (bftsmpc/opinion) -> per-candidate
-// risk parameters (bftsmpc/risk_assessment) by the run's method (belief::compute_risk, MATH.md §5).
+// risk parameters (bftsmpc/risk_assessment) by the run's method (belief::compute_risk, docs/maths.md §5).
 // The method, its parameters and the TPs come from bftsmpc/run_spec; the service opens no
 // scenario file. Inputs, outputs, QoS and failure modes: docs/services.md.
 //

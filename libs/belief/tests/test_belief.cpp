@@ -1,4 +1,4 @@
-// Unit tests of bftsmpc_belief: MATH.md §1–5 vectors, theorem 1 on random opinions, edge cases and
+// Unit tests of bftsmpc_belief: docs/maths.md §1–5 vectors, theorem 1 on random opinions, edge cases and
 // every documented validation error.
 
 #include <gtest/gtest.h>
@@ -164,7 +164,7 @@ TEST(BeliefFunctions, BelPlCommonality) {
   EXPECT_THROW((void)belief(m, 8), bftsmpc::InternalError);  // outside the frame: a bug
 }
 
-// ------------------------------------------------------------------ transforms (MATH.md §3)
+// ------------------------------------------------------------------ transforms (docs/maths.md §3)
 
 struct TransformVector {
   MassFunction m;
@@ -329,7 +329,7 @@ TEST(BeliefTransforms, IpEqualsPlausibilityTransformForTwoCandidatesWithThetaThe
   }
 }
 
-// ------------------------------------------------------------------ combination (MATH.md §2)
+// ------------------------------------------------------------------ combination (docs/maths.md §2)
 
 TEST(BeliefCombination, ConjunctiveKeepsConflictOnTheEmptySet) {
   const MassFunction in[] = {opinion({0.5, 0.1}, 0.4), opinion({0.1, 0.5}, 0.4)};
@@ -409,7 +409,7 @@ TEST(BeliefCombination, OtherErrors) {
   expect_error_contains(average(none), "no input");
 }
 
-// ------------------------------------------------------------------ fusion (MATH.md §2)
+// ------------------------------------------------------------------ fusion (docs/maths.md §2)
 
 TEST(BeliefFusion, MathMdVectors) {
   auto b1 = opinion({0.5, 0.1}, 0.4), b2 = opinion({0.1, 0.5}, 0.4);
@@ -621,7 +621,7 @@ TEST(BeliefEvidence, PerturbationConfigValidation) {
   expect_error_contains(PerturbationEstimator::create(0, d), "frame size 0");
 }
 
-// ------------------------------------------------------------------ tightening (MATH.md §4)
+// ------------------------------------------------------------------ tightening (docs/maths.md §4)
 
 TEST(BeliefTightening, MathMdVectors) {
   struct V {
@@ -692,7 +692,7 @@ TEST(BeliefTightening, ValidationErrors) {
   expect_error_contains(tightening_factor(0.5, 0.6, 0.5, 0.2), "mu=0.6 exceeds pl=0.5");
 }
 
-// ------------------------------------------------------------------ risk mapping (MATH.md §5)
+// ------------------------------------------------------------------ risk mapping (docs/maths.md §5)
 
 TEST(BeliefRisk, MethodNamesRoundTrip) {
   const std::vector<std::string> names{"most_likely", "all", "probability", "inverse_plausibility",

@@ -113,7 +113,7 @@ struct CaseResult {
 };
 
 void tp_step(SimTp& s, const EgoState& ev, double t) {
-  // Track the lane/speed like the prediction model's nominal (K of MATH.md §5), no noise. A
+  // Track the lane/speed like the prediction model's nominal (K of docs/maths.md §5), no noise. A
   // vehicle closing in on the EV from behind in the same lane does not go faster than the EV
   // (the EV cannot avoid a rear-end collision by itself).
   double speed = s.speed;

@@ -20,7 +20,7 @@ planner::TpType planner_type(TpType t) {
   return planner::TpType::vehicle;
 }
 
-// One step of the TP tracking model in a path's Frenet frame (MATH.md §5's K): the along-path
+// One step of the TP tracking model in a path's Frenet frame (docs/maths.md §5's K): the along-path
 // speed tracks the candidate's speed, the offset converges to 0. Exact double-integrator update
 // with the acceleration held over the step.
 void frenet_step(double& s, double& vs, double& d, double& vd, double target_speed, const TpModelSpec& m, double T,

@@ -205,7 +205,7 @@ TEST(ScenarioAnchoring, KeepLaneOnLaneCentreChangeFromMeasuredState) {
   EXPECT_GT(pred[1].positions_m[0](1), 2.75);  // change: from the measured offset, moving on
   for (int k = 1; k < 8; ++k) EXPECT_GT(pred[1].positions_m[k](1), pred[1].positions_m[k - 1](1));
   EXPECT_LT(pred[1].positions_m[7](1), 5.25);
-  // Along a straight path the world covariance is the planner's propagation (MATH.md §5 numbers).
+  // Along a straight path the world covariance is the planner's propagation (docs/maths.md §5 numbers).
   EXPECT_NEAR(pred[0].position_covariance_m2[7](0, 0), 0.59184, 1e-4);
   EXPECT_NEAR(pred[0].position_covariance_m2[7](1, 1), 0.02255, 1e-4);
   EXPECT_NEAR(pred[0].position_covariance_m2[0](0, 0), 0.25911, 1e-4);

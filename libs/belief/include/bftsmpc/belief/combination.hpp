@@ -1,5 +1,5 @@
 #pragma once
-// Combination rules and discounting (MATH.md §2, Shafer / Smets / Yager / Dubois–Prade).
+// Combination rules and discounting (docs/maths.md §2, Shafer / Smets / Yager / Dubois–Prade).
 //
 // Every rule takes mass functions over the same frame. Inputs may carry mass on ∅ and need not
 // sum to 1 (the rules are the textbook formulas applied to whatever is given); combining a normal

@@ -1,5 +1,5 @@
 #pragma once
-// Frames of discernment and focal sets as bitmasks (MATH.md §1).
+// Frames of discernment and focal sets as bitmasks (docs/maths.md §1).
 //
 // A frame Θ = {θ1..θM} holds the M candidate trajectories of one traffic participant, M in
 // [1, kMaxFrameSize]. A subset of Θ is a FocalSet: bit i set <=> θ_{i+1} is in the set, so

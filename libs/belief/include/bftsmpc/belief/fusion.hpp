@@ -1,5 +1,5 @@
 #pragma once
-// Subjective-logic fusion and evidence from measurements (MATH.md §2, Jøsang 2016; the authors'
+// Subjective-logic fusion and evidence from measurements (docs/maths.md §2, Jøsang 2016; the authors'
 // group's opinion pipeline, benciolini2023a).
 //
 // Opinions here are mass functions; "b" means every focal set other than Θ and "u" (μ) means m(Θ).

@@ -1,5 +1,5 @@
 #pragma once
-// Mass functions (basic belief assignments) and Bel / Pl / commonality (MATH.md §1).
+// Mass functions (basic belief assignments) and Bel / Pl / commonality (docs/maths.md §1).
 //
 // A MassFunction over a frame of M candidates maps focal sets (bitmasks, see frame.hpp) to masses.
 // It stores only sets with a strictly positive mass, sorted by bitmask value (so ∅ first and Θ

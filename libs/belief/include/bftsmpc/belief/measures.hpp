@@ -1,5 +1,5 @@
 #pragma once
-// Measures and constructions from the conformance suites (MATH.md §7): information measures,
+// Measures and constructions from the conformance suites (docs/maths.md §7): information measures,
 // distances, and mass functions built from likelihoods / possibilities / probabilities.
 //
 // Thread-safety: pure functions.

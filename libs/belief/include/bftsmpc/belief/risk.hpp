@@ -1,5 +1,5 @@
 #pragma once
-// From an opinion to per-candidate risk parameters for the planner (MATH.md §5, paper §IV).
+// From an opinion to per-candidate risk parameters for the planner (docs/maths.md §5, paper §IV).
 //
 //   | method                | β_i                                   | scale | active          |
 //   |-----------------------|---------------------------------------|-------|-----------------|

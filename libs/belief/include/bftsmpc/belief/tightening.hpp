@@ -1,5 +1,5 @@
 #pragma once
-// The constraint-tightening factor γ^λ of the paper's section III-B (MATH.md §4).
+// The constraint-tightening factor γ^λ of the paper's section III-B (docs/maths.md §4).
 //
 //   λ = sgn(Pl_i − α) · (μ / Pl_i)^{sgn(Pl_i − α)},  A' = γ^λ A,  0 < γ < 1, 0 < α < 1.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// From opinions to probabilities over the candidates (MATH.md §3, paper eq. (7)–(9)).
+// From opinions to probabilities over the candidates (docs/maths.md §3, paper eq. (7)–(9)).
 //
 // Every function returns p in candidate (bit) order, Σ p = 1.
 // Thread-safety: pure functions.

@@ -1,5 +1,5 @@
 #pragma once
-// Configuration of the SMPC planner (paper eq. (6), cost (10), MATH.md §5). Defaults are the
+// Configuration of the SMPC planner (paper eq. (6), cost (10), docs/maths.md §5). Defaults are the
 // paper's numbers where it gives them; the others are marked "not in the paper".
 
 #include <array>
@@ -14,7 +14,7 @@
 namespace bftsmpc::planner {
 
 /// How the chance constraint Pr[collision-free w.r.t. candidate i] >= beta_i sizes the keep-out
-/// region (MATH.md §5):
+/// region (docs/maths.md §5):
 ///  - confidence_region: semi-axes a = a0 + sqrt(kappa(beta) Sigma_xx), b = b0 + sqrt(kappa Sigma_yy),
 ///    kappa(beta) = -2 ln(1 - beta); constraint (p - mu)^T (scale * diag(1/a^2, 1/b^2)) (p - mu) >= 1.
 ///  - linearized_gaussian: g(p) = (p - mu)^T (scale * A0) (p - mu) - 1 with A0 = diag(1/a0^2, 1/b0^2),
@@ -78,7 +78,7 @@ struct PlannerConfig {
   std::array<double, 2> r_diag = {0.1, 0.1};            ///< R on [a_x, a_y], each > 0
   std::array<double, 2> s_diag = {0.1, 10.0};           ///< S on input changes, each >= 0
 
-  // --- reference (default PlanReference; not in the paper: highway defaults of MATH.md §6) ---
+  // --- reference (default PlanReference; not in the paper: highway defaults of docs/maths.md §6) ---
   double v_ref_mps = 30.0;                                 ///< reference longitudinal speed
   double lane_centre_y_m = 1.75;                           ///< y_lane of the reference lane
   std::vector<double> lane_centres_m = {1.75, 5.25, 8.75}; ///< lanes of the road (3.5 m lanes)
@@ -97,7 +97,7 @@ struct PlannerConfig {
   double ay_min_mps2 = -4.0;
   double ay_max_mps2 = 4.0;
 
-  // --- collision avoidance (MATH.md §5) ---
+  // --- collision avoidance (docs/maths.md §5) ---
   double ev_length_m = 5.0;
   double ev_width_m = 2.0;
   SizeLaw size_law = SizeLaw::confidence_region;
@@ -136,7 +136,7 @@ struct PlannerConfig {
   /// TP candidates, then to the lower soft cost [m/s], >= 0.
   double contact_speed_tie_mps = 0.5;
 
-  // --- multistart (MATH.md §5) ---
+  // --- multistart (docs/maths.md §5) ---
   /// Guesses solved each step (duplicates rejected); the best plan meeting the constraints wins.
   std::vector<InitialGuess> initial_guesses = {InitialGuess::shifted, InitialGuess::lane_keeping,
                                                InitialGuess::braking, InitialGuess::swing_left,

@@ -1,6 +1,6 @@
 #pragma once
 // TP prediction along a candidate's reference trajectory with covariance propagation
-// (MATH.md §5): the TP is a double integrator with sample time T that follows the reference
+// (docs/maths.md §5): the TP is a double integrator with sample time T that follows the reference
 // with feedback u = u_ref + K (xi - xi_ref) and input noise w ~ N(0, Sigma_w):
 //   Sigma_{k+1} = (A + B K) Sigma_k (A + B K)^T + B Sigma_w B^T.
 // State order xi = [x, v_x, y, v_y]. Pure functions, thread-safe.

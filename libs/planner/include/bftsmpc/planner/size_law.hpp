@@ -1,5 +1,5 @@
 #pragma once
-// Keep-out ellipse sizing of the collision-avoidance chance constraints (MATH.md §5).
+// Keep-out ellipse sizing of the collision-avoidance chance constraints (docs/maths.md §5).
 // Pure functions, thread-safe.
 
 #include <Eigen/Core>

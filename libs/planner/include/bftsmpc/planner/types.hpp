@@ -11,7 +11,7 @@
 
 namespace bftsmpc::planner {
 
-/// Ego vehicle (EV) state xi = [x, v_x, y, v_y] of the double integrator (MATH.md §5).
+/// Ego vehicle (EV) state xi = [x, v_x, y, v_y] of the double integrator (docs/maths.md §5).
 struct EgoState {
   double x_m = 0.0;
   double vx_mps = 0.0;
@@ -22,7 +22,7 @@ struct EgoState {
   static EgoState from_vector(const Eigen::Vector4d& v) { return {v(0), v(1), v(2), v(3)}; }
 };
 
-/// Kind of traffic participant; selects the default prediction noise (MATH.md §5).
+/// Kind of traffic participant; selects the default prediction noise (docs/maths.md §5).
 enum class TpType { vehicle, cyclist, pedestrian };
 const char* to_string(TpType type);
 
@@ -31,7 +31,7 @@ const char* to_string(TpType type);
 ///  - beta: required probability that the EV is collision-free w.r.t. this candidate, in [0, 1].
 ///    Values above PlannerConfig::beta_cap are capped (beta -> 1 makes the problem infeasible).
 ///  - scale: ellipse-matrix factor A' = scale * A of the constraint-tightening (CT) method
-///    (MATH.md §4), > 0 and finite; 1 for every other method. scale < 1 grows the keep-out ellipse.
+///    (docs/maths.md §4), > 0 and finite; 1 for every other method. scale < 1 grows the keep-out ellipse.
 ///  - active: false drops the candidate (e.g. "most likely" method, or CT with mu -> 0).
 struct CandidateRisk {
   double beta = 0.85;
@@ -86,7 +86,7 @@ enum class PlanStatus {
 };
 const char* to_string(PlanStatus status);
 
-/// Initial guesses of the multistart (MATH.md §5: local minima decide the comparison).
+/// Initial guesses of the multistart (docs/maths.md §5: local minima decide the comparison).
 enum class InitialGuess {
   shifted,       ///< previous solution shifted by one step (skipped on the first step / after reset)
   lane_keeping,  ///< track v_ref in the reference lane

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's qualitative outcomes (section IV, MATH.md §6) as checks on run summaries, shared by
+// The paper's qualitative outcomes (section IV, docs/maths.md §6) as checks on run summaries, shared by
 // the end-to-end tests and the robustness sweep of bftsmpc-sim.
 //
 // Highway (scenario name "highway"):

@@ -1,5 +1,5 @@
 #pragma once
-// Closed-loop metrics of MATH.md §6: J_sim (paper eq. 11), collisions by footprint (rectangle)
+// Closed-loop metrics of docs/maths.md §6: J_sim (paper eq. 11), collisions by footprint (rectangle)
 // overlap, steps violating the nominal safety ellipse and its minimum value, minimum distance,
 // mean speed, progress.
 //

@@ -50,7 +50,7 @@ struct Bounds {
   double hi = 0.0;
 };
 
-/// EV state ξ = [x, v_x, y, v_y] (MATH.md §5).
+/// EV state ξ = [x, v_x, y, v_y] (docs/maths.md §5).
 struct EgoState {
   double x_m = 0.0;
   double vx_mps = 0.0;
@@ -114,7 +114,7 @@ struct BehaviourSegment {
 };
 
 /// How every TP tracks the candidate it follows: a_s = −k_v (v_s − v_cand),
-/// a_d = −k_d d − k_dd v_d in the candidate path's Frenet frame (MATH.md §5's K).
+/// a_d = −k_d d − k_dd v_d in the candidate path's Frenet frame (docs/maths.md §5's K).
 struct TpModelSpec {
   double speed_gain_per_s = 0.55;
   double lateral_gain_per_s2 = 0.63;
@@ -180,7 +180,7 @@ struct EvidenceSource {
 
 struct FusionSpec {
   /// Weighted-belief-fusion time update of the previous estimate with the fused evidence
-  /// (MATH.md §2 step 5). Off for scripted profiles, which already are the estimate over time.
+  /// (docs/maths.md §2 step 5). Off for scripted profiles, which already are the estimate over time.
   bool time_update = false;
 };
 

@@ -47,7 +47,7 @@ struct TpObservation {
 /// One piece of evidence about one TP from one source.
 ///  - scripted: the source's opinion (singleton masses in candidate order + uncertainty μ);
 ///  - measurement: the signed lateral offset (m) of the source's noisy position measurement from
-///    each candidate's path — the likelihood input ŷ_j − z of MATH.md §2.
+///    each candidate's path — the likelihood input ŷ_j − z of docs/maths.md §2.
 struct EvidenceSample {
   std::size_t source = 0;
   std::size_t tp = 0;
@@ -76,7 +76,7 @@ EgoState ego_dynamics(const EgoState& s, const Command& u, double step_s);
 
 /// Nominal predictions of every candidate of a TP from its measured state (k = 1..steps), with
 /// anchoring as in CandidateSpec::anchor, the TP model's tracking feedback and the planner's
-/// covariance propagation (MATH.md §5) carried out in each path's Frenet frame and rotated into
+/// covariance propagation (docs/maths.md §5) carried out in each path's Frenet frame and rotated into
 /// the world. `paths[c]` is candidate c's path.
 std::vector<planner::CandidatePrediction> predict_candidates(const TpSpec& tp, const std::vector<Path>& paths,
                                                              const TpModelSpec& model, Vec2 position_m,
