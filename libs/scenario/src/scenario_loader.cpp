@@ -1,8 +1,6 @@
 // Strict YAML loader of the scenario format (docs/scenarios.md). Every key is required, unknown and
 // duplicate keys are errors, and every problem is collected so a user fixes a file in one pass.
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -10,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "bftsmpc/common/yaml_reader.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
 
 namespace bftsmpc::scenario {
@@ -54,192 +53,33 @@ std::string fmt(double v) {
   return os.str();
 }
 
-/// Collects errors while walking the document. Accessors return a default value after recording
-/// an error, so the walk continues and reports everything.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+using yaml::Reader;
 
-  void error(const YAML::Node& at, const std::string& path, const std::string& msg) {
-    int line = at.IsDefined() ? at.Mark().line + 1 : 0;
-    std::ostringstream os;
-    os << file_ << ":" << (line > 0 ? std::to_string(line) : std::string("?")) << ": " << path << ": " << msg;
-    errors_.push_back(os.str());
+/// [x, y] point.
+Vec2 read_point(Reader& r, const YAML::Node& n, const std::string& p) {
+  if (!n.IsSequence() || n.size() != 2) {
+    r.error(n, p, "expected a point [x, y], got " + yaml::describe(n));
+    return {};
   }
-  const std::vector<std::string>& errors() const { return errors_; }
+  double lim = 1e6;
+  return {r.number_node(n[0], p + "[0]", -lim, lim), r.number_node(n[1], p + "[1]", -lim, lim)};
+}
 
-  /// Checks `n` is a map whose keys are exactly `keys` (reports missing, unknown, duplicate).
-  /// keys are required, optional_keys may be absent.
-  bool map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& keys,
-           const std::vector<std::string>& optional_keys = {}) {
-    if (!n.IsMap()) {
-      error(n, path, std::string("expected a map with keys ") + join(keys) + ", got " + kind(n));
-      return false;
-    }
-    std::vector<std::string> valid = keys;
-    valid.insert(valid.end(), optional_keys.begin(), optional_keys.end());
-    std::set<std::string> seen;
-    for (auto it = n.begin(); it != n.end(); ++it) {
-      std::string k = it->first.Scalar();
-      if (!seen.insert(k).second) error(it->first, join_path(path, k), "duplicate key");
-      if (std::find(valid.begin(), valid.end(), k) == valid.end())
-        error(it->first, join_path(path, k), "unknown key (valid keys here: " + join(valid) + ")");
-    }
-    for (const auto& k : keys)
-      if (!seen.count(k)) error(n, join_path(path, k), "missing key");
-    return true;
+/// [lo, hi] interval within [min, max].
+Bounds read_bounds(Reader& r, const YAML::Node& parent, const std::string& path, const std::string& key, double min,
+                   double max) {
+  YAML::Node at;
+  YAML::Node n = Reader::value(parent, key, &at);
+  if (!n.IsDefined()) return {};
+  std::string p = yaml::join_path(path, key);
+  if (!n.IsSequence() || n.size() != 2) {
+    r.error(at, p, "expected an interval [lo, hi], got " + yaml::describe(n));
+    return {};
   }
-
-  double number(const YAML::Node& parent, const std::string& path, const std::string& key, double lo,
-                double hi, bool lo_open = false, bool hi_open = false) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return lo;  // reported as missing by map()
-    return number_node(n, join_path(path, key), lo, hi, lo_open, hi_open);
-  }
-
-  double number_node(const YAML::Node& n, const std::string& p, double lo, double hi, bool lo_open = false,
-                     bool hi_open = false) {
-    double v = 0.0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || n.Tag() == "!") {
-      error(n, p, "expected a number, got " + describe(n));
-      return lo;
-    }
-    if (!std::isfinite(v)) {
-      error(n, p, "value " + n.Scalar() + " is not finite");
-      return lo;
-    }
-    bool below = lo_open ? v <= lo : v < lo;
-    bool above = hi_open ? v >= hi : v > hi;
-    if (below || above) {
-      error(n, p, "value " + fmt(v) + " is out of range " + std::string(lo_open ? "(" : "[") + fmt(lo) + ", " +
-                      fmt(hi) + (hi_open ? ")" : "]"));
-    }
-    return v;
-  }
-
-  int integer(const YAML::Node& parent, const std::string& path, const std::string& key, long lo, long hi) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return static_cast<int>(lo);
-    std::string p = join_path(path, key);
-    long v = 0;
-    if (!n.IsScalar() || !YAML::convert<long>::decode(n, v)) {
-      error(n, p, "expected an integer, got " + describe(n));
-      return static_cast<int>(lo);
-    }
-    if (v < lo || v > hi) error(n, p, "value " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return static_cast<int>(v);
-  }
-
-  std::uint64_t unsigned_integer(const YAML::Node& parent, const std::string& path, const std::string& key) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return 0;
-    unsigned long long v = 0;
-    if (!n.IsScalar() || n.Scalar().empty() || n.Scalar()[0] == '-' ||
-        !YAML::convert<unsigned long long>::decode(n, v)) {
-      error(n, join_path(path, key), "expected a non-negative integer, got " + describe(n));
-      return 0;
-    }
-    return v;
-  }
-
-  bool boolean(const YAML::Node& parent, const std::string& path, const std::string& key) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return false;
-    bool v = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
-      error(n, join_path(path, key), "expected true or false, got " + describe(n));
-      return false;
-    }
-    return v;
-  }
-
-  std::string string(const YAML::Node& parent, const std::string& path, const std::string& key, bool allow_empty = false) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return {};
-    if (!n.IsScalar()) {
-      error(n, join_path(path, key), "expected a string, got " + kind(n));
-      return {};
-    }
-    if (!allow_empty && n.Scalar().empty()) error(n, join_path(path, key), "must not be empty");
-    return n.Scalar();
-  }
-
-  std::string choice(const YAML::Node& parent, const std::string& path, const std::string& key,
-                     const std::vector<std::string>& options) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return options.front();
-    std::string s = string(parent, path, key);
-    if (n.IsScalar() && std::find(options.begin(), options.end(), s) == options.end()) {
-      error(n, join_path(path, key), "unknown value '" + s + "' (valid: " + join(options) + ")");
-      return options.front();
-    }
-    return s;
-  }
-
-  /// A sequence node; calls `each(item, item_path, index)`. `min_size` enforced.
-  void sequence(const YAML::Node& parent, const std::string& path, const std::string& key, std::size_t min_size,
-                std::size_t max_size, const std::function<void(const YAML::Node&, const std::string&, std::size_t)>& each) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return;
-    std::string p = join_path(path, key);
-    if (!n.IsSequence()) {
-      error(n, p, "expected a list, got " + kind(n));
-      return;
-    }
-    if (n.size() < min_size || n.size() > max_size)
-      error(n, p, "list has " + std::to_string(n.size()) + " entries, expected " + std::to_string(min_size) +
-                      (max_size == SIZE_MAX ? " or more" : " to " + std::to_string(max_size)));
-    for (std::size_t i = 0; i < n.size(); ++i) each(n[i], p + "[" + std::to_string(i) + "]", i);
-  }
-
-  /// [x, y] point.
-  Vec2 point(const YAML::Node& n, const std::string& p) {
-    if (!n.IsSequence() || n.size() != 2) {
-      error(n, p, "expected a point [x, y], got " + describe(n));
-      return {};
-    }
-    double lim = 1e6;
-    return {number_node(n[0], p + "[0]", -lim, lim), number_node(n[1], p + "[1]", -lim, lim)};
-  }
-
-  /// [lo, hi] interval within [min, max].
-  Bounds bounds(const YAML::Node& parent, const std::string& path, const std::string& key, double min, double max) {
-    YAML::Node n = parent[key];
-    if (!n.IsDefined()) return {};
-    std::string p = join_path(path, key);
-    if (!n.IsSequence() || n.size() != 2) {
-      error(n, p, "expected an interval [lo, hi], got " + describe(n));
-      return {};
-    }
-    Bounds b{number_node(n[0], p + "[0]", min, max), number_node(n[1], p + "[1]", min, max)};
-    if (b.lo > b.hi) error(n, p, "interval [" + fmt(b.lo) + ", " + fmt(b.hi) + "] has lo > hi");
-    return b;
-  }
-
-  static std::string join_path(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
- private:
-  static std::string join(const std::vector<std::string>& keys) {
-    std::string s;
-    for (std::size_t i = 0; i < keys.size(); ++i) s += (i ? ", " : "") + keys[i];
-    return s;
-  }
-  static std::string kind(const YAML::Node& n) {
-    switch (n.Type()) {
-      case YAML::NodeType::Map: return "a map";
-      case YAML::NodeType::Sequence: return "a list";
-      case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-      case YAML::NodeType::Null: return "nothing (null)";
-      default: return "an undefined value";
-    }
-  }
-  static std::string describe(const YAML::Node& n) { return kind(n); }
-
-  std::string file_;
-  std::vector<std::string> errors_;
-};
+  Bounds b{r.number_node(n[0], p + "[0]", min, max), r.number_node(n[1], p + "[1]", min, max)};
+  if (b.lo > b.hi) r.error(n, p, "interval [" + fmt(b.lo) + ", " + fmt(b.hi) + "] has lo > hi");
+  return b;
+}
 
 constexpr double kBig = 1e6;
 
@@ -256,33 +96,26 @@ EgoState read_ego_state(Reader& r, const YAML::Node& n, const std::string& p) {
 std::vector<Vec2> read_path(Reader& r, const YAML::Node& parent, const std::string& p, const std::string& key) {
   std::vector<Vec2> pts;
   r.sequence(parent, p, key, 2, 10000, [&](const YAML::Node& item, const std::string& ip, std::size_t) {
-    pts.push_back(r.point(item, ip));
+    pts.push_back(read_point(r, item, ip));
   });
   for (std::size_t i = 1; i < pts.size(); ++i)
     if (norm(pts[i] - pts[i - 1]) <= 1e-6)
-      r.error(parent[key][i], Reader::join_path(p, key) + "[" + std::to_string(i) + "]",
+      r.error(parent[key][i], yaml::join_path(p, key) + "[" + std::to_string(i) + "]",
               "point repeats the previous one (consecutive path points must differ)");
   return pts;
 }
 
 }  // namespace
 
-Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string& file_name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    return make_error(file_name + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
+namespace {
+
+Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_name) {
   Reader r(file_name);
   Scenario sc;
   sc.source_file = file_name;
   if (!r.map(root, "", {"name", "description", "seed", "simulation", "road", "ego", "tp_model", "observation",
-                        "traffic_participants", "evidence", "method", "planner"})) {
-    std::string all;
-    for (const auto& e : r.errors()) all += (all.empty() ? "" : "\n") + e;
-    return make_error(all);
-  }
+                        "traffic_participants", "evidence", "method", "planner"}))
+    return r.status().error();
   sc.name = r.string(root, "", "name");
   sc.description = r.string(root, "", "description", true);
   sc.seed = r.unsigned_integer(root, "", "seed");
@@ -327,11 +160,11 @@ Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string&
       else r.error(n["reference_lane"], "ego.reference_lane", "unknown lane '" + lane + "' (not in road.lanes)");
     }
     if (auto l = n["limits"]; l.IsDefined() && r.map(l, "ego.limits", {"y_m", "vx_mps", "vy_mps", "ax_mps2", "ay_mps2"})) {
-      e.limits.y_m = r.bounds(l, "ego.limits", "y_m", -kBig, kBig);
-      e.limits.vx_mps = r.bounds(l, "ego.limits", "vx_mps", -100, 100);
-      e.limits.vy_mps = r.bounds(l, "ego.limits", "vy_mps", -100, 100);
-      e.limits.ax_mps2 = r.bounds(l, "ego.limits", "ax_mps2", -50, 50);
-      e.limits.ay_mps2 = r.bounds(l, "ego.limits", "ay_mps2", -50, 50);
+      e.limits.y_m = read_bounds(r, l, "ego.limits", "y_m", -kBig, kBig);
+      e.limits.vx_mps = read_bounds(r, l, "ego.limits", "vx_mps", -100, 100);
+      e.limits.vy_mps = read_bounds(r, l, "ego.limits", "vy_mps", -100, 100);
+      e.limits.ax_mps2 = read_bounds(r, l, "ego.limits", "ax_mps2", -50, 50);
+      e.limits.ay_mps2 = read_bounds(r, l, "ego.limits", "ay_mps2", -50, 50);
       auto inside = [&](double v, const Bounds& b, const char* key, const char* what) {
         if (v < b.lo - 1e-9 || v > b.hi + 1e-9)
           r.error(n["initial_state"], std::string("ego.initial_state.") + key,
@@ -550,20 +383,22 @@ Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string&
     }
   }
 
-  if (!r.errors().empty()) {
-    std::string all;
-    for (const auto& e : r.errors()) all += (all.empty() ? "" : "\n") + e;
-    return make_error(all);
-  }
+  if (!r.ok()) return r.status().error();
   return sc;
 }
 
+}  // namespace
+
+Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string& file_name) {
+  auto root = yaml::parse(yaml_text, file_name);
+  if (!root) return root.error();
+  return read_scenario(root.value(), file_name);
+}
+
 Result<Scenario> load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return make_error(path + ": cannot open scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path);
+  auto root = yaml::load_file(path, "scenario file");
+  if (!root) return root.error();
+  return read_scenario(root.value(), path);
 }
 
 }  // namespace bftsmpc::scenario

@@ -1,6 +1,7 @@
 #pragma once
-// Strict YAML config loading for the services (house style: unknown and missing keys rejected,
-// out-of-range values named, ALL problems reported at once as "FILE:LINE: key.path: message").
+// Strict YAML config loading for the services (house style: unknown, duplicate and missing keys
+// rejected, wrong types and out-of-range values named, ALL problems reported at once as
+// "FILE:LINE: key.path: message"), through the one reader of libs/common.
 //
 // Usage:
 //   auto doc = load_yaml_file(path);                 // Result<YAML::Node>: unreadable / malformed
@@ -18,53 +19,17 @@
 #include <yaml-cpp/yaml.h>
 
 #include "bftsmpc/common/result.hpp"
+#include "bftsmpc/common/yaml_reader.hpp"
 
 namespace bftsmpc::service {
 
-/// Reads a YAML file. Errors: unreadable file, malformed YAML (with the parser's line), a
-/// top-level value that is not a mapping.
+/// Reads a YAML file (bftsmpc::yaml::load_file). Errors: unreadable file, malformed YAML (with the
+/// parser's line), a top-level value that is not a map.
 Result<YAML::Node> load_yaml_file(const std::string& path);
 
-/// Collects errors while reading keys of nested mappings; every key read is remembered so that
-/// finish() can report the keys nobody asked for.
-class ConfigReader {
- public:
-  ConfigReader(std::string file_name, YAML::Node root);
-
-  /// Descends into the mapping `key` of the current mapping (an error if missing or not a
-  /// mapping; the reader then stays at a dummy node so that later reads only add errors).
-  void push(const std::string& key);
-  void pop();
-
-  /// Required number in [lo, hi].
-  double number(const std::string& key, double lo, double hi);
-  /// Required integer in [lo, hi].
-  int64_t integer(const std::string& key, int64_t lo, int64_t hi);
-  bool boolean(const std::string& key);
-  /// Required string; if `choices` is non-empty it must be one of them.
-  std::string string(const std::string& key, const std::vector<std::string>& choices = {});
-
-  /// Adds an error at the current mapping (e.g. a cross-key check).
-  void error(const std::string& key, const std::string& message);
-
-  /// Reports unknown keys (every mapping that was pushed) and all errors collected.
-  Status finish();
-
- private:
-  struct Frame {
-    YAML::Node node;
-    std::string path;
-    std::vector<std::string> used;
-    bool valid = true;
-  };
-  YAML::Node child(const std::string& key);
-  std::string where(const YAML::Node& n, const std::string& key) const;
-  void check_unknown(const Frame& f);
-
-  std::string file_;
-  std::vector<Frame> stack_;
-  std::vector<std::string> errors_;
-};
+/// The project's strict reader over nested maps (bftsmpc/common/yaml_reader.hpp: its rules and
+/// every message are documented there, shared with the scenario loader and the planner settings).
+using ConfigReader = yaml::KeyReader;
 
 /// The block every service config has under `service:`.
 struct CommonConfig {
