@@ -42,12 +42,27 @@ TEST(ServiceConfig, ReportsEveryProblemAtOnceWithFileLineAndKey) {
   auto st = read(bad);
   ASSERT_FALSE(st.ok());
   const std::string& m = st.error().message;
-  EXPECT_NE(m.find("cfg.yaml:2: service.domain_id: 300 outside [0, 101]"), std::string::npos) << m;
-  EXPECT_NE(m.find("cfg.yaml:3: service.transport: 'zenoh' is not one of: fastdds, cyclonedds"), std::string::npos) << m;
+  EXPECT_NE(m.find("cfg.yaml:2: service.domain_id: value 300 is out of range [0, 101]"), std::string::npos) << m;
+  EXPECT_NE(m.find("cfg.yaml:3: service.transport: unknown value 'zenoh' (valid: fastdds, cyclonedds)"), std::string::npos)
+      << m;
   EXPECT_NE(m.find("service.log_level: expected a string"), std::string::npos) << m;
   EXPECT_NE(m.find("service.heartbeat_period_s: missing key"), std::string::npos) << m;
   EXPECT_NE(m.find("cfg.yaml:5: service.colour: unknown key"), std::string::npos) << m;
   EXPECT_NE(m.find("extra.rate_hz: expected a number, got 'fast'"), std::string::npos) << m;
+}
+
+// The rules of the one strict reader (libs/common yaml_reader.hpp), as the services see them.
+TEST(ServiceConfig, DuplicateKeysAndEmptyValuesAreErrors) {
+  const std::string bad =
+      "service:\n  domain_id: 3\n  transport: cyclonedds\n  log_level:\n  heartbeat_period_s: 0.5\n"
+      "  domain_id: 4\nextra:\n  rate_hz: ~\n";
+  auto st = read(bad);
+  ASSERT_FALSE(st.ok());
+  const std::string& m = st.error().message;
+  EXPECT_NE(m.find("cfg.yaml:6: service.domain_id: duplicate key"), std::string::npos) << m;
+  EXPECT_NE(m.find("cfg.yaml:4: service.log_level: expected a string, got nothing (null)"), std::string::npos) << m;
+  EXPECT_NE(m.find("cfg.yaml:8: extra.rate_hz: expected a number, got nothing (null)"), std::string::npos) << m;
+  EXPECT_EQ(m.find("missing key"), std::string::npos) << m;
 }
 
 TEST(ServiceConfig, MalformedYamlAndMissingFileAreErrors) {

@@ -24,6 +24,9 @@ std::string join(const std::vector<std::string>& items) {
   return s;
 }
 
+// Note: YAML::Node's operator= writes through to the node it refers to (it would edit the document);
+// this file rebinds handles with Node::reset() only.
+
 // yaml-cpp tags a quoted scalar "!" (non-specific tag): such a value is a string, whatever it spells.
 bool quoted(const YAML::Node& n) { return n.Tag() == "!"; }
 
@@ -87,7 +90,7 @@ YAML::Node Reader::value(const YAML::Node& parent, const std::string& key, YAML:
   if (!parent.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
   for (auto it = parent.begin(); it != parent.end(); ++it) {
     if (it->first.IsScalar() && it->first.Scalar() == key) {
-      if (at) *at = it->second.IsNull() ? it->first : it->second;
+      if (at) at->reset(it->second.IsNull() ? it->first : it->second);
       return it->second;  // the first of duplicates (map() reports the others)
     }
   }
@@ -325,8 +328,7 @@ void KeyReader::push(const std::string& key) {
   if (n.IsDefined()) {
     if (n.IsNull()) {
       YAML::Node at;
-      for (auto it = stack_.back().node.begin(); it != stack_.back().node.end(); ++it)
-        if (it->first.IsScalar() && it->first.Scalar() == key) at = it->first;
+      Reader::value(stack_.back().node, key, &at);
       reader_.error(at, p, "expected a map, got " + describe(n));
     } else {
       valid = reader_.map_no_key_check(n, p);
@@ -366,9 +368,13 @@ Status KeyReader::finish() {
 }
 
 void KeyReader::error(const std::string& key, const std::string& message) {
-  YAML::Node at = stack_.back().node;
+  YAML::Node at;
   for (auto it = stack_.back().node.begin(); it != stack_.back().node.end(); ++it)
-    if (it->first.IsScalar() && it->first.Scalar() == key) at = it->first;
+    if (it->first.IsScalar() && it->first.Scalar() == key) {
+      at.reset(it->first);
+      break;
+    }
+  if (!at.IsDefined() || at.IsNull()) at.reset(stack_.back().node);
   reader_.error(at, path(key), message);
 }
 
