@@ -17,6 +17,7 @@ target_link_options(bftsmpc_kkt_ldlt PRIVATE -Wl,--no-undefined)
 # SMPC planner core: DDS-free. Ipopt is a PRIVATE dependency (the adapter lives in src/).
 bftsmpc_core_library(bftsmpc_planner
   src/config.cpp
+  src/config_yaml.cpp
   src/size_law.cpp
   src/prediction.cpp
   src/ocp.cpp
@@ -36,6 +37,13 @@ target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # variable), so that every closed-loop test runs with both; the plain run uses the config default.
 gtest_discover_tests(test_planner TEST_PREFIX "mumps." DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=mumps")
+
+# Planner settings from YAML: every PlannerConfig field, the shipped example, the messages.
+bftsmpc_gtest(test_planner_config_yaml
+  SOURCES tests/test_config_yaml.cpp
+  LIBS bftsmpc_planner)
+target_compile_definitions(test_planner_config_yaml PRIVATE
+  BFTSMPC_PLANNER_SETTINGS_EXAMPLE="${CMAKE_SOURCE_DIR}/deploy/config/planner_settings.example.yaml")
 
 # Degraded-step safety (collision constraints cannot all be met), public API only.
 bftsmpc_gtest(test_planner_degraded

@@ -147,6 +147,10 @@ class KeyReader {
   YAML::Node take(const std::string& key);
   /// "a.b.key" for `key` in the current map.
   std::string path(const std::string& key) const;
+  /// "a.b", the path of the current map ("" at the root).
+  const std::string& path() const { return stack_.back().path; }
+  /// False after a failed push() (or a root that is not a map): the current map is a placeholder.
+  bool at_map() const { return stack_.back().valid; }
   /// The current map (an empty map after a failed push()).
   const YAML::Node& node() const { return stack_.back().node; }
   /// The underlying error sink (shared with the node-level checks).
