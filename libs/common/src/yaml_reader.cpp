@@ -59,11 +59,16 @@ std::string join_path(const std::string& path, const std::string& key) {
 
 std::string describe(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Map: return "a map";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Scalar: return quoted(n) ? "the quoted string \"" + n.Scalar() + "\"" : "'" + n.Scalar() + "'";
-    case YAML::NodeType::Null: return "nothing (null)";
-    default: return "an undefined value";
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Scalar:
+      return quoted(n) ? "the quoted string \"" + n.Scalar() + "\"" : "'" + n.Scalar() + "'";
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    default:
+      return "an undefined value";
   }
 }
 
@@ -166,7 +171,8 @@ double Reader::number_node(const YAML::Node& n, const std::string& p, double lo,
   }
   const bool below = lo_open ? v <= lo : v < lo;
   const bool above = hi_open ? v >= hi : v > hi;
-  if (below || above) error(n, p, "value " + fmt(v) + " is out of range " + range_text(lo, hi, lo_open, hi_open));
+  if (below || above)
+    error(n, p, "value " + fmt(v) + " is out of range " + range_text(lo, hi, lo_open, hi_open));
   return v;
 }
 
@@ -182,18 +188,22 @@ std::int64_t Reader::integer(const YAML::Node& parent, const std::string& path, 
   return integer_node(n, join_path(path, key), lo, hi);
 }
 
-std::int64_t Reader::integer_node(const YAML::Node& n, const std::string& p, std::int64_t lo, std::int64_t hi) {
+std::int64_t Reader::integer_node(const YAML::Node& n, const std::string& p, std::int64_t lo,
+                                  std::int64_t hi) {
   long long v = 0;
   if (!n.IsScalar() || quoted(n) || !YAML::convert<long long>::decode(n, v)) {
     error(n, p, "expected an integer, got " + describe(n));
     return lo;
   }
   if (v < lo || v > hi)
-    error(n, p, "value " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    error(n, p,
+          "value " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " +
+              std::to_string(hi) + "]");
   return v;
 }
 
-std::uint64_t Reader::unsigned_integer(const YAML::Node& parent, const std::string& path, const std::string& key) {
+std::uint64_t Reader::unsigned_integer(const YAML::Node& parent, const std::string& path,
+                                       const std::string& key) {
   YAML::Node at;
   YAML::Node n = value(parent, key, &at);
   if (!n.IsDefined()) return 0;
@@ -259,7 +269,8 @@ std::string Reader::choice(const YAML::Node& parent, const std::string& path, co
   return choice_node(n, join_path(path, key), options);
 }
 
-std::string Reader::choice_node(const YAML::Node& n, const std::string& p, const std::vector<std::string>& options) {
+std::string Reader::choice_node(const YAML::Node& n, const std::string& p,
+                                const std::vector<std::string>& options) {
   if (!n.IsScalar()) {
     error(n, p, "expected a string, got " + describe(n));
     return options.front();
@@ -272,8 +283,8 @@ std::string Reader::choice_node(const YAML::Node& n, const std::string& p, const
   return s;
 }
 
-void Reader::sequence(const YAML::Node& parent, const std::string& path, const std::string& key, std::size_t min_size,
-                      std::size_t max_size, const ItemFn& each) {
+void Reader::sequence(const YAML::Node& parent, const std::string& path, const std::string& key,
+                      std::size_t min_size, std::size_t max_size, const ItemFn& each) {
   YAML::Node at;
   YAML::Node n = value(parent, key, &at);
   if (!n.IsDefined()) return;
@@ -284,16 +295,18 @@ void Reader::sequence(const YAML::Node& parent, const std::string& path, const s
   sequence_node(n, join_path(path, key), min_size, max_size, each);
 }
 
-void Reader::sequence_node(const YAML::Node& n, const std::string& p, std::size_t min_size, std::size_t max_size,
-                           const ItemFn& each) {
+void Reader::sequence_node(const YAML::Node& n, const std::string& p, std::size_t min_size,
+                           std::size_t max_size, const ItemFn& each) {
   if (!n.IsSequence()) {
     error(n, p, "expected a list, got " + describe(n));
     return;
   }
   if (n.size() < min_size || n.size() > max_size) {
     std::string expected = std::to_string(min_size);
-    if (max_size == SIZE_MAX) expected += " or more";
-    else if (max_size != min_size) expected += " to " + std::to_string(max_size);
+    if (max_size == SIZE_MAX)
+      expected += " or more";
+    else if (max_size != min_size)
+      expected += " to " + std::to_string(max_size);
     error(n, p, "list has " + std::to_string(n.size()) + " entries, expected " + expected);
   }
   for (std::size_t i = 0; i < n.size(); ++i) each(n[i], p + "[" + std::to_string(i) + "]", i);
@@ -405,7 +418,8 @@ std::optional<double> KeyReader::optional_number(const std::string& key, double 
   return reader_.number(node(), stack_.back().path, key, lo, hi, lo_open, hi_open);
 }
 
-std::optional<std::int64_t> KeyReader::optional_integer(const std::string& key, std::int64_t lo, std::int64_t hi) {
+std::optional<std::int64_t> KeyReader::optional_integer(const std::string& key, std::int64_t lo,
+                                                        std::int64_t hi) {
   if (!child(key, false).IsDefined()) return std::nullopt;
   return reader_.integer(node(), stack_.back().path, key, lo, hi);
 }
@@ -415,7 +429,8 @@ std::optional<bool> KeyReader::optional_boolean(const std::string& key) {
   return reader_.boolean(node(), stack_.back().path, key);
 }
 
-std::optional<std::string> KeyReader::optional_string(const std::string& key, const std::vector<std::string>& choices) {
+std::optional<std::string> KeyReader::optional_string(const std::string& key,
+                                                      const std::vector<std::string>& choices) {
   if (!child(key, false).IsDefined()) return std::nullopt;
   if (choices.empty()) return reader_.string(node(), stack_.back().path, key);
   return reader_.choice(node(), stack_.back().path, key, choices);

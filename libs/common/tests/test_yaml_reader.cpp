@@ -111,8 +111,8 @@ TEST(YamlReader, NumbersRangesAndTypes) {
 }
 
 TEST(YamlReader, IntegersBooleansStringsChoices) {
-  YAML::Node n = doc(
-      "i: 7\nj: 1.5\nk: 300\nu: -1\nb: yes\nc: maybe\ns: ''\nt: {x: 1}\nch: green\ncq: blue\n");
+  YAML::Node n =
+      doc("i: 7\nj: 1.5\nk: 300\nu: -1\nb: yes\nc: maybe\ns: ''\nt: {x: 1}\nch: green\ncq: blue\n");
   Reader r("t.yaml");
   EXPECT_EQ(r.integer(n, "", "i", 0, 10), 7);
   r.integer(n, "", "j", 0, 10);
@@ -189,13 +189,13 @@ TEST(KeyReader, ReadsNestedMapsWithFullPaths) {
 
 TEST(KeyReader, ReportsEveryProblemAtOnceInWalkOrder) {
   const std::string text =
-      "svc:\n"                // 1
-      "  rate_hz: 300\n"      // 2  out of range
-      "  mode: fast\n"        // 3  not a choice
-      "  name:\n"             // 4  null
-      "  rate_hz: 5\n"        // 5  duplicate
-      "  colour: red\n"       // 6  unknown
-      "other: 1\n";           // 7  unknown at the root
+      "svc:\n"            // 1
+      "  rate_hz: 300\n"  // 2  out of range
+      "  mode: fast\n"    // 3  not a choice
+      "  name:\n"         // 4  null
+      "  rate_hz: 5\n"    // 5  duplicate
+      "  colour: red\n"   // 6  unknown
+      "other: 1\n";       // 7  unknown at the root
   KeyReader r("t.yaml", doc(text));
   r.push("svc");
   r.number("rate_hz", 1, 100);
@@ -203,7 +203,7 @@ TEST(KeyReader, ReportsEveryProblemAtOnceInWalkOrder) {
   r.string("name");
   r.boolean("enabled");  // missing
   r.pop();
-  r.push("absent");      // missing map: no further errors from its keys
+  r.push("absent");  // missing map: no further errors from its keys
   r.number("x", 0, 1);
   r.pop();
   auto st = r.finish();
@@ -230,7 +230,7 @@ TEST(KeyReader, PushOfANonMapAndOptionalKeys) {
   EXPECT_FALSE(r.push_optional("none"));
   ASSERT_TRUE(r.push_optional("opt"));
   EXPECT_EQ(r.optional_integer("k", 0, 5), 2);
-  EXPECT_EQ(r.optional_integer("j", 0, 5), std::nullopt);     // absent: fine
+  EXPECT_EQ(r.optional_integer("j", 0, 5), std::nullopt);  // absent: fine
   EXPECT_EQ(r.optional_number("z", 0, 5), std::nullopt);
   EXPECT_EQ(r.optional_boolean("z2"), std::nullopt);
   EXPECT_EQ(r.optional_string("q", {"x", "y"}), "x");
@@ -260,9 +260,10 @@ TEST(KeyReader, OptionalKeysAreStillCheckedAndKnown) {
 TEST(KeyReader, TakeAndNodeLevelChecksShareOneErrorList) {
   KeyReader r("t.yaml", doc("list: [1, 2, 30]\ncross: 1\n"));
   YAML::Node list = r.take("list");
-  r.reader().sequence_node(list, r.path("list"), 3, 3, [&](const YAML::Node& item, const std::string& p, std::size_t) {
-    r.reader().number_node(item, p, 0, 10);
-  });
+  r.reader().sequence_node(list, r.path("list"), 3, 3,
+                           [&](const YAML::Node& item, const std::string& p, std::size_t) {
+                             r.reader().number_node(item, p, 0, 10);
+                           });
   r.number("cross", 0, 5);
   r.error("cross", "must be larger than list[0]");
   auto e = lines(r.finish());

@@ -35,7 +35,8 @@ constexpr std::array kFormulations = {Formulation::single_shooting, Formulation:
                                       Formulation::automatic};
 constexpr std::array kMultistarts = {MultistartMode::ipopt_every_guess, MultistartMode::probe_then_ipopt};
 constexpr std::array kDegradedChoices = {DegradedChoice::soft_optimum, DegradedChoice::collision_outcome};
-constexpr std::array kLinearSolvers = {LinearSolver::mumps, LinearSolver::eigen_ldlt, LinearSolver::automatic};
+constexpr std::array kLinearSolvers = {LinearSolver::mumps, LinearSolver::eigen_ldlt,
+                                       LinearSolver::automatic};
 constexpr std::array kGuesses = {InitialGuess::shifted, InitialGuess::lane_keeping, InitialGuess::braking,
                                  InitialGuess::swing_left, InitialGuess::swing_right};
 
@@ -59,26 +60,30 @@ class Settings {
   template <std::size_t N>
   void numbers(const char* key, std::array<double, N>& field) {
     if (!r_.take(key).IsDefined()) return;
-    r_.reader().sequence(r_.node(), r_.path(), key, N, N, [&](const YAML::Node& item, const std::string& p, std::size_t i) {
-      const double v = r_.reader().number_node(item, p, -kMax, kMax);
-      if (i < N) field[i] = v;
-    });
+    r_.reader().sequence(r_.node(), r_.path(), key, N, N,
+                         [&](const YAML::Node& item, const std::string& p, std::size_t i) {
+                           const double v = r_.reader().number_node(item, p, -kMax, kMax);
+                           if (i < N) field[i] = v;
+                         });
   }
   void numbers(const char* key, std::vector<double>& field) {
     if (!r_.take(key).IsDefined()) return;
     std::vector<double> values;
-    r_.reader().sequence(r_.node(), r_.path(), key, 0, SIZE_MAX, [&](const YAML::Node& item, const std::string& p, std::size_t) {
-      values.push_back(r_.reader().number_node(item, p, -kMax, kMax));
-    });
+    r_.reader().sequence(r_.node(), r_.path(), key, 0, SIZE_MAX,
+                         [&](const YAML::Node& item, const std::string& p, std::size_t) {
+                           values.push_back(r_.reader().number_node(item, p, -kMax, kMax));
+                         });
     field = values;
   }
   void guesses(const char* key, std::vector<InitialGuess>& field) {
     if (!r_.take(key).IsDefined()) return;
     std::vector<InitialGuess> values;
     const auto valid = names(kGuesses);
-    r_.reader().sequence(r_.node(), r_.path(), key, 1, SIZE_MAX, [&](const YAML::Node& item, const std::string& p, std::size_t) {
-      values.push_back(from_name(kGuesses, r_.reader().choice_node(item, p, valid), kGuesses.front()));
-    });
+    r_.reader().sequence(
+        r_.node(), r_.path(), key, 1, SIZE_MAX,
+        [&](const YAML::Node& item, const std::string& p, std::size_t) {
+          values.push_back(from_name(kGuesses, r_.reader().choice_node(item, p, valid), kGuesses.front()));
+        });
     field = values;
   }
 
@@ -116,11 +121,13 @@ void report_validation(yaml::KeyReader& r, const std::string& message) {
     }
     YAML::Node at;
     YAML::Node n = yaml::Reader::value(r.node(), field, &at);
-    if (n.IsDefined() && index >= 0 && n.IsSequence() && static_cast<std::size_t>(index) < n.size()) at.reset(n[index]);
+    if (n.IsDefined() && index >= 0 && n.IsSequence() && static_cast<std::size_t>(index) < n.size())
+      at.reset(n[index]);
     if (n.IsDefined())
       r.reader().error(at, yaml::join_path(r.path(), key), "value " + value + " " + requirement);
     else
-      r.reader().error(r.node(), yaml::join_path(r.path(), key), "value " + value + " (default) " + requirement);
+      r.reader().error(r.node(), yaml::join_path(r.path(), key),
+                       "value " + value + " (default) " + requirement);
   }
 }
 
@@ -191,7 +198,8 @@ Result<PlannerConfig> result_since(const yaml::Reader& r, std::size_t errors_bef
   return make_error(all);
 }
 
-Result<PlannerConfig> read_root(const YAML::Node& root, const std::string& file_name, const PlannerConfig& defaults) {
+Result<PlannerConfig> read_root(const YAML::Node& root, const std::string& file_name,
+                                const PlannerConfig& defaults) {
   yaml::KeyReader r(file_name, root);
   PlannerConfig c = defaults;
   if (r.at_map()) read_settings(r, c);
@@ -201,7 +209,8 @@ Result<PlannerConfig> read_root(const YAML::Node& root, const std::string& file_
 
 }  // namespace
 
-Result<PlannerConfig> read_planner_config(yaml::KeyReader& r, const std::string& key, const PlannerConfig& defaults) {
+Result<PlannerConfig> read_planner_config(yaml::KeyReader& r, const std::string& key,
+                                          const PlannerConfig& defaults) {
   const std::size_t errors_before = r.reader().errors().size();
   PlannerConfig c = defaults;
   r.push(key);

@@ -36,22 +36,64 @@ constexpr std::size_t aggregate_field_count() {
 }
 
 // Every field of PlannerConfig, in the header's order.
-#define BFTSMPC_PLANNER_CONFIG_FIELDS(X)                                                                  \
-  X(sample_time_s) X(horizon_steps) X(q_diag) X(p_diag) X(r_diag) X(s_diag) X(v_ref_mps) X(lane_centre_y_m) \
-  X(lane_centres_m) X(y_min_m) X(y_max_m) X(vx_min_mps) X(vx_max_mps) X(vy_min_mps) X(vy_max_mps)           \
-  X(ax_min_mps2) X(ax_max_mps2) X(ay_min_mps2) X(ay_max_mps2) X(ev_length_m) X(ev_width_m) X(size_law)      \
-  X(footprint_enclosing_factor) X(beta_cap) X(beta_min_linearized) X(slack_penalty) X(violation_tolerance)  \
-  X(prune_unreachable) X(degraded_choice) X(contact_margin_m) X(contact_sigma) X(contact_horizon_s)         \
-  X(contact_substeps) X(contact_speed_tie_mps) X(initial_guesses) X(braking_guess_ax_mps2)                  \
-  X(guess_screening_factor) X(multistart) X(probe_polish_count) X(probe_improvement) X(probe_polish_mu_init) \
-  X(formulation) X(linear_solver) X(max_iterations) X(max_cpu_time_s) X(step_time_budget_s) X(tolerance)
+// clang-format off
+#define BFTSMPC_PLANNER_CONFIG_FIELDS(X) \
+  X(sample_time_s) \
+  X(horizon_steps) \
+  X(q_diag) \
+  X(p_diag) \
+  X(r_diag) \
+  X(s_diag) \
+  X(v_ref_mps) \
+  X(lane_centre_y_m) \
+  X(lane_centres_m) \
+  X(y_min_m) \
+  X(y_max_m) \
+  X(vx_min_mps) \
+  X(vx_max_mps) \
+  X(vy_min_mps) \
+  X(vy_max_mps) \
+  X(ax_min_mps2) \
+  X(ax_max_mps2) \
+  X(ay_min_mps2) \
+  X(ay_max_mps2) \
+  X(ev_length_m) \
+  X(ev_width_m) \
+  X(size_law) \
+  X(footprint_enclosing_factor) \
+  X(beta_cap) \
+  X(beta_min_linearized) \
+  X(slack_penalty) \
+  X(violation_tolerance) \
+  X(prune_unreachable) \
+  X(degraded_choice) \
+  X(contact_margin_m) \
+  X(contact_sigma) \
+  X(contact_horizon_s) \
+  X(contact_substeps) \
+  X(contact_speed_tie_mps) \
+  X(initial_guesses) \
+  X(braking_guess_ax_mps2) \
+  X(guess_screening_factor) \
+  X(multistart) \
+  X(probe_polish_count) \
+  X(probe_improvement) \
+  X(probe_polish_mu_init) \
+  X(formulation) \
+  X(linear_solver) \
+  X(max_iterations) \
+  X(max_cpu_time_s) \
+  X(step_time_budget_s) \
+  X(tolerance)
+// clang-format on
 
 #define BFTSMPC_COUNT_ONE(field) +1
 constexpr std::size_t kFieldCount = 0 BFTSMPC_PLANNER_CONFIG_FIELDS(BFTSMPC_COUNT_ONE);
-static_assert(aggregate_field_count<PlannerConfig>() == kFieldCount,
-              "PlannerConfig gained or lost a field: extend read_planner_config() (libs/planner/src/config_yaml.cpp), "
-              "BFTSMPC_PLANNER_CONFIG_FIELDS and kAllDifferent in this test, "
-              "deploy/config/planner_settings.example.yaml and docs/planner.md (\"Settings file\")");
+static_assert(
+    aggregate_field_count<PlannerConfig>() == kFieldCount,
+    "PlannerConfig gained or lost a field: extend read_planner_config() (libs/planner/src/config_yaml.cpp), "
+    "BFTSMPC_PLANNER_CONFIG_FIELDS, kAllDifferentYaml and all_different() in this test, "
+    "deploy/config/planner_settings.example.yaml and docs/planner.md (\"Settings file\")");
 
 std::string names_of(const std::vector<InitialGuess>& v) {
   std::string s;
@@ -180,7 +222,9 @@ std::string error_of(const std::string& text, const PlannerConfig& defaults = {}
   return r.ok() ? std::string() : r.error().message;
 }
 
-std::size_t count_lines(const std::string& m) { return m.empty() ? 0 : std::count(m.begin(), m.end(), '\n') + 1; }
+std::size_t count_lines(const std::string& m) {
+  return m.empty() ? 0 : std::count(m.begin(), m.end(), '\n') + 1;
+}
 
 }  // namespace
 
@@ -223,37 +267,41 @@ TEST(PlannerConfigYaml, InfinityOnlyForTheScreeningFactor) {
   auto r = parse_planner_config("guess_screening_factor: .inf\n", "s.yaml", all_different());
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->guess_screening_factor, std::numeric_limits<double>::infinity());
-  EXPECT_NE(error_of("tolerance: .inf\n").find("s.yaml:1: tolerance: value .inf is not finite"), std::string::npos);
-  EXPECT_NE(error_of("guess_screening_factor: .nan\n").find("s.yaml:1: guess_screening_factor: value .nan is not finite"),
+  EXPECT_NE(error_of("tolerance: .inf\n").find("s.yaml:1: tolerance: value .inf is not finite"),
+            std::string::npos);
+  EXPECT_NE(error_of("guess_screening_factor: .nan\n")
+                .find("s.yaml:1: guess_screening_factor: value .nan is not finite"),
             std::string::npos);
 }
 
 TEST(PlannerConfigYaml, UnknownDuplicateWrongTypeAndNullAllAtOnce) {
   const std::string m = error_of(
-      "horizon_step: 10\n"            // 1 unknown (typo)
-      "beta_cap: 0.9\n"               // 2
-      "beta_cap: 0.8\n"               // 3 duplicate
-      "max_iterations: 1.5\n"         // 4 not an integer
-      "tolerance:\n"                  // 5 null
-      "prune_unreachable: maybe\n"    // 6 not a boolean
-      "size_law: box\n"               // 7 unknown name
-      "q_diag: [1, 2, 3]\n"           // 8 wrong length
-      "r_diag: [0.1, x]\n"            // 9 wrong entry
+      "horizon_step: 10\n"                    // 1 unknown (typo)
+      "beta_cap: 0.9\n"                       // 2
+      "beta_cap: 0.8\n"                       // 3 duplicate
+      "max_iterations: 1.5\n"                 // 4 not an integer
+      "tolerance:\n"                          // 5 null
+      "prune_unreachable: maybe\n"            // 6 not a boolean
+      "size_law: box\n"                       // 7 unknown name
+      "q_diag: [1, 2, 3]\n"                   // 8 wrong length
+      "r_diag: [0.1, x]\n"                    // 9 wrong entry
       "initial_guesses: [braking, u_turn]\n"  // 10 unknown guess
-      "lane_centres_m: 3.5\n"         // 11 not a list
-      "linear_solver: \"mumps\"\n");  // 12 a quoted string is fine for a name
+      "lane_centres_m: 3.5\n"                 // 11 not a list
+      "linear_solver: \"mumps\"\n");          // 12 a quoted string is fine for a name
   EXPECT_NE(m.find("s.yaml:3: beta_cap: duplicate key"), std::string::npos) << m;
   EXPECT_NE(m.find("s.yaml:4: max_iterations: expected an integer, got '1.5'"), std::string::npos) << m;
   EXPECT_NE(m.find("s.yaml:5: tolerance: expected a number, got nothing (null)"), std::string::npos) << m;
-  EXPECT_NE(m.find("s.yaml:6: prune_unreachable: expected true or false, got 'maybe'"), std::string::npos) << m;
+  EXPECT_NE(m.find("s.yaml:6: prune_unreachable: expected true or false, got 'maybe'"), std::string::npos)
+      << m;
   EXPECT_NE(m.find("s.yaml:7: size_law: unknown value 'box' (valid: confidence_region, linearized_gaussian)"),
             std::string::npos)
       << m;
   EXPECT_NE(m.find("s.yaml:8: q_diag: list has 3 entries, expected 4"), std::string::npos) << m;
   EXPECT_NE(m.find("s.yaml:9: r_diag[1]: expected a number, got 'x'"), std::string::npos) << m;
-  EXPECT_NE(m.find("s.yaml:10: initial_guesses[1]: unknown value 'u_turn' (valid: shifted, lane_keeping, braking, "
-                   "swing_left, swing_right)"),
-            std::string::npos)
+  EXPECT_NE(
+      m.find("s.yaml:10: initial_guesses[1]: unknown value 'u_turn' (valid: shifted, lane_keeping, braking, "
+             "swing_left, swing_right)"),
+      std::string::npos)
       << m;
   EXPECT_NE(m.find("s.yaml:11: lane_centres_m: expected a list, got '3.5'"), std::string::npos) << m;
   EXPECT_NE(m.find("s.yaml:1: horizon_step: unknown key (valid keys here: sample_time_s, horizon_steps,"),
@@ -296,7 +344,8 @@ TEST(PlannerConfigYaml, ABlockInsideALargerFile) {
   r.pop();
   auto c = read_planner_config(r, "planner_settings");
   ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.error().message.rfind("svc.yaml:6: planner_settings.colour: unknown key (valid keys here: ", 0), 0u)
+  EXPECT_EQ(c.error().message.rfind("svc.yaml:6: planner_settings.colour: unknown key (valid keys here: ", 0),
+            0u)
       << c.error().message;
   EXPECT_EQ(count_lines(c.error().message), 1u) << c.error().message;
   auto st = r.finish();
@@ -318,7 +367,8 @@ TEST(PlannerConfigYaml, ABlockInsideALargerFile) {
 TEST(PlannerConfigYaml, FilesAndGarbage) {
   auto nofile = load_planner_config("/nonexistent/planner.yaml");
   ASSERT_FALSE(nofile.ok());
-  EXPECT_EQ(nofile.error().message.rfind("/nonexistent/planner.yaml: cannot read the planner settings file", 0), 0u)
+  EXPECT_EQ(
+      nofile.error().message.rfind("/nonexistent/planner.yaml: cannot read the planner settings file", 0), 0u)
       << nofile.error().message;
   EXPECT_NE(error_of("[1, 2]").find("s.yaml:1: expected a map, got a list"), std::string::npos);
   EXPECT_NE(error_of("a: [").find("malformed YAML"), std::string::npos);

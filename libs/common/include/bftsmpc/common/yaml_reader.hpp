@@ -16,13 +16,14 @@
 //
 // Thread-safety: a Reader / KeyReader is a single-threaded builder; YAML nodes are not shared.
 
+#include <yaml-cpp/yaml.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
-#include <yaml-cpp/yaml.h>
 
 #include "bftsmpc/common/result.hpp"
 
@@ -74,14 +75,15 @@ class Reader {
 
   /// Number in [lo, hi] (an end is excluded when its *_open flag is set). Errors: not a plain
   /// scalar number, NaN, an infinity outside the range, a value outside the range.
-  double number(const YAML::Node& parent, const std::string& path, const std::string& key, double lo, double hi,
-                bool lo_open = false, bool hi_open = false);
-  double number_node(const YAML::Node& node, const std::string& path, double lo, double hi, bool lo_open = false,
-                     bool hi_open = false);
+  double number(const YAML::Node& parent, const std::string& path, const std::string& key, double lo,
+                double hi, bool lo_open = false, bool hi_open = false);
+  double number_node(const YAML::Node& node, const std::string& path, double lo, double hi,
+                     bool lo_open = false, bool hi_open = false);
   /// Integer in [lo, hi]. Errors: not a plain scalar integer ("1.5", "x"), a value outside the range.
-  std::int64_t integer(const YAML::Node& parent, const std::string& path, const std::string& key, std::int64_t lo,
-                       std::int64_t hi);
-  std::int64_t integer_node(const YAML::Node& node, const std::string& path, std::int64_t lo, std::int64_t hi);
+  std::int64_t integer(const YAML::Node& parent, const std::string& path, const std::string& key,
+                       std::int64_t lo, std::int64_t hi);
+  std::int64_t integer_node(const YAML::Node& node, const std::string& path, std::int64_t lo,
+                            std::int64_t hi);
   /// Integer >= 0 up to 2^64 - 1. Errors: not a plain scalar non-negative integer.
   std::uint64_t unsigned_integer(const YAML::Node& parent, const std::string& path, const std::string& key);
   /// true / false (YAML 1.2 core spellings and yaml-cpp's yes/no/on/off). Errors: anything else.
@@ -95,14 +97,15 @@ class Reader {
   /// options.front() on any error.
   std::string choice(const YAML::Node& parent, const std::string& path, const std::string& key,
                      const std::vector<std::string>& options);
-  std::string choice_node(const YAML::Node& node, const std::string& path, const std::vector<std::string>& options);
+  std::string choice_node(const YAML::Node& node, const std::string& path,
+                          const std::vector<std::string>& options);
   /// A list of min_size..max_size entries (SIZE_MAX: no upper limit); calls each(item, "path[i]", i)
   /// for every entry, also when the size is wrong. Errors: not a list, a wrong size.
   using ItemFn = std::function<void(const YAML::Node&, const std::string&, std::size_t)>;
-  void sequence(const YAML::Node& parent, const std::string& path, const std::string& key, std::size_t min_size,
-                std::size_t max_size, const ItemFn& each);
-  void sequence_node(const YAML::Node& node, const std::string& path, std::size_t min_size, std::size_t max_size,
-                     const ItemFn& each);
+  void sequence(const YAML::Node& parent, const std::string& path, const std::string& key,
+                std::size_t min_size, std::size_t max_size, const ItemFn& each);
+  void sequence_node(const YAML::Node& node, const std::string& path, std::size_t min_size,
+                     std::size_t max_size, const ItemFn& each);
 
  private:
   std::string file_;
@@ -140,7 +143,8 @@ class KeyReader {
                                         bool hi_open = false);
   std::optional<std::int64_t> optional_integer(const std::string& key, std::int64_t lo, std::int64_t hi);
   std::optional<bool> optional_boolean(const std::string& key);
-  std::optional<std::string> optional_string(const std::string& key, const std::vector<std::string>& choices = {});
+  std::optional<std::string> optional_string(const std::string& key,
+                                             const std::vector<std::string>& choices = {});
 
   /// The value of `key` in the current map, marked as known (Undefined when absent), for reading
   /// lists and other shapes with reader()'s node-level checks at path(key).
