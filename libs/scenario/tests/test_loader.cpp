@@ -214,3 +214,22 @@ TEST(ScenarioLoader, PlannerLinearSolver) {
     EXPECT_NE(r.error().message.find("planner."), std::string::npos) << line << ": " << r.error().message;
   }
 }
+
+// The shared strict reader's rules as the scenario format sees them: a duplicate key is named at
+// its own line, an empty value is a wrong type at the key's line (not "missing", not the next line).
+TEST(ScenarioLoader, DuplicateKeyAndEmptyValue) {
+  std::stringstream minimal;
+  minimal << std::ifstream(data("minimal.yaml")).rdbuf();
+  std::string text = minimal.str();
+  const std::string line = "  horizon_steps: 8\n";
+  const auto at = text.find(line);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, line.size(), "  horizon_steps:\n");
+  text += "seed: 8\n";
+  auto r = parse_scenario(text, "dup.yaml");
+  ASSERT_FALSE(r.ok());
+  const std::string& e = r.error().message;
+  EXPECT_NE(e.find("dup.yaml:65: planner.horizon_steps: expected an integer, got nothing (null)"), std::string::npos) << e;
+  EXPECT_NE(e.find("dup.yaml:67: seed: duplicate key"), std::string::npos) << e;
+  EXPECT_EQ(e.find("missing key"), std::string::npos) << e;
+}
