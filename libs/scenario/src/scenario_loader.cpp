@@ -1,11 +1,9 @@
 // Strict YAML loader of the scenario format (docs/scenarios.md). Every key is required, unknown and
 // duplicate keys are errors, and every problem is collected so a user fixes a file in one pass.
+// The checks and messages are the project's one strict reader (bftsmpc/common/yaml_reader.hpp).
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <functional>
-#include <map>
-#include <set>
 #include <sstream>
 
 #include "bftsmpc/common/yaml_reader.hpp"
