@@ -253,7 +253,7 @@ class Session {
     write_config(dir_ + "/config/fusion.yaml", service_block("fusion"), "fusion:\n  max_pending_steps: 16\n");
     write_config(dir_ + "/config/belief.yaml", service_block("belief"), "belief:\n  method: from_run\n");
     write_config(dir_ + "/config/planner.yaml", service_block("planner"),
-                 "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: 16\n");
+                 "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: 16\n  solver: {}\n");
     for (const auto& s : kStageServices) {
       auto c = std::make_unique<Child>();
       c->name = s;

@@ -14,6 +14,7 @@
 
 #include <map>
 
+#include "bftsmpc/planner/config_yaml.hpp"
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/codec.hpp"
@@ -34,6 +35,9 @@ struct PlannerServiceConfig {
   /// A solve longer than this is counted (deadline_misses) and reported; the command is still sent.
   double deadline_s = 0.2;
   int max_pending_steps = 16;
+  /// Solver settings under the run's problem (planner.solver: every key of a planner settings
+  /// file is allowed except the problem's, which come from the run spec; {} = the library's).
+  planner::PlannerConfig solver;
 };
 
 Result<PlannerServiceConfig> load_config(const std::string& path) {
@@ -46,6 +50,12 @@ Result<PlannerServiceConfig> load_config(const std::string& path) {
   c.size_law = r.string("size_law", {"from_run", "confidence_region", "linearized_gaussian"});
   c.deadline_s = r.number("deadline_s", 0.001, 60.0);
   c.max_pending_steps = static_cast<int>(r.integer("max_pending_steps", 1, 1000));
+  if (auto solver = planner::read_planner_config(r, "solver")) {
+    c.solver = solver.value();
+    for (const auto& key : scenario::problem_fields_differing(c.solver, planner::PlannerConfig{}))
+      r.error("solver", key + " is part of the run's problem (it comes with the run spec), not a planner "
+                         "service setting");
+  }
   r.pop();
   if (auto st = r.finish(); !st) return make_error(st.error().message);
   return c;
@@ -72,8 +82,9 @@ class PlannerService {
                  std::unique_ptr<transport::Publisher<msg::ControlCommand>> pub, RunGate& gate)
       : cfg_(cfg), health_(health), pub_(std::move(pub)), gate_(gate) {}
 
-  /// The library's settings; the run spec adds the problem (and the lockstep limits in lockstep).
-  planner::PlannerConfig solver_settings() const { return {}; }
+  /// The configured solver settings; the run spec adds the problem (and, in lockstep, the
+  /// lockstep limits; in real time the configured per-solve and per-step limits stay).
+  planner::PlannerConfig solver_settings() const { return cfg_.solver; }
 
   Status configure(const scenario::RunSpec& spec) {
     spec_ = spec;

@@ -19,7 +19,7 @@ struct PlannerFixture {
   explicit PlannerFixture(int domain) {
     dir = test::temp_dir("planner-" + std::to_string(domain));
     test::write_file(dir + "/planner.yaml", test::service_block(domain, "fastdds") +
-                                                "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: 16\n");
+                                                "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: 16\n  solver: {}\n");
     proc = std::make_unique<test::Process>(
         std::vector<std::string>{test::bin("bftsmpc-planner"), "--config", dir + "/planner.yaml"}, dir + "/planner.log");
     part = std::move(transport::make_participant("fastdds", domain).value());

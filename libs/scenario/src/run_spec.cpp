@@ -123,34 +123,52 @@ Status validate(const RunSpec& s) {
   return Ok{};
 }
 
+namespace {
+
+/// The planning-problem fields of PlannerConfig, the one list: f(name, field of a, field of b).
+template <typename A, typename B, typename F>
+void for_each_problem_field(A& a, B& b, F&& f) {
+  f("sample_time_s", a.sample_time_s, b.sample_time_s);
+  f("horizon_steps", a.horizon_steps, b.horizon_steps);
+  f("q_diag", a.q_diag, b.q_diag);
+  f("p_diag", a.p_diag, b.p_diag);
+  f("r_diag", a.r_diag, b.r_diag);
+  f("s_diag", a.s_diag, b.s_diag);
+  f("v_ref_mps", a.v_ref_mps, b.v_ref_mps);
+  f("lane_centre_y_m", a.lane_centre_y_m, b.lane_centre_y_m);
+  f("lane_centres_m", a.lane_centres_m, b.lane_centres_m);
+  f("y_min_m", a.y_min_m, b.y_min_m);
+  f("y_max_m", a.y_max_m, b.y_max_m);
+  f("vx_min_mps", a.vx_min_mps, b.vx_min_mps);
+  f("vx_max_mps", a.vx_max_mps, b.vx_max_mps);
+  f("vy_min_mps", a.vy_min_mps, b.vy_min_mps);
+  f("vy_max_mps", a.vy_max_mps, b.vy_max_mps);
+  f("ax_min_mps2", a.ax_min_mps2, b.ax_min_mps2);
+  f("ax_max_mps2", a.ax_max_mps2, b.ax_max_mps2);
+  f("ay_min_mps2", a.ay_min_mps2, b.ay_min_mps2);
+  f("ay_max_mps2", a.ay_max_mps2, b.ay_max_mps2);
+  f("ev_length_m", a.ev_length_m, b.ev_length_m);
+  f("ev_width_m", a.ev_width_m, b.ev_width_m);
+  f("size_law", a.size_law, b.size_law);
+  f("footprint_enclosing_factor", a.footprint_enclosing_factor, b.footprint_enclosing_factor);
+  f("beta_cap", a.beta_cap, b.beta_cap);
+  f("degraded_choice", a.degraded_choice, b.degraded_choice);
+  f("linear_solver", a.linear_solver, b.linear_solver);
+}
+
+}  // namespace
+
 planner::PlannerConfig with_problem(planner::PlannerConfig c, const planner::PlannerConfig& p) {
-  c.sample_time_s = p.sample_time_s;
-  c.horizon_steps = p.horizon_steps;
-  c.q_diag = p.q_diag;
-  c.p_diag = p.p_diag;
-  c.r_diag = p.r_diag;
-  c.s_diag = p.s_diag;
-  c.v_ref_mps = p.v_ref_mps;
-  c.lane_centre_y_m = p.lane_centre_y_m;
-  c.lane_centres_m = p.lane_centres_m;
-  c.y_min_m = p.y_min_m;
-  c.y_max_m = p.y_max_m;
-  c.vx_min_mps = p.vx_min_mps;
-  c.vx_max_mps = p.vx_max_mps;
-  c.vy_min_mps = p.vy_min_mps;
-  c.vy_max_mps = p.vy_max_mps;
-  c.ax_min_mps2 = p.ax_min_mps2;
-  c.ax_max_mps2 = p.ax_max_mps2;
-  c.ay_min_mps2 = p.ay_min_mps2;
-  c.ay_max_mps2 = p.ay_max_mps2;
-  c.ev_length_m = p.ev_length_m;
-  c.ev_width_m = p.ev_width_m;
-  c.size_law = p.size_law;
-  c.footprint_enclosing_factor = p.footprint_enclosing_factor;
-  c.beta_cap = p.beta_cap;
-  c.degraded_choice = p.degraded_choice;
-  c.linear_solver = p.linear_solver;
+  for_each_problem_field(c, p, [](const char*, auto& to, const auto& from) { to = from; });
   return c;
+}
+
+std::vector<std::string> problem_fields_differing(const planner::PlannerConfig& a, const planner::PlannerConfig& b) {
+  std::vector<std::string> names;
+  for_each_problem_field(a, b, [&names](const char* name, const auto& x, const auto& y) {
+    if (!(x == y)) names.emplace_back(name);
+  });
+  return names;
 }
 
 planner::PlannerConfig apply_lockstep_limits(planner::PlannerConfig c) {

@@ -87,6 +87,9 @@ Status validate(const RunSpec& spec);
 /// linear solver) from `problem` into `settings` and returns it; every other field (solver
 /// settings: multistart, tolerances, time limits) stays as in `settings`.
 planner::PlannerConfig with_problem(planner::PlannerConfig settings, const planner::PlannerConfig& problem);
+/// The names of the planning-problem fields (as with_problem copies them) where `a` and `b`
+/// differ, e.g. to reject a planner service config that sets part of the run's problem.
+std::vector<std::string> problem_fields_differing(const planner::PlannerConfig& a, const planner::PlannerConfig& b);
 
 /// Lockstep determinism: a CPU- or wall-time limit that binds depends on the machine's load, and
 /// a different plan at one step changes the rest of the closed-loop run; so in lockstep the
