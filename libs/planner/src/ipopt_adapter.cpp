@@ -1,8 +1,12 @@
 #include "ipopt_adapter.hpp"
 
 #include <IpIpoptApplication.hpp>
+#include <IpIpoptCalculatedQuantities.hpp>
+#include <IpIpoptData.hpp>
+#include <IpOrigIpoptNLP.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <IpTNLPAdapter.hpp>
 #include <dlfcn.h>
 #include <time.h>
 
@@ -43,12 +47,57 @@ namespace {
 using Ipopt::Index;
 using Ipopt::Number;
 
+// Primal iterates recorded by intermediate_callback; the vectors keep their capacity from solve
+// to solve (a solve only overwrites the first `count`), so recording allocates nothing per step.
+struct IterateLog {
+  std::vector<std::vector<double>> x;
+  size_t count = 0;
+};
+
 class OcpTnlp final : public Ipopt::TNLP {
  public:
   explicit OcpTnlp(const Ocp& ocp) : ocp_(ocp) {}
   void set_start(const std::vector<double>* z0, const Duals* warm) {
     z0_ = z0;
     warm_ = warm;
+  }
+  void set_deadline(const SolveDeadline* deadline, IterateLog* log) {
+    deadline_ = deadline;
+    log_ = log;
+    deadline_hit_ = false;
+    deadline_seen_ns_ = 0;
+    if (log_ != nullptr) log_->count = 0;
+  }
+  bool deadline_hit() const { return deadline_hit_; }
+  int64_t deadline_seen_ns() const { return deadline_seen_ns_; }
+
+  // The step deadline inside the solve (Ipopt 3.11 calls this once per iteration, also in the
+  // restoration phase, before its own convergence and max_cpu_time tests; false ends the solve
+  // with User_Requested_Stop and finalize_solution still receives the current iterate). The
+  // iterate is read first, so the point the deadline stops at is among the recorded ones.
+  // Ipopt 3.11's callback has no x argument: the current x lives in ip_data in Ipopt's internal
+  // space and TNLPAdapter::ResortX maps it back to ours. In the restoration phase ip_cq belongs to
+  // the restoration problem (not an OrigIpoptNLP), whose x is not ours: nothing is recorded.
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index, Number, Number, Number, Number, Number, Number,
+                             Number, Number, Index, const Ipopt::IpoptData* ip_data,
+                             Ipopt::IpoptCalculatedQuantities* ip_cq) override {
+    if (deadline_ == nullptr) return true;
+    if (log_ != nullptr && mode == Ipopt::RegularMode && ip_data != nullptr && ip_cq != nullptr) {
+      auto* orig = dynamic_cast<Ipopt::OrigIpoptNLP*>(Ipopt::GetRawPtr(ip_cq->GetIpoptNLP()));
+      auto* adapter = orig != nullptr ? dynamic_cast<Ipopt::TNLPAdapter*>(Ipopt::GetRawPtr(orig->nlp())) : nullptr;
+      if (adapter != nullptr && Ipopt::IsValid(ip_data->curr())) {
+        if (log_->x.size() <= log_->count) log_->x.emplace_back();
+        std::vector<double>& x = log_->x[log_->count];
+        x.resize(static_cast<size_t>(ocp_.n_vars()));
+        adapter->ResortX(*ip_data->curr()->x(), x.data());
+        ++log_->count;
+      }
+    }
+    const int64_t now = deadline_->clock->now_ns();
+    if (now < deadline_->deadline_ns) return true;
+    deadline_hit_ = true;
+    deadline_seen_ns_ = now;
+    return false;
   }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
@@ -125,6 +174,10 @@ class OcpTnlp final : public Ipopt::TNLP {
   const Ocp& ocp_;
   const std::vector<double>* z0_ = nullptr;
   const Duals* warm_ = nullptr;
+  const SolveDeadline* deadline_ = nullptr;
+  IterateLog* log_ = nullptr;
+  bool deadline_hit_ = false;
+  int64_t deadline_seen_ns_ = 0;
 };
 
 const char* status_name(Ipopt::ApplicationReturnStatus s) {
@@ -185,6 +238,7 @@ struct IpoptSolver::Impl {
   std::string init_error;  // why initialized is false
   LinearSolver solver = LinearSolver::mumps;  // what the application actually uses
   double mu_init = 0.1;
+  IterateLog iterate_log;
 };
 
 IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) {
@@ -238,7 +292,7 @@ LinearSolver IpoptSolver::linear_solver() const { return impl_->solver; }
 const std::string& IpoptSolver::init_error() const { return impl_->init_error; }
 
 SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem,
-                               double max_cpu_time_s, double warm_mu_init) {
+                               double max_cpu_time_s, double warm_mu_init, const SolveDeadline* deadline) {
   SolveResult out;
   if (!impl_->initialized) {
     out.ipopt_status = impl_->init_error;
@@ -261,6 +315,8 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   const bool reoptimize = same_problem && Ipopt::IsValid(impl_->tnlp) && impl_->tnlp->ocp() == &ocp;
   if (!reoptimize) impl_->tnlp = new OcpTnlp(ocp);
   impl_->tnlp->set_start(&z0, warm);
+  BFTSMPC_CHECK(deadline == nullptr || deadline->clock != nullptr, "deadline without a clock");
+  impl_->tnlp->set_deadline(deadline, deadline != nullptr ? &impl_->iterate_log : nullptr);
   Ipopt::ApplicationReturnStatus st;
   try {
     Ipopt::SmartPtr<Ipopt::TNLP> base(Ipopt::GetRawPtr(impl_->tnlp));
@@ -276,6 +332,17 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   out.z = std::move(tnlp->z_);
   out.duals = std::move(tnlp->duals_);
   tnlp->set_start(nullptr, nullptr);
+  out.deadline_hit = tnlp->deadline_hit();
+  out.deadline_seen_ns = tnlp->deadline_seen_ns();
+  if (out.deadline_hit) {
+    // Only a stopped solve hands its iterates over (the planner picks among them); otherwise the
+    // log keeps its buffers for the next solve.
+    IterateLog& log = impl_->iterate_log;
+    out.iterates.assign(std::make_move_iterator(log.x.begin()), std::make_move_iterator(log.x.begin() + static_cast<long>(log.count)));
+    log.x.erase(log.x.begin(), log.x.begin() + static_cast<long>(log.count));
+    log.count = 0;
+  }
+  tnlp->set_deadline(nullptr, nullptr);
   switch (st) {
     case Ipopt::Solve_Succeeded: out.outcome = SolveOutcome::success; break;
     case Ipopt::Solved_To_Acceptable_Level:
@@ -285,6 +352,10 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
     case Ipopt::Search_Direction_Becomes_Too_Small: out.outcome = SolveOutcome::limit; break;
     default: out.outcome = SolveOutcome::failed; break;
   }
+  // Whatever Ipopt made of the stop (User_Requested_Stop, or a restoration phase reporting its
+  // own failure), the point is the iterate the deadline stopped at; the planner judges it by its
+  // rollout like any other point.
+  if (out.deadline_hit) out.outcome = SolveOutcome::deadline;
   return out;
 }
 

@@ -8,12 +8,22 @@
 #include <string>
 #include <vector>
 
+#include "bftsmpc/common/clock.hpp"
 #include "bftsmpc/planner/config.hpp"
 #include "ocp.hpp"
 
 namespace bftsmpc::planner::internal {
 
-enum class SolveOutcome { success, acceptable, limit, failed };
+/// deadline: the step deadline stopped the solve (intermediate_callback returned false, Ipopt's
+/// User_Requested_Stop); the point is an unfinished iterate.
+enum class SolveOutcome { success, acceptable, limit, deadline, failed };
+
+/// Wall-time deadline of a solve, checked by Ipopt's intermediate_callback once per iteration
+/// (after the iteration's step is taken, before the convergence test). clock is not owned.
+struct SolveDeadline {
+  const Clock* clock = nullptr;
+  int64_t deadline_ns = 0;  ///< stop at the first iteration with clock->now_ns() >= deadline_ns
+};
 
 /// Bound multipliers and constraint multipliers of a point (for warm starts).
 struct Duals {
@@ -26,6 +36,12 @@ struct SolveResult {
   int iterations = 0;
   std::vector<double> z;  ///< final point (empty if Ipopt gave none)
   Duals duals;
+  /// With a deadline: the primal iterates of the regular (non-restoration) iterations in order,
+  /// each of size n_vars(), read in intermediate_callback; the last is the current iterate when
+  /// the deadline stopped the solve. Empty without a deadline.
+  std::vector<std::vector<double>> iterates;
+  bool deadline_hit = false;
+  int64_t deadline_seen_ns = 0;  ///< clock reading that stopped the solve (deadline_hit only)
 };
 
 /// The process-wide lock serialising all Ipopt work (creation and solves).
@@ -46,8 +62,10 @@ class IpoptSolver {
   /// start begins with (monotone strategy).
   /// Precondition: the caller holds lock_process_solver(). Never throws for solver failures
   /// (outcome failed, status in ipopt_status).
+  /// deadline (nullptr: none) stops the solve at the first iteration that reads the clock at or
+  /// past deadline_ns (outcome deadline); the iterates seen are returned in SolveResult::iterates.
   SolveResult solve(const Ocp& ocp, const std::vector<double>& z0, const Duals* warm, bool same_problem,
-                    double max_cpu_time_s, double warm_mu_init = 1e-5);
+                    double max_cpu_time_s, double warm_mu_init = 1e-5, const SolveDeadline* deadline = nullptr);
 
   /// The linear solver the application uses (automatic resolved, see PlannerConfig).
   LinearSolver linear_solver() const;

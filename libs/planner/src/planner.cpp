@@ -103,6 +103,18 @@ struct Candidate {
   int iterations = 0;
   std::vector<double> z;
   internal::Duals duals;
+  // The step deadline stopped this solve: the plan is the rollout of Ipopt iterate `iterate`
+  // (0 = the starting point) of it.
+  bool interrupted = false;
+  int iterate = -1;
+};
+
+// What the step deadline did this step (PlanResult::deadline_hit).
+struct DeadlineHit {
+  bool hit = false;
+  InitialGuess guess = InitialGuess::lane_keeping;  // of the stopped solve
+  int iterations = 0;                               // Ipopt iterations when it stopped
+  double elapsed_ms = 0.0;                          // step time at the clock reading that stopped it
 };
 
 struct WarmStart {
@@ -155,6 +167,7 @@ struct Planner::Impl {
   Eigen::Vector2d u_prev = Eigen::Vector2d::Zero();
   WarmStart warm;  // multipliers of the last winning solve (empty: none)
   int64_t step_start_ns = 0;
+  DeadlineHit deadline;  // of the current step
 
   Eigen::Vector2d clamp_u(const Eigen::Vector2d& u) const {
     return {std::clamp(u(0), cfg.ax_min_mps2, cfg.ax_max_mps2), std::clamp(u(1), cfg.ay_min_mps2, cfg.ay_max_mps2)};
@@ -396,6 +409,56 @@ struct Planner::Impl {
            c.state_violation <= 1e-4;
   }
 
+  // The plan a solve stopped by the step deadline contributes: among the iterates Ipopt reached
+  // (read in intermediate_callback), the one whose input rollout meets the constraints with the
+  // lowest cost (10), a later iterate winning a tie; if none does, the current iterate (the one
+  // the deadline stopped at), which then competes as a degraded plan. The plan is always the
+  // rollout of the iterate's inputs through the exact dynamics (evaluate()): in single shooting
+  // that is the iterate itself, in multiple shooting the iterate's states may still violate the
+  // dynamics equalities and are discarded. Ipopt's iterates lie within the (relaxed by 1e-8)
+  // bounds; evaluate() clamps the inputs to the exact ones. No multipliers: an unfinished solve's
+  // are no warm start for the next step.
+  Candidate deadline_candidate(const OcpData& d, InitialGuess g, const internal::SolveResult& sr,
+                               const internal::Ocp& ocp) const {
+    const size_t n = static_cast<size_t>(ocp.n_vars());
+    Candidate best;
+    bool have_feasible = false;
+    for (size_t i = 0; i < sr.iterates.size(); ++i) {
+      if (sr.iterates[i].size() != n) continue;
+      Candidate c = evaluate(d, g, ocp.inputs(sr.iterates[i].data()));
+      c.outcome = internal::SolveOutcome::deadline;
+      c.iterate = static_cast<int>(i);
+      if (feasible(c) && (!have_feasible || c.cost <= best.cost)) {
+        best = std::move(c);
+        have_feasible = true;
+      }
+    }
+    if (!have_feasible) {
+      const std::vector<double>* current = sr.z.size() == n ? &sr.z : nullptr;
+      if (current == nullptr && !sr.iterates.empty() && sr.iterates.back().size() == n) current = &sr.iterates.back();
+      if (current != nullptr) {
+        best = evaluate(d, g, ocp.inputs(current->data()));
+        best.iterate = sr.iterations;
+      } else {
+        best.guess = g;
+      }
+      best.outcome = internal::SolveOutcome::deadline;
+    }
+    best.interrupted = true;
+    best.ipopt_status = sr.ipopt_status;
+    best.iterations = sr.iterations;
+    return best;
+  }
+
+  // "step deadline hit: ..." for the reason of a step the deadline cut short.
+  std::string deadline_note() const {
+    std::ostringstream os;
+    os << "step deadline hit: Ipopt stopped at iteration " << deadline.iterations << " of the solve from guess "
+       << to_string(deadline.guess) << ", " << deadline.elapsed_ms << " ms into the step (step_time_budget_s="
+       << cfg.step_time_budget_s << ")";
+    return os.str();
+  }
+
   PlanResult fill(const Candidate& c, PlanStatus status, std::string reason) const {
     PlanResult r;
     r.u0 = c.u.front();
@@ -435,6 +498,7 @@ struct Planner::Impl {
   PlanResult plan(const EgoState& ego, const std::vector<TrafficParticipant>& tps, const PlanReference& ref) {
     const int64_t t0 = clock->now_ns();
     step_start_ns = t0;
+    deadline = DeadlineHit{};
     PlanResult result = plan_impl(ego, tps, ref);
     result.solve_ms = static_cast<double>(clock->now_ns() - t0) * 1e-6;
     BFTSMPC_CHECK(result.u0.allFinite() && result.inputs.size() == static_cast<size_t>(cfg.horizon_steps),
@@ -523,7 +587,11 @@ struct Planner::Impl {
       // Real-time budget of the whole step: no new solve starts after it, and each solve's CPU
       // limit is cut to what is left (the first solve always runs).
       auto elapsed_s = [&]() { return static_cast<double>(clock->now_ns() - step_start_ns) * 1e-9; };
-      auto over_budget = [&]() { return solved > 0 && elapsed_s() >= cfg.step_time_budget_s; };
+      auto over_budget = [&]() { return deadline.hit || (solved > 0 && elapsed_s() >= cfg.step_time_budget_s); };
+      // The same deadline inside each solve (PlannerConfig::deadline_in_solver), on the same clock.
+      internal::SolveDeadline solve_deadline;
+      solve_deadline.clock = clock;
+      solve_deadline.deadline_ns = step_start_ns + static_cast<int64_t>(std::llround(cfg.step_time_budget_s * 1e9));
       auto ipopt_from = [&](InitialGuess g, const std::vector<Eigen::Vector2d>& u) {
         ocp->initial_point(u, z0.data());
         internal::Duals warm_duals;
@@ -538,11 +606,28 @@ struct Planner::Impl {
           warm_duals = cands.front().duals;
           use_warm = true;
         }
-        const double cpu_limit = std::max(1e-3, std::min(cfg.max_cpu_time_s, cfg.step_time_budget_s - elapsed_s()));
+        // With the deadline inside the solve, Ipopt's own limit stays max_cpu_time_s: the deadline is
+        // then enforced exactly and on the planner's clock, where a limit cut to the rest would be
+        // measured on Ipopt's (the steady clock) and, with a 1 ms floor, overshoot it. Without,
+        // the cut is all there is (the behaviour before deadline_in_solver).
+        const double cpu_limit = cfg.deadline_in_solver
+                                     ? cfg.max_cpu_time_s
+                                     : std::max(1e-3, std::min(cfg.max_cpu_time_s, cfg.step_time_budget_s - elapsed_s()));
         const double mu = g == InitialGuess::shifted ? kShiftedWarmMuInit : cfg.probe_polish_mu_init;
-        internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0, cpu_limit, mu);
+        internal::SolveResult sr = solver->solve(*ocp, z0, use_warm ? &warm_duals : nullptr, solved > 0, cpu_limit, mu,
+                                                 cfg.deadline_in_solver ? &solve_deadline : nullptr);
         ++solved;
         iterations_total += sr.iterations;
+        if (sr.deadline_hit) {
+          deadline.hit = true;
+          deadline.guess = g;
+          deadline.iterations = sr.iterations;
+          deadline.elapsed_ms = static_cast<double>(sr.deadline_seen_ns - step_start_ns) * 1e-6;
+          Candidate c = deadline_candidate(d, g, sr, *ocp);
+          if (feasible(c)) best_cost = std::min(best_cost, c.cost);
+          cands.push_back(std::move(c));
+          return;
+        }
         if (sr.z.size() != static_cast<size_t>(ocp->n_vars())) {
           Candidate c;
           c.guess = g;
@@ -575,6 +660,7 @@ struct Planner::Impl {
         ranked.clear();
         probed_u.assign(guesses.size(), {});
         for (size_t gi = 0; gi < guesses.size(); ++gi) {
+          if (deadline.hit) break;  // no solve follows: the probes could not be used
           if (done[gi]) continue;
           int its = 0;
           probed_u[gi] = probe.run(guesses[gi].second, &its);
@@ -641,8 +727,16 @@ struct Planner::Impl {
     PlanResult r;
     if (best != nullptr) {
       if (!relaxed.empty())
-        r = fill(*best, PlanStatus::degraded_soft, relaxed);
-      else if (best->outcome == internal::SolveOutcome::success)
+        r = fill(*best, PlanStatus::degraded_soft, deadline.hit ? deadline_note() + "; " + relaxed : relaxed);
+      else if (deadline.hit) {
+        std::ostringstream os;
+        os << deadline_note() << "; plan: ";
+        if (best->interrupted)
+          os << "iterate " << best->iterate << " of that solve (meets the constraints)";
+        else
+          os << "the finished solve from guess " << to_string(best->guess) << " (Ipopt " << best->ipopt_status << ")";
+        r = fill(*best, PlanStatus::degraded_acceptable, os.str());
+      } else if (best->outcome == internal::SolveOutcome::success)
         r = fill(*best, PlanStatus::optimal, "");
       else
         r = fill(*best, PlanStatus::degraded_acceptable, "Ipopt ended with " + best->ipopt_status);
@@ -655,6 +749,7 @@ struct Planner::Impl {
       if (pool.empty()) {
         std::string why = "no initial guess gave a finite solution";
         if (!cands.empty()) why += " (last Ipopt status " + cands.back().ipopt_status + ")";
+        if (deadline.hit) why = deadline_note() + "; " + why;
         return finish(fallback(ego, ref, why), iterations_total, solved, probed, d);
       }
       for (auto& c : probe_plans) pool.push_back(std::move(c));
@@ -708,6 +803,7 @@ struct Planner::Impl {
       }
       const Candidate& chosen = pool[bi];
       std::ostringstream os;
+      if (deadline.hit) os << deadline_note() << "; ";
       if (chosen.worst_row >= 0 && chosen.row_violation > cfg.violation_tolerance) {
         const auto& row = d.rows[static_cast<size_t>(chosen.worst_row)];
         os << "collision constraint softened: violation " << chosen.row_violation << " (ellipse units) for TP id "
@@ -719,6 +815,7 @@ struct Planner::Impl {
       static constexpr const char* kSource[] = {"Ipopt soft optimum", "probed basin", "emergency braking",
                                                 "braking with a swerve"};
       os << "; plan: " << kSource[static_cast<int>(chosen.source)];
+      if (chosen.interrupted) os << " (unfinished: the deadline stopped the solve at iterate " << chosen.iterate << ")";
       if (oc[bi].contact)
         os << (cfg.degraded_choice == DegradedChoice::collision_outcome ? ", contact unavoidable: TP id "
                                                                          : ", predicted contact: TP id ")
@@ -738,6 +835,7 @@ struct Planner::Impl {
   PlanResult finish(PlanResult r, int iterations_total, int solved, int probed, const OcpData& d,
                     const Candidate* best = nullptr, const internal::Ocp* ocp = nullptr) {
     r.iterations_total = iterations_total;
+    r.deadline_hit = deadline.hit;
     r.guesses_solved = solved;
     r.guesses_probed = probed;
     warm = WarmStart{};

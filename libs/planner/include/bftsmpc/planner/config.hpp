@@ -168,8 +168,17 @@ struct PlannerConfig {
   /// (src/ipopt_adapter.cpp: Ipopt::CpuTime), so this is a wall-time limit per solve.
   double max_cpu_time_s = 0.05;
   /// Wall-time budget of one plan() step [s]: no further guess is solved once it is used up,
-  /// and each solve's CPU limit is cut to the rest (the first solve always runs). > 0.
+  /// and each solve's CPU limit is cut to the rest (the first solve always starts). > 0.
+  /// Measured on the planner's Clock (Planner::create) from the start of plan(); with
+  /// deadline_in_solver, a solve still running when it is used up is stopped there.
   double step_time_budget_s = 0.1;
+  /// Enforce step_time_budget_s inside Ipopt (docs/planner.md, "Step deadline"): every Ipopt
+  /// iteration reads the planner's Clock in Ipopt's intermediate_callback and stops the solve at
+  /// the deadline (step start + step_time_budget_s); the step then takes the best plan so far and
+  /// sets PlanResult::deadline_hit. false: the budget is only checked between solves and through
+  /// Ipopt's own max_cpu_time on the steady clock (the behaviour before; kept for A/B
+  /// measurements). Either way the plans are the same whenever the deadline is not reached.
+  bool deadline_in_solver = true;
   double tolerance = 1e-6;          ///< Ipopt tol, > 0
 };
 

@@ -77,7 +77,8 @@ struct PlanReference {
 enum class PlanStatus {
   optimal,              ///< Ipopt converged, every collision constraint met to tolerance.
   degraded_acceptable,  ///< Only Ipopt's "acceptable" level or an iteration/CPU limit was reached,
-                        ///< but the point satisfies all constraints to tolerance.
+                        ///< or the step deadline stopped a solve (PlanResult::deadline_hit), but
+                        ///< the plan satisfies all constraints to tolerance.
   degraded_soft,        ///< A constraint could not be met: the slack of a soft collision
                         ///< constraint is > 0, or the state bounds had to be relaxed because the
                         ///< initial state is outside them. See reason.
@@ -123,6 +124,10 @@ struct PlanResult {
   int guesses_probed = 0;
   /// Collision-constraint rows in the problem after dropping inactive/unreachable ones.
   int constraint_rows = 0;
+  /// The step deadline (PlannerConfig::step_time_budget_s with deadline_in_solver) stopped an
+  /// Ipopt solve of this step. Then no further solve ran, the status is not optimal, and reason
+  /// starts with "step deadline hit" (docs/planner.md, "Step deadline").
+  bool deadline_hit = false;
 };
 
 }  // namespace bftsmpc::planner
