@@ -1,6 +1,10 @@
 // bench_planner: solve time per control step of the SMPC planner (all initial guesses together)
 // over >= 500 warm-started closed-loop steps, for several (TPs x candidates) and horizons.
 // Prints a table; --json FILE writes the figures. A benchmark program, not a test.
+// --ab-deadline runs a second planner with PlannerConfig::deadline_in_solver flipped on the very
+// same closed loop (both plan every step, in alternating order; the first one's command is
+// applied), so the cost of the in-solver deadline is measured under the same load moment by
+// moment; --budget-ms sets step_time_budget_s and reports how far past it plan() returned.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -8,6 +12,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
@@ -110,6 +115,15 @@ struct CaseResult {
   std::map<std::string, int> statuses;
   double ev_distance_m = 0;
   std::string linear_solver;  // in use (automatic resolved)
+  // --ab-deadline: the second planner (deadline_in_solver flipped) on the same steps.
+  bool ab = false;
+  Summary solve_ms_b, cpu_ms_b;
+  int ab_mismatches = 0;  // steps whose commands differ (bit-wise) between the two planners
+  // Step deadline: steps the deadline stopped a solve in, and plan() wall time minus the budget.
+  int deadline_hits = 0;
+  Summary overshoot_hit_ms;  // over the deadline-hit steps
+  double over_budget_fraction = 0;  // steps with solve_ms > budget
+  double budget_ms = 0;
 };
 
 void tp_step(SimTp& s, const EgoState& ev, double t) {
@@ -125,7 +139,7 @@ void tp_step(SimTp& s, const EgoState& ev, double t) {
   s.state = double_integrator_a(t) * s.state + double_integrator_b(t) * u;
 }
 
-CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsigned seed, std::FILE* trace) {
+CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsigned seed, std::FILE* trace, bool ab) {
   const bool urban = cs.tps == 3 && cs.candidates == 3;
   PlannerConfig cfg = base;
   cfg.horizon_steps = cs.horizon;
@@ -188,7 +202,15 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
     std::exit(2);
   }
   Planner planner = std::move(planner_r).value();
+  PlannerConfig cfg_b = cfg;
+  cfg_b.deadline_in_solver = !cfg.deadline_in_solver;
+  std::optional<Planner> planner_b;
+  if (ab) planner_b.emplace(std::move(Planner::create(cfg_b)).value());
   CaseResult res;
+  res.ab = ab;
+  res.budget_ms = cfg.step_time_budget_s * 1e3;
+  std::vector<double> ms_b, cpus_b, overshoot_hit;
+  int over_budget = 0;
   res.linear_solver = to_string(planner.linear_solver());
   res.c = cs;
   std::vector<double> ms, cpus, its, guesses, rows;
@@ -196,9 +218,36 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
   for (int i = 0; i <= steps; ++i) {
     std::vector<TrafficParticipant> tps;
     for (const auto& s : sims) tps.push_back(observe(s, cs.candidates, cs.horizon, t, cfg.lane_centres_m, rng));
-    const double cpu0 = thread_cpu_ms();
-    const PlanResult r = planner.plan(ev, tps);
-    const double cpu = thread_cpu_ms() - cpu0;
+    PlanResult r, rb;
+    double cpu = 0, cpu_b = 0;
+    auto run_a = [&] {
+      const double cpu0 = thread_cpu_ms();
+      r = planner.plan(ev, tps);
+      cpu = thread_cpu_ms() - cpu0;
+    };
+    auto run_b = [&] {
+      const double cpu0 = thread_cpu_ms();
+      rb = planner_b->plan(ev, tps);
+      cpu_b = thread_cpu_ms() - cpu0;
+    };
+    if (!ab) {
+      run_a();
+    } else if (i % 2 == 0) {
+      run_a(), run_b();
+    } else {
+      run_b(), run_a();
+    }
+    if (ab && i > 0) {
+      ms_b.push_back(rb.solve_ms);
+      cpus_b.push_back(cpu_b);
+      res.ab_mismatches += !(r.u0 == rb.u0);
+      planner_b->set_last_applied_input(r.u0);
+    }
+    if (i > 0) {
+      res.deadline_hits += r.deadline_hit;
+      if (r.deadline_hit) overshoot_hit.push_back(r.solve_ms - res.budget_ms);
+      over_budget += r.solve_ms > res.budget_ms;
+    }
     if (i == 0) {
       res.cold_start_ms = r.solve_ms;  // fresh planner: no shifted plan, no multipliers
     } else {
@@ -229,6 +278,10 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
     }
   }
   res.steps = steps;
+  res.solve_ms_b = summarize(ms_b);
+  res.cpu_ms_b = summarize(cpus_b);
+  res.overshoot_hit_ms = summarize(overshoot_hit);
+  res.over_budget_fraction = static_cast<double>(over_budget) / std::max(1, steps);
   res.solve_ms = summarize(ms);
   res.cpu_ms = summarize(cpus);
   res.iterations_median = quantile(its, 0.5);
@@ -265,6 +318,15 @@ int main(int argc, char** argv) {
   app.add_option("--multistart", multistart, "probe (probe_then_ipopt) | every (ipopt_every_guess)")
       ->check(CLI::IsMember({"probe", "every"}));
   std::string linear_solver = to_string(PlannerConfig{}.linear_solver);
+  double budget_ms = PlannerConfig{}.step_time_budget_s * 1e3, max_cpu_ms = PlannerConfig{}.max_cpu_time_s * 1e3;
+  app.add_option("--budget-ms", budget_ms, "PlannerConfig::step_time_budget_s [ms]")->check(CLI::PositiveNumber);
+  app.add_option("--max-cpu-ms", max_cpu_ms, "PlannerConfig::max_cpu_time_s [ms]")->check(CLI::PositiveNumber);
+  std::string deadline_in_solver = "on";
+  app.add_option("--deadline-in-solver", deadline_in_solver, "on | off (PlannerConfig::deadline_in_solver)")
+      ->check(CLI::IsMember({"on", "off"}));
+  bool ab_deadline = false;
+  app.add_flag("--ab-deadline", ab_deadline,
+               "also run a planner with deadline_in_solver flipped on the same steps (row B)");
   app.add_option("--linear-solver", linear_solver, "mumps | eigen_ldlt | automatic (PlannerConfig::linear_solver)")
       ->check(CLI::IsMember({"mumps", "eigen_ldlt", "automatic"}));
   CLI11_PARSE(app, argc, argv);
@@ -279,11 +341,16 @@ int main(int argc, char** argv) {
   base.probe_improvement = probe_improvement;
   base.multistart = multistart == "probe" ? MultistartMode::probe_then_ipopt : MultistartMode::ipopt_every_guess;
   base.linear_solver = parse_linear_solver(linear_solver).value();
+  base.step_time_budget_s = budget_ms * 1e-3;
+  base.max_cpu_time_s = max_cpu_ms * 1e-3;
+  base.deadline_in_solver = deadline_in_solver == "on";
 
   const std::vector<Case> cases = {{2, 2, 8}, {3, 3, 8}, {10, 3, 8}, {20, 3, 8}, {2, 2, 20}, {3, 3, 20}, {10, 3, 20}, {20, 3, 20}};
-  std::printf("bench_planner: formulation=%s size_law=%s multistart=%s linear_solver=%s steps=%d prune=%s screening=%g\n",
+  std::printf("bench_planner: formulation=%s size_law=%s multistart=%s linear_solver=%s steps=%d prune=%s screening=%g "
+              "budget_ms=%g max_cpu_ms=%g deadline_in_solver=%s%s\n",
               formulation.c_str(), size_law.c_str(), to_string(base.multistart), to_string(base.linear_solver), steps,
-              no_prune ? "no" : "yes", screening);
+              no_prune ? "no" : "yes", screening, budget_ms, max_cpu_ms, deadline_in_solver.c_str(),
+              ab_deadline ? " (A/B: row B flipped)" : "");
   std::printf("%-4s %-4s %-3s %5s | %9s %9s %9s | %8s %8s | %5s %7s %4s | %8s | %7s | %-10s | %s\n", "TPs", "cand", "N", "steps",
               "median_ms", "p99_ms", "max_ms", "cpu_med", "cpu_p99", "iters", "solves", "rows", "cold_ms", "ev_m",
               "solver", "statuses");
@@ -299,13 +366,21 @@ int main(int argc, char** argv) {
   for (const Case& cs : cases) {
     const std::string name = std::to_string(cs.tps) + "x" + std::to_string(cs.candidates) + "x" + std::to_string(cs.horizon);
     if (!only.empty() && only != name) continue;
-    const CaseResult r = run_case(cs, steps, base, seed, trace);
+    const CaseResult r = run_case(cs, steps, base, seed, trace, ab_deadline);
     std::string st;
     for (const auto& [k, v] : r.statuses) st += k + ":" + std::to_string(v) + " ";
     std::printf("%-4d %-4d %-3d %5d | %9.3f %9.3f %9.3f | %8.3f %8.3f | %5.0f %7.0f %4.0f | %8.3f | %7.1f | %-10s | %s\n",
                 cs.tps, cs.candidates, cs.horizon, r.steps, r.solve_ms.median, r.solve_ms.p99, r.solve_ms.max,
                 r.cpu_ms.median, r.cpu_ms.p99, r.iterations_median, r.guesses_median, r.rows_median, r.cold_start_ms,
                 r.ev_distance_m, r.linear_solver.c_str(), st.c_str());
+    if (r.ab)
+      std::printf("  B deadline_in_solver=%-3s  | %9.3f %9.3f %9.3f | %8.3f %8.3f | commands differing: %d of %d steps\n",
+                  base.deadline_in_solver ? "off" : "on", r.solve_ms_b.median, r.solve_ms_b.p99, r.solve_ms_b.max,
+                  r.cpu_ms_b.median, r.cpu_ms_b.p99, r.ab_mismatches, r.steps);
+    std::printf("  budget %.3f ms: %d deadline hits, %.1f%% of steps over budget, overshoot of hit steps median %.3f p99 %.3f "
+                "max %.3f ms\n",
+                r.budget_ms, r.deadline_hits, 100.0 * r.over_budget_fraction, r.overshoot_hit_ms.median,
+                r.overshoot_hit_ms.p99, r.overshoot_hit_ms.max);
     std::fflush(stdout);
     j["cases"].push_back({{"tps", cs.tps},
                           {"candidates", cs.candidates},
@@ -319,7 +394,17 @@ int main(int argc, char** argv) {
                           {"cold_start_ms", r.cold_start_ms},
                           {"statuses", r.statuses},
                           {"ev_distance_m", r.ev_distance_m},
-                          {"linear_solver", r.linear_solver}});
+                          {"linear_solver", r.linear_solver},
+                          {"budget_ms", r.budget_ms},
+                          {"deadline_hits", r.deadline_hits},
+                          {"over_budget_fraction", r.over_budget_fraction},
+                          {"overshoot_hit_ms", {{"median", r.overshoot_hit_ms.median}, {"p99", r.overshoot_hit_ms.p99},
+                                                {"max", r.overshoot_hit_ms.max}}}});
+    if (r.ab)
+      j["cases"].back()["b_flipped_deadline_in_solver"] = {
+          {"solve_ms", {{"median", r.solve_ms_b.median}, {"p99", r.solve_ms_b.p99}, {"max", r.solve_ms_b.max}}},
+          {"cpu_ms", {{"median", r.cpu_ms_b.median}, {"p99", r.cpu_ms_b.p99}, {"max", r.cpu_ms_b.max}}},
+          {"commands_differing", r.ab_mismatches}};
   }
   if (trace != nullptr) std::fclose(trace);
   if (!json_path.empty()) {
