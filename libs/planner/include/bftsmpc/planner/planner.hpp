@@ -23,7 +23,10 @@ namespace bftsmpc::planner {
 class Planner {
  public:
   /// Validates the config (errors as validate()) and sets up the solver. clock (not owned, must
-  /// outlive the planner; nullptr = steady clock) only measures solve_ms.
+  /// outlive the planner; nullptr = steady clock) measures solve_ms and the step deadline
+  /// (step_time_budget_s; with deadline_in_solver it is read once per Ipopt iteration, from the
+  /// thread calling plan()). Nothing else is timed on it; Ipopt's max_cpu_time_s runs on the
+  /// steady clock.
   static Result<Planner> create(const PlannerConfig& config, const Clock* clock = nullptr);
 
   Planner(Planner&&) noexcept;
@@ -34,7 +37,11 @@ class Planner {
   ///  - invalid input (non-finite ego state, a candidate with fewer than N positions or
   ///    covariances, non-finite numbers, beta outside [0, 1], scale <= 0 or non-finite,
   ///    TP length/width <= 0) -> status fallback_brake, reason names the value;
-  ///  - otherwise the best plan over the configured initial guesses (see PlanStatus).
+  ///  - otherwise the best plan over the configured initial guesses (see PlanStatus);
+  ///  - with deadline_in_solver, a solve still running at the step deadline is stopped at its
+  ///    next iteration and the step takes the best plan so far (PlanResult::deadline_hit, never
+  ///    optimal; docs/planner.md "Step deadline"): plan() returns about one Ipopt iteration plus
+  ///    the plan's evaluation after the deadline.
   /// Updates the warm start and u_{-1} := the returned u0 (the planner assumes its command is
   /// applied; call set_last_applied_input() if something else was applied).
   PlanResult plan(const EgoState& ego, const std::vector<TrafficParticipant>& tps, const PlanReference& reference);
