@@ -119,6 +119,7 @@ struct CaseResult {
   bool ab = false;
   Summary solve_ms_b, cpu_ms_b;
   int ab_mismatches = 0;  // steps whose commands differ (bit-wise) between the two planners
+  double ab_paired_median_us = 0;  // median over the steps of (A - B) thread CPU time of plan() [us]
   // Step deadline: steps the deadline stopped a solve in, and plan() wall time minus the budget.
   int deadline_hits = 0;
   Summary overshoot_hit_ms;  // over the deadline-hit steps
@@ -209,7 +210,7 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
   CaseResult res;
   res.ab = ab;
   res.budget_ms = cfg.step_time_budget_s * 1e3;
-  std::vector<double> ms_b, cpus_b, overshoot_hit;
+  std::vector<double> ms_b, cpus_b, overshoot_hit, paired_us;
   int over_budget = 0;
   res.linear_solver = to_string(planner.linear_solver());
   res.c = cs;
@@ -240,6 +241,7 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
     if (ab && i > 0) {
       ms_b.push_back(rb.solve_ms);
       cpus_b.push_back(cpu_b);
+      paired_us.push_back(1e3 * (cpu - cpu_b));
       res.ab_mismatches += !(r.u0 == rb.u0);
       planner_b->set_last_applied_input(r.u0);
     }
@@ -280,6 +282,7 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
   res.steps = steps;
   res.solve_ms_b = summarize(ms_b);
   res.cpu_ms_b = summarize(cpus_b);
+  res.ab_paired_median_us = quantile(paired_us, 0.5);
   res.overshoot_hit_ms = summarize(overshoot_hit);
   res.over_budget_fraction = static_cast<double>(over_budget) / std::max(1, steps);
   res.solve_ms = summarize(ms);
@@ -374,9 +377,9 @@ int main(int argc, char** argv) {
                 r.cpu_ms.median, r.cpu_ms.p99, r.iterations_median, r.guesses_median, r.rows_median, r.cold_start_ms,
                 r.ev_distance_m, r.linear_solver.c_str(), st.c_str());
     if (r.ab)
-      std::printf("  B deadline_in_solver=%-3s  | %9.3f %9.3f %9.3f | %8.3f %8.3f | commands differing: %d of %d steps\n",
+      std::printf("  B deadline_in_solver=%-3s  | %9.3f %9.3f %9.3f | %8.3f %8.3f | commands differing: %d of %d steps; paired CPU A-B median %+.1f us\n",
                   base.deadline_in_solver ? "off" : "on", r.solve_ms_b.median, r.solve_ms_b.p99, r.solve_ms_b.max,
-                  r.cpu_ms_b.median, r.cpu_ms_b.p99, r.ab_mismatches, r.steps);
+                  r.cpu_ms_b.median, r.cpu_ms_b.p99, r.ab_mismatches, r.steps, r.ab_paired_median_us);
     std::printf("  budget %.3f ms: %d deadline hits, %.1f%% of steps over budget, overshoot of hit steps median %.3f p99 %.3f "
                 "max %.3f ms\n",
                 r.budget_ms, r.deadline_hits, 100.0 * r.over_budget_fraction, r.overshoot_hit_ms.median,
@@ -404,7 +407,8 @@ int main(int argc, char** argv) {
       j["cases"].back()["b_flipped_deadline_in_solver"] = {
           {"solve_ms", {{"median", r.solve_ms_b.median}, {"p99", r.solve_ms_b.p99}, {"max", r.solve_ms_b.max}}},
           {"cpu_ms", {{"median", r.cpu_ms_b.median}, {"p99", r.cpu_ms_b.p99}, {"max", r.cpu_ms_b.max}}},
-          {"commands_differing", r.ab_mismatches}};
+          {"commands_differing", r.ab_mismatches},
+          {"paired_cpu_a_minus_b_median_us", r.ab_paired_median_us}};
   }
   if (trace != nullptr) std::fclose(trace);
   if (!json_path.empty()) {
