@@ -660,7 +660,10 @@ struct Planner::Impl {
         ranked.clear();
         probed_u.assign(guesses.size(), {});
         for (size_t gi = 0; gi < guesses.size(); ++gi) {
-          if (deadline.hit) break;  // no solve follows: the probes could not be used
+          // No solve follows a stop or, once a solve is done, the deadline (over_budget), so the
+          // probes could not be used. Before the first solve they pick its starting basin: they
+          // run even past the deadline, which then stops that solve at its first iteration.
+          if (deadline.hit || (cfg.deadline_in_solver && solved > 0 && elapsed_s() >= cfg.step_time_budget_s)) break;
           if (done[gi]) continue;
           int its = 0;
           probed_u[gi] = probe.run(guesses[gi].second, &its);
