@@ -71,10 +71,11 @@ class OcpTnlp final : public Ipopt::TNLP {
   bool deadline_hit() const { return deadline_hit_; }
   int64_t deadline_seen_ns() const { return deadline_seen_ns_; }
 
-  // The step deadline inside the solve (Ipopt 3.11 calls this once per iteration, also in the
-  // restoration phase, before its own convergence and max_cpu_time tests; false ends the solve
-  // with User_Requested_Stop and finalize_solution still receives the current iterate). The
-  // iterate is read first, so the point the deadline stops at is among the recorded ones.
+  // The step deadline inside the solve: Ipopt calls this once per iteration as part of its
+  // convergence check (the restoration phase's check calls it too, mode RestorationPhaseMode);
+  // false ends the solve with User_Requested_Stop, and finalize_solution still receives the
+  // current iterate. The iterate is read first, so the point the deadline stops at is among the
+  // recorded ones.
   // Ipopt 3.11's callback has no x argument: the current x lives in ip_data in Ipopt's internal
   // space and TNLPAdapter::ResortX maps it back to ours. In the restoration phase ip_cq belongs to
   // the restoration problem (not an OrigIpoptNLP), whose x is not ours: nothing is recorded.

@@ -18,8 +18,8 @@ namespace bftsmpc::planner::internal {
 /// User_Requested_Stop); the point is an unfinished iterate.
 enum class SolveOutcome { success, acceptable, limit, deadline, failed };
 
-/// Wall-time deadline of a solve, checked by Ipopt's intermediate_callback once per iteration
-/// (after the iteration's step is taken, before the convergence test). clock is not owned.
+/// Wall-time deadline of a solve, checked in Ipopt's intermediate_callback, which Ipopt calls
+/// once per iteration (iteration 0 = the starting point). clock is not owned.
 struct SolveDeadline {
   const Clock* clock = nullptr;
   int64_t deadline_ns = 0;  ///< stop at the first iteration with clock->now_ns() >= deadline_ns

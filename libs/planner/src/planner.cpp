@@ -584,8 +584,9 @@ struct Planner::Impl {
       if (!solver) solver = std::make_unique<internal::IpoptSolver>(cfg);
       std::vector<double> z0(static_cast<size_t>(ocp->n_vars()));
       double best_cost = std::numeric_limits<double>::infinity();
-      // Real-time budget of the whole step: no new solve starts after it, and each solve's CPU
-      // limit is cut to what is left (the first solve always runs).
+      // Real-time budget of the whole step: no new solve starts after it (the first solve always
+      // starts); a running solve is stopped at it (deadline_in_solver) or, without, has its CPU
+      // limit cut to what is left.
       auto elapsed_s = [&]() { return static_cast<double>(clock->now_ns() - step_start_ns) * 1e-9; };
       auto over_budget = [&]() { return deadline.hit || (solved > 0 && elapsed_s() >= cfg.step_time_budget_s); };
       // The same deadline inside each solve (PlannerConfig::deadline_in_solver), on the same clock.
