@@ -193,6 +193,30 @@ TEST(StepDeadline, DeadlineAtTheFirstIterationStillGivesAPlan) {
   expect_sendable(r, c, ego);
 }
 
+// No plan can meet the collision constraints (a TP beside the EV) and the deadline stops the
+// solve: the degraded choice runs over the stopped solve's current iterate and the evasive
+// manoeuvres; the reason starts with the deadline and names the constraint.
+TEST(StepDeadline, DegradedStepUnderTheDeadlineIsStillChosenAndExplained) {
+  PlannerConfig c = rt_config();
+  c.step_time_budget_s = 2.5e-3;  // reads: start 0, iteration i at 1 + i ms: stops at iteration 2
+  StepClock clock;
+  clock.set_step_ns(kMs);
+  Planner planner = make_planner(c, &clock);
+  const EgoState ego{0.0, 25.0, 1.75, 0.0};
+  const TrafficParticipant tp = lane_vehicle(3, Eigen::Vector4d(1.0, 25.0, 2.0, 0.0), {2.0}, c.horizon_steps);
+  clock.watch_from_next_read(static_cast<int64_t>(2.5 * kMs));
+  const PlanResult r = planner.plan(ego, {tp});
+  EXPECT_TRUE(r.deadline_hit);
+  EXPECT_EQ(r.iterations_total, 2);
+  EXPECT_EQ(clock.reads_past(), 2);
+  EXPECT_EQ(r.status, PlanStatus::degraded_soft) << r.reason;
+  EXPECT_EQ(r.reason.rfind("step deadline hit: Ipopt stopped at iteration 2 ", 0), 0u) << r.reason;
+  EXPECT_NE(r.reason.find("; collision constraint softened: "), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("TP id 3"), std::string::npos) << r.reason;
+  EXPECT_GT(r.max_violation, c.violation_tolerance);
+  expect_sendable(r, c, ego);
+}
+
 // With the deadline far away, the callback must not change anything: the same closed loop with
 // deadline_in_solver on and off gives bit-identical results (the lockstep configuration of the
 // scenario library: max_cpu_time_s 10, step_time_budget_s 60).
