@@ -66,4 +66,5 @@ linear_solver: automatic          # mumps | eigen_ldlt | automatic
 max_iterations: 60                # Ipopt max_iter per guess, >= 1
 max_cpu_time_s: 0.05              # Ipopt wall-time limit per solve [s], > 0
 step_time_budget_s: 0.1           # wall-time budget of one plan() step [s], > 0
+deadline_in_solver: true          # stop a running Ipopt solve at the step deadline (intermediate_callback)
 tolerance: 1.0e-6                 # Ipopt tol, > 0

@@ -182,6 +182,7 @@ class PlannerService {
     health_.add_counter("commands_out");
     if (pr.status != planner::PlanStatus::optimal)
       health_.add_counter(std::string("status_") + planner::to_string(pr.status));
+    if (pr.deadline_hit) health_.add_counter("deadline_hits");  // stopped inside Ipopt at step_time_budget_s
     if (pr.solve_ms > cfg_.deadline_s * 1e3) {
       health_.add_counter("deadline_misses");
       spdlog::warn("step {}: solve took {:.1f} ms > deadline {:.1f} ms", k, pr.solve_ms, cfg_.deadline_s * 1e3);

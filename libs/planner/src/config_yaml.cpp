@@ -183,6 +183,7 @@ void read_settings(yaml::KeyReader& r, PlannerConfig& c) {
   s.integer("max_iterations", c.max_iterations);
   s.number("max_cpu_time_s", c.max_cpu_time_s);
   s.number("step_time_budget_s", c.step_time_budget_s);
+  s.boolean("deadline_in_solver", c.deadline_in_solver);
   s.number("tolerance", c.tolerance);
 
   if (r.reader().errors().size() > errors_before) return;

@@ -84,6 +84,7 @@ constexpr std::size_t aggregate_field_count() {
   X(max_iterations) \
   X(max_cpu_time_s) \
   X(step_time_budget_s) \
+  X(deadline_in_solver) \
   X(tolerance)
 // clang-format on
 
@@ -161,6 +162,7 @@ linear_solver: mumps
 max_iterations: 80
 max_cpu_time_s: 0.04
 step_time_budget_s: 0.2
+deadline_in_solver: false
 tolerance: 1.0e-7
 )";
 
@@ -212,6 +214,7 @@ PlannerConfig all_different() {
   c.max_iterations = 80;
   c.max_cpu_time_s = 0.04;
   c.step_time_budget_s = 0.2;
+  c.deadline_in_solver = false;
   c.tolerance = 1e-7;
   return c;
 }
