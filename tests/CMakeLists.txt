@@ -1,5 +1,5 @@
-# Project-level tests: build-system guards, deployment files. Service and end-to-end tests live in
-# tests/services/ and tests/e2e/ when present.
+# Project-level tests: build-system guards, deployment files. Service, end-to-end and launcher
+# tests live in tests/services/, tests/e2e/ and tests/launcher/ when present.
 
 foreach(kind bad good)
   add_test(NAME cmake_guard.${kind}
@@ -20,7 +20,7 @@ if(DOCKER_COMPOSE)
   set_tests_properties(deploy.compose_config_valid PROPERTIES TIMEOUT 60)
 endif()
 
-foreach(sub services e2e)
+foreach(sub services e2e launcher)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

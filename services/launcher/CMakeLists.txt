@@ -1,6 +1,6 @@
 if(NOT TARGET bftsmpc_service)
   return()
 endif()
-add_executable(bftsmpc main.cpp)
+add_executable(bftsmpc main.cpp domain_probe.cpp output_dir.cpp)
 target_compile_options(bftsmpc PRIVATE ${BFTSMPC_WARNINGS})
-target_link_libraries(bftsmpc PRIVATE bftsmpc_service CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(bftsmpc PRIVATE bftsmpc_service bftsmpc_scenario CLI11::CLI11 nlohmann_json::nlohmann_json)

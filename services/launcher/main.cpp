@@ -1,12 +1,17 @@
-// bftsmpc: the launcher. Starts the four service processes on a private DDS domain, runs a scenario
-// (lockstep by default), shuts the services down, prints a summary and writes DIR/summary.json.
+// bftsmpc: the launcher. Validates everything, checks that the DDS domain is not used by another
+// run, starts the four service processes on it, runs a scenario (lockstep by default), shuts the
+// services down, prints a summary and writes DIR/summary.json.
 //
 //   bftsmpc run SCENARIO [--method M] [--transport fastdds|cyclonedds] [--transport-of SVC=T]...
-//                        [--seed N] [--out DIR] [--realtime] [--domain N] [--no-plots]
-//   bftsmpc compare SCENARIO [--transport T] [--transport-of SVC=T]... [--seed N] [--out DIR] ...
+//                        [--seed N] [--out DIR] [--realtime] [--domain N | --domain-range LO..HI]
+//                        [--no-plots] [--log-level L] [--step-timeout S]
+//   bftsmpc compare SCENARIO [same options but --method]
+//   bftsmpc domains [--range LO..HI] [--transport T]      which domains carry a live bftsmpc run
 //
 // SCENARIO is a built-in name (highway, intersection) or a path. SVC is scenario, fusion, belief
-// or planner. Exit code: 0 when every run completed, 1 otherwise, 2 on a bad command line.
+// or planner. Exit codes (docs/services.md, "Bad input"): 0 every run completed; 1 a run failed
+// or an internal error; 2 a bad command line or file, an unusable --out, or a busy domain —
+// refused before any service process started; 130 interrupted (SIGINT/SIGTERM).
 
 #include <fcntl.h>
 #include <signal.h>
@@ -15,13 +20,16 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -29,9 +37,13 @@
 #include <thread>
 
 #include "bftsmpc/belief/risk.hpp"
+#include "bftsmpc/scenario/scenario.hpp"
+#include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/paths.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/transport/transport.hpp"
+#include "domain_probe.hpp"
+#include "output_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace bftsmpc;
@@ -39,23 +51,269 @@ using nlohmann::json;
 
 namespace {
 
-const std::vector<std::string> kStageServices = {"fusion", "belief", "planner"};
+// The launcher's exit codes.
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;  // a run failed, or an internal error
+constexpr int kExitUsage = 2;   // refused before anything started: command line, file, --out, busy domain
+constexpr int kExitInterrupted = 130;  // 128 + SIGINT, the shell's convention for Ctrl-C
 
+/// How long a domain is observed for heartbeats: two periods of the services' heartbeat (0.5 s,
+/// written into their configs below), so that a live service is seen even if discovery is slow.
+constexpr double kHeartbeatPeriodS = 0.5;
+constexpr std::chrono::milliseconds kProbeWindow{static_cast<int>(2 * kHeartbeatPeriodS * 1000)};
+/// Domains probed at once when the launcher picks one (`run`) and when it lists them (`domains`).
+constexpr std::size_t kPickBatch = 4;
+constexpr std::size_t kListBatch = 16;
+/// After SIGTERM, how long the scenario player may take to write its partial outputs.
+constexpr std::chrono::milliseconds kPlayerGrace{20000};
+constexpr std::chrono::milliseconds kServiceGrace{5000};
+
+const std::vector<std::string> kStageServices = {"fusion", "belief", "planner"};
+const std::vector<std::string> kLogLevels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+
+/// The command line as typed (strings, validated by validate()).
 struct Options {
   std::string scenario;
   std::string method = "inverse_plausibility";
   std::string transport;  // empty: $BFTSMPC_TRANSPORT, then fastdds
   std::vector<std::string> transport_of;
-  std::optional<uint64_t> seed;
-  std::string out;
+  std::string seed;    // empty: the scenario's
+  std::string out;     // empty: out/SCENARIO-METHOD
   bool realtime = false;
-  std::optional<int> domain;
+  std::string domain;  // empty: a free one from domain_range
+  std::string domain_range = "1..101";
   bool no_plots = false;
   std::string log_level = "info";
+  std::string step_timeout = "10";
+};
+
+/// Everything validated: what the run will do.
+struct Plan {
+  std::string exe_dir;
+  std::string scenario_path;
+  std::string scenario_name;
+  std::vector<std::string> methods;
+  bool compare = false;
+  std::optional<uint64_t> seed;
   double step_timeout_s = 10.0;
   double startup_timeout_s = 30.0;
-  double run_timeout_s = 600.0;
+  std::string log_level = "info";
+  bool realtime = false;
+  bool no_plots = false;
+  std::optional<int> fixed_domain;
+  int domain_lo = 1, domain_hi = 101;
+  int domain = 0;  // the one chosen
+  std::map<std::string, std::string> transport;  // service -> backend
+  std::string out;
 };
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+std::string range_text() {
+  return std::to_string(transport::kMinDomainId) + ".." + std::to_string(transport::kMaxDomainId);
+}
+
+/// A whole decimal integer in [lo, hi]; nullopt otherwise (sign, spaces, junk, overflow).
+std::optional<int64_t> parse_integer(const std::string& s, int64_t lo, int64_t hi) {
+  if (s.empty() || s.size() > 20) return std::nullopt;
+  std::size_t i = (s[0] == '-') ? 1 : 0;
+  if (i == s.size()) return std::nullopt;
+  for (std::size_t j = i; j < s.size(); ++j)
+    if (s[j] < '0' || s[j] > '9') return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (errno == ERANGE || *end != '\0' || v < lo || v > hi) return std::nullopt;
+  return v;
+}
+
+std::optional<std::pair<int, int>> parse_range(const std::string& s) {
+  const auto dots = s.find("..");
+  if (dots == std::string::npos) return std::nullopt;
+  auto lo = parse_integer(s.substr(0, dots), transport::kMinDomainId, transport::kMaxDomainId);
+  auto hi = parse_integer(s.substr(dots + 2), transport::kMinDomainId, transport::kMaxDomainId);
+  if (!lo || !hi || *lo > *hi) return std::nullopt;
+  return std::make_pair(static_cast<int>(*lo), static_cast<int>(*hi));
+}
+
+/// Every flag and the scenario file, all problems at once (one message per line). Nothing is
+/// created or started here.
+Result<Plan> validate(const Options& o, const std::vector<std::string>& methods, bool compare) {
+  std::vector<std::string> errors;
+  Plan p;
+  p.compare = compare;
+  p.methods = methods;
+  p.realtime = o.realtime;
+  p.no_plots = o.no_plots;
+
+  for (const auto& m : methods)
+    if (auto r = belief::parse_risk_method(m); !r) errors.push_back("--method: " + r.error().message);
+
+  std::optional<std::string> cli;
+  if (!o.transport.empty()) cli = o.transport;
+  if (auto b = transport::resolve_backend(cli); !b) {
+    errors.push_back(b.error().message);
+  } else {
+    for (const auto& s : {"scenario", "fusion", "belief", "planner"}) p.transport[s] = std::string(transport::to_string(*b));
+  }
+  for (const auto& spec : o.transport_of) {
+    const auto eq = spec.find('=');
+    std::string svc = spec.substr(0, eq);
+    if (svc == "perception_fusion") svc = "fusion";
+    if (eq == std::string::npos || !(svc == "scenario" || std::find(kStageServices.begin(), kStageServices.end(),
+                                                                      svc) != kStageServices.end())) {
+      errors.push_back("--transport-of " + quoted(spec) +
+                       ": expected SERVICE=BACKEND with SERVICE one of scenario, fusion, belief, planner");
+      continue;
+    }
+    auto bb = transport::parse_backend(spec.substr(eq + 1));
+    if (!bb) {
+      errors.push_back("--transport-of " + quoted(spec) + ": " + bb.error().message);
+      continue;
+    }
+    if (!p.transport.empty()) p.transport[svc] = std::string(transport::to_string(*bb));
+  }
+
+  if (!o.seed.empty()) {
+    if (auto v = parse_integer(o.seed, 0, std::numeric_limits<int64_t>::max()))
+      p.seed = static_cast<uint64_t>(*v);
+    else
+      errors.push_back("--seed " + quoted(o.seed) + ": expected an integer in 0.." +
+                       std::to_string(std::numeric_limits<int64_t>::max()) + " (omit it for the scenario's seed)");
+  }
+  {
+    char* end = nullptr;
+    errno = 0;
+    const double v = o.step_timeout.empty() ? NAN : std::strtod(o.step_timeout.c_str(), &end);
+    if (o.step_timeout.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < 0.01 || v > 3600.0)
+      errors.push_back("--step-timeout " + quoted(o.step_timeout) + ": expected seconds in 0.01..3600");
+    else
+      p.step_timeout_s = v;
+  }
+  if (std::find(kLogLevels.begin(), kLogLevels.end(), o.log_level) == kLogLevels.end())
+    errors.push_back("--log-level " + quoted(o.log_level) +
+                     ": unknown log level (valid: trace, debug, info, warn, error, critical, off)");
+  else
+    p.log_level = o.log_level;
+
+  if (!o.domain.empty()) {
+    if (auto d = parse_integer(o.domain, transport::kMinDomainId, transport::kMaxDomainId))
+      p.fixed_domain = static_cast<int>(*d);
+    else
+      errors.push_back("--domain " + quoted(o.domain) + ": expected a DDS domain id in " + range_text());
+  }
+  if (auto r = parse_range(o.domain_range)) {
+    p.domain_lo = r->first;
+    p.domain_hi = r->second;
+  } else {
+    errors.push_back("--domain-range " + quoted(o.domain_range) + ": expected LO..HI with " + range_text() +
+                     " and LO <= HI");
+  }
+
+  if (auto sp = service::resolve_scenario(o.scenario); !sp) {
+    errors.push_back(sp.error().message);
+  } else {
+    p.scenario_path = sp.value();
+    p.scenario_name = fs::path(p.scenario_path).stem().string();
+    // The player's own strict loader: every problem as FILE:LINE: key.path: message.
+    if (auto sc = scenario::load_scenario(p.scenario_path); !sc) {
+      std::string indented;
+      std::istringstream lines(sc.error().message);
+      for (std::string l; std::getline(lines, l);) indented += "\n  " + l;
+      errors.push_back("invalid scenario " + p.scenario_path + ":" + indented);
+    }
+  }
+
+  if (!errors.empty()) {
+    std::string all;
+    for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;
+    return make_error(all);
+  }
+  p.out = !o.out.empty() ? o.out : "out/" + p.scenario_name + "-" + (compare ? std::string("compare") : methods.front());
+  return p;
+}
+
+/// The service executables beside this one. Error: one is missing (an installation problem).
+Status find_executables(Plan& p) {
+  p.exe_dir = service::executable_dir();
+  for (const auto& s : {"scenario", "fusion", "belief", "planner"}) {
+    std::error_code ec;
+    const fs::path exe = fs::path(p.exe_dir) / ("bftsmpc-" + std::string(s));
+    if (!fs::exists(exe, ec)) return make_error("service executable " + exe.string() + " not found (build all targets)");
+  }
+  return Ok{};
+}
+
+void print_error_lines(const std::string& message) {
+  std::istringstream lines(message);
+  std::string l;
+  bool first = true;
+  while (std::getline(lines, l)) {
+    // Continuation lines (indented scenario errors) are not prefixed again.
+    std::cerr << (first || l.rfind("  ", 0) != 0 ? "bftsmpc: " : "") << l << "\n";
+    first = false;
+  }
+}
+
+/// The candidates of the automatic choice: every id of the range once, starting at a place that
+/// depends on the pid so that launchers started at the same moment try different ids first.
+std::vector<int> candidate_domains(int lo, int hi) {
+  std::vector<int> out;
+  const int n = hi - lo + 1;
+  const int start = static_cast<int>(::getpid() % n);
+  for (int i = 0; i < n; ++i) out.push_back(lo + (start + i) % n);
+  return out;
+}
+
+struct DomainChoice {
+  int domain = -1;
+  int exit_code = kExitOk;  // set when domain < 0
+};
+
+/// The fixed --domain if free, else the first free candidate. Prints why on refusal.
+DomainChoice choose_domain(const Plan& p) {
+  const auto backend = transport::parse_backend(p.transport.at("scenario")).value();
+  if (p.fixed_domain) {
+    auto r = launcher::probe_domains(backend, {*p.fixed_domain}, kProbeWindow);
+    if (!r) {
+      std::cerr << "bftsmpc: " << r.error().message << "\n";
+      return {-1, kExitFailed};
+    }
+    const auto& use = r->front();
+    if (use.busy()) {
+      std::cerr << "bftsmpc: --domain " << use.domain << ": DDS domain " << use.domain
+                << " is in use by another bftsmpc run: " << launcher::describe_use(use)
+                << "; choose another --domain (`bftsmpc domains` lists the free ones), or omit --domain\n";
+      return {-1, kExitUsage};
+    }
+    return {use.domain, kExitOk};
+  }
+  const auto candidates = candidate_domains(p.domain_lo, p.domain_hi);
+  for (std::size_t i = 0; i < candidates.size(); i += kPickBatch) {
+    std::vector<int> batch(candidates.begin() + static_cast<std::ptrdiff_t>(i),
+                           candidates.begin() + static_cast<std::ptrdiff_t>(std::min(candidates.size(), i + kPickBatch)));
+    auto r = launcher::probe_domains(backend, batch, kProbeWindow);
+    if (!r) {
+      std::cerr << "bftsmpc: " << r.error().message << "\n";
+      return {-1, kExitFailed};
+    }
+    for (const auto& use : r.value()) {
+      if (!use.busy()) {
+        std::cerr << "bftsmpc: DDS domain " << use.domain << " (free; chosen from " << p.domain_lo << ".."
+                  << p.domain_hi << ", give --domain N to fix it)\n";
+        return {use.domain, kExitOk};
+      }
+      std::cerr << "bftsmpc: DDS domain " << use.domain << " is in use (" << launcher::describe_use(use)
+                << "), trying the next one\n";
+    }
+  }
+  std::cerr << "bftsmpc: --domain-range " << p.domain_lo << ".." << p.domain_hi
+            << ": no free DDS domain (every one carries a live bftsmpc run); give another --domain-range\n";
+  return {-1, kExitUsage};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Child processes
 
 struct Child {
   std::string name;
@@ -64,8 +322,25 @@ struct Child {
   int status = 0;
 };
 
-std::mutex g_children_mutex;
-std::vector<Child*> g_children;
+/// The running scenario player, shared with the signal callback (watcher thread): the callback
+/// sends it SIGTERM first and gives it kPlayerGrace to write its partial summary; the stage
+/// services are stopped by the main thread once the player has exited.
+struct PlayerSlot {
+  std::mutex mutex;
+  std::condition_variable exited_cv;
+  pid_t pid = -1;
+  bool exited = true;
+  bool terminated = false;  // we sent it SIGTERM because of a signal
+};
+PlayerSlot g_player;
+
+void on_shutdown_signal() {
+  std::unique_lock<std::mutex> lk(g_player.mutex);
+  if (g_player.pid <= 0 || g_player.exited || g_player.terminated) return;
+  ::kill(g_player.pid, SIGTERM);
+  g_player.terminated = true;
+  if (!g_player.exited_cv.wait_for(lk, kPlayerGrace, [] { return g_player.exited; })) ::kill(g_player.pid, SIGKILL);
+}
 
 std::string describe_status(int status) {
   if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
@@ -73,15 +348,21 @@ std::string describe_status(int status) {
   return "status " + std::to_string(status);
 }
 
-/// In a forked child: dies with the launcher, takes SIGINT/SIGTERM again, sends stderr (and
-/// stdout when `log_stdout`) to `log_path`, and execs argv. Never returns.
+/// In a forked child: its own process group (a terminal's Ctrl-C reaches the launcher only, which
+/// then stops the children in order), dies with the launcher, takes SIGINT/SIGTERM again, reads
+/// /dev/null, sends stderr (and stdout when `log_stdout`) to `log_path`, and execs argv.
 [[noreturn]] void exec_child(const std::vector<std::string>& argv, const std::string& log_path, bool log_stdout) {
+  ::setpgid(0, 0);
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // the services end with the launcher, even if it is killed
   sigset_t all;
   sigemptyset(&all);
   sigaddset(&all, SIGINT);
   sigaddset(&all, SIGTERM);
   pthread_sigmask(SIG_UNBLOCK, &all, nullptr);
+  if (int in = ::open("/dev/null", O_RDONLY); in >= 0) {
+    ::dup2(in, STDIN_FILENO);
+    ::close(in);
+  }
   int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd >= 0) {
     ::dup2(fd, STDERR_FILENO);
@@ -101,6 +382,7 @@ Result<pid_t> spawn(const std::vector<std::string>& argv, const std::string& log
   pid_t pid = fork();
   if (pid < 0) return make_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) exec_child(argv, log_path, true);
+  ::setpgid(pid, pid);  // also here, so that it holds before the child runs
   return pid;
 }
 
@@ -116,6 +398,7 @@ Result<pid_t> spawn_scenario(const std::vector<std::string>& argv, const std::st
   ::dup2(saved, STDOUT_FILENO);
   ::close(saved);
   if (pid < 0) return make_error(std::string("fork failed: ") + std::strerror(errno));
+  ::setpgid(pid, pid);
   return pid;
 }
 
@@ -141,9 +424,10 @@ bool wait_for(Child& target, std::vector<Child*>& all, Child** other) {
   return true;
 }
 
-void stop_child(Child& c, std::chrono::milliseconds grace) {
+/// SIGTERM (unless `signal_first` is false: already sent), then wait `grace`, then SIGKILL.
+void stop_child(Child& c, std::chrono::milliseconds grace, bool signal_first = true) {
   if (c.exited || c.pid <= 0) return;
-  ::kill(c.pid, SIGTERM);
+  if (signal_first) ::kill(c.pid, SIGTERM);
   std::mutex m;
   std::condition_variable cv;
   bool done = false;
@@ -177,49 +461,12 @@ std::string tail_of(const std::string& path, int lines) {
   return s;
 }
 
-void write_config(const std::string& path, const std::string& service_block, const std::string& body) {
-  std::ofstream(path) << "# written by bftsmpc (the launcher) for this run\n" << service_block << body;
-}
-
-struct Plan {
-  std::string exe_dir;
-  std::string scenario_path;
-  std::string scenario_name;
-  int domain = 0;
-  std::map<std::string, std::string> transport;  // service -> backend
-};
-
-Result<Plan> make_plan(const Options& o) {
-  Plan p;
-  p.exe_dir = service::executable_dir();
-  auto sp = service::resolve_scenario(o.scenario);
-  if (!sp) return make_error(sp.error().message);
-  p.scenario_path = sp.value();
-  p.scenario_name = fs::path(p.scenario_path).stem().string();
-  p.domain = o.domain ? *o.domain : 10 + static_cast<int>(::getpid() % 30);
-  std::optional<std::string> cli;
-  if (!o.transport.empty()) cli = o.transport;
-  auto b = transport::resolve_backend(cli);
-  if (!b) return make_error(b.error().message);
-  for (const auto& s : {"scenario", "fusion", "belief", "planner"}) p.transport[s] = std::string(transport::to_string(*b));
-  for (const auto& spec : o.transport_of) {
-    auto eq = spec.find('=');
-    std::string svc = spec.substr(0, eq);
-    if (svc == "perception_fusion") svc = "fusion";
-    if (eq == std::string::npos || !p.transport.count(svc))
-      return make_error("--transport-of '" + spec + "': expected SERVICE=BACKEND with SERVICE one of scenario, fusion, "
-                        "belief, planner");
-    auto bb = transport::parse_backend(spec.substr(eq + 1));
-    if (!bb) return make_error("--transport-of '" + spec + "': " + bb.error().message);
-    p.transport[svc] = std::string(transport::to_string(*bb));
-  }
-  for (const auto& s : {"scenario", "fusion", "belief", "planner"}) {
-    std::error_code ec;
-    if (!fs::exists(fs::path(p.exe_dir) / ("bftsmpc-" + std::string(s)), ec))
-      return make_error("service executable " + (fs::path(p.exe_dir) / ("bftsmpc-" + std::string(s))).string() +
-                        " not found (build all targets)");
-  }
-  return p;
+Status write_config(const std::string& path, const std::string& service_block, const std::string& body) {
+  std::ofstream out(path);
+  out << "# written by bftsmpc (the launcher) for this run\n" << service_block << body;
+  out.close();
+  if (!out) return make_error("cannot write " + path);
+  return Ok{};
 }
 
 std::string transports_text(const Plan& p) {
@@ -233,22 +480,28 @@ std::string transports_text(const Plan& p) {
 
 class Session {
  public:
-  Session(const Options& o, const Plan& p, std::string dir) : o_(o), p_(p), dir_(std::move(dir)) {}
+  Session(const Plan& p, service::ShutdownWatcher& shutdown) : p_(p), dir_(p.out), shutdown_(shutdown) {}
 
   std::string service_block(const std::string& svc) const {
     std::ostringstream os;
     os << "service:\n  domain_id: " << p_.domain << "\n  transport: " << p_.transport.at(svc)
-       << "\n  log_level: " << o_.log_level << "\n  heartbeat_period_s: 0.5\n";
+       << "\n  log_level: " << p_.log_level << "\n  heartbeat_period_s: " << kHeartbeatPeriodS << "\n";
     return os.str();
   }
 
   Status start_services() {
-    fs::create_directories(dir_ + "/config");
-    fs::create_directories(dir_ + "/logs");
-    write_config(dir_ + "/config/fusion.yaml", service_block("fusion"), "fusion:\n  max_pending_steps: 16\n");
-    write_config(dir_ + "/config/belief.yaml", service_block("belief"), "belief:\n  method: from_run\n");
-    write_config(dir_ + "/config/planner.yaml", service_block("planner"),
-                 "planner:\n  size_law: scenario\n  deadline_s: 0.2\n  max_pending_steps: 16\n");
+    for (const char* sub : {"/config", "/logs"}) {
+      std::error_code ec;
+      fs::create_directories(dir_ + sub, ec);
+      if (ec) return make_error("cannot create " + dir_ + sub + ": " + ec.message());
+    }
+    for (const auto& st : {write_config(dir_ + "/config/fusion.yaml", service_block("fusion"),
+                                        "fusion:\n  max_pending_steps: 16\n"),
+                           write_config(dir_ + "/config/belief.yaml", service_block("belief"),
+                                        "belief:\n  method: from_run\n"),
+                           write_config(dir_ + "/config/planner.yaml", service_block("planner"),
+                                        "planner:\n  size_law: scenario\n  deadline_s: 0.2\n  max_pending_steps: 16\n")})
+      if (!st) return st;
     for (const auto& s : kStageServices) {
       auto c = std::make_unique<Child>();
       c->name = s;
@@ -257,49 +510,76 @@ class Session {
       auto pid = spawn(argv, dir_ + "/logs/" + s + ".log");
       if (!pid) return make_error(pid.error().message);
       c->pid = pid.value();
-      register_child(c.get());
       children_.push_back(std::move(c));
     }
     return Ok{};
   }
 
-  /// One scenario run into `run_dir`; returns its summary (completed or not).
+  /// One scenario run into `run_dir`; returns its summary (completed, failed or interrupted:
+  /// "status" says which).
   json run_one(const std::string& method, const std::string& run_dir) {
-    fs::create_directories(run_dir);
-    write_config(dir_ + "/config/scenario.yaml", service_block("scenario"),
-                 "scenario:\n  scenario: " + p_.scenario_path + "\n  method: " + method + "\n  seed: " +
-                     (o_.seed ? std::to_string(*o_.seed) : std::string("-1")) + "\n  mode: " +
-                     (o_.realtime ? "realtime" : "lockstep") + "\n  step_timeout_s: " + std::to_string(o_.step_timeout_s) +
-                     "\n  startup_timeout_s: " + std::to_string(o_.startup_timeout_s) + "\n  record: true\n  plots: " +
-                     (o_.no_plots ? "false" : "true") + "\n");
+    json failure = {{"scenario", p_.scenario_name}, {"method", method}, {"completed", false}, {"status", "failed"}};
+    std::error_code ec;
+    fs::create_directories(run_dir, ec);
+    if (ec) {
+      failure["reason"] = "cannot create " + run_dir + ": " + ec.message();
+      return failure;
+    }
+    if (auto st = write_config(
+            dir_ + "/config/scenario.yaml", service_block("scenario"),
+            "scenario:\n  scenario: " + p_.scenario_path + "\n  method: " + method + "\n  seed: " +
+                (p_.seed ? std::to_string(*p_.seed) : std::string("-1")) + "\n  mode: " +
+                (p_.realtime ? "realtime" : "lockstep") + "\n  step_timeout_s: " + std::to_string(p_.step_timeout_s) +
+                "\n  startup_timeout_s: " + std::to_string(p_.startup_timeout_s) + "\n  record: true\n  plots: " +
+                (p_.no_plots ? "false" : "true") + "\n");
+        !st) {
+      failure["reason"] = st.error().message;
+      return failure;
+    }
     std::vector<std::string> argv = {p_.exe_dir + "/bftsmpc-scenario", "--config", dir_ + "/config/scenario.yaml",
                                      "--out", run_dir, "--domain", std::to_string(p_.domain), "--transport",
                                      p_.transport.at("scenario"), "--progress"};
     const std::string log = run_dir == dir_ ? dir_ + "/logs/scenario.log" : dir_ + "/logs/scenario-" + method + ".log";
     Child sc;
     sc.name = "scenario";
-    json failure = {{"scenario", p_.scenario_name}, {"method", method}, {"completed", false}};
-    auto pid = spawn_scenario(argv, log);
-    if (!pid) {
-      failure["reason"] = pid.error().message;
-      return failure;
+    {
+      // Checked and registered under the lock the signal callback takes: a signal either finds
+      // the player registered (and stops it) or is seen here (and the player is not started).
+      std::lock_guard<std::mutex> lk(g_player.mutex);
+      if (shutdown_.requested()) return interrupted_before_start(method);
+      auto pid = spawn_scenario(argv, log);
+      if (!pid) {
+        failure["reason"] = pid.error().message;
+        return failure;
+      }
+      sc.pid = pid.value();
+      g_player.pid = sc.pid;
+      g_player.exited = false;
+      g_player.terminated = false;
     }
-    sc.pid = pid.value();
-    register_child(&sc);
     std::vector<Child*> all;
     for (auto& c : children_) all.push_back(c.get());
     all.push_back(&sc);
     Child* other = nullptr;
-    if (!wait_for(sc, all, &other)) {
+    const bool player_first = wait_for(sc, all, &other);
+    if (!player_first) {
       std::cerr << "\nbftsmpc: service " << other->name << " ended early (" << describe_status(other->status)
                 << "); its log " << dir_ << "/logs/" << other->name << ".log ends with:\n"
                 << tail_of(dir_ + "/logs/" + other->name + ".log", 8);
-      stop_child(sc, std::chrono::milliseconds(5000));
+      stop_child(sc, kServiceGrace);
+    }
+    bool terminated = false;
+    {
+      std::lock_guard<std::mutex> lk(g_player.mutex);
+      g_player.exited = true;
+      terminated = g_player.terminated;
+      g_player.pid = -1;
+      g_player.exited_cv.notify_all();
+    }
+    if (!player_first) {
       failure["reason"] = "service " + other->name + " ended early (" + describe_status(other->status) + ")";
-      unregister_child(&sc);
       return failure;
     }
-    unregister_child(&sc);
     json s;
     std::ifstream in(run_dir + "/summary.json");
     if (in) {
@@ -313,7 +593,12 @@ class Session {
       s = failure;
       s["reason"] = "the scenario service wrote no summary (" + describe_status(sc.status) + ")";
     }
-    if (!s.value("completed", false))
+    if (!s.is_object()) s = failure;
+    const bool completed = s.value("completed", false);
+    const bool interrupted = !completed && (terminated || s.value("status", "") == "interrupted" ||
+                                            (WIFEXITED(sc.status) && WEXITSTATUS(sc.status) == service::kExitInterrupted));
+    s["status"] = completed ? "completed" : interrupted ? "interrupted" : "failed";
+    if (!completed && !interrupted)
       std::cerr << "\nbftsmpc: the run failed (" << describe_status(sc.status) << "): " << s.value("reason", "")
                 << "\n  scenario log " << log << " ends with:\n"
                 << tail_of(log, 8);
@@ -323,31 +608,26 @@ class Session {
 
   /// SIGTERM to every stage service, then wait (5 s grace, then SIGKILL). Returns their exit states.
   json stop_services() {
-    json st;
+    json st = json::object();
     // Signal all first so that their DDS teardowns overlap, then reap each.
     for (auto& c : children_)
       if (!c->exited && c->pid > 0) ::kill(c->pid, SIGTERM);
     for (auto& c : children_) {
-      stop_child(*c, std::chrono::milliseconds(5000));
+      stop_child(*c, kServiceGrace, false);
       st[c->name] = describe_status(c->status);
-      unregister_child(c.get());
     }
     return st;
   }
 
-  static void register_child(Child* c) {
-    std::lock_guard<std::mutex> lk(g_children_mutex);
-    g_children.push_back(c);
-  }
-  static void unregister_child(Child* c) {
-    std::lock_guard<std::mutex> lk(g_children_mutex);
-    g_children.erase(std::remove(g_children.begin(), g_children.end(), c), g_children.end());
+ private:
+  json interrupted_before_start(const std::string& method) const {
+    return {{"scenario", p_.scenario_name}, {"method", method},  {"completed", false},
+            {"status", "interrupted"},      {"steps", 0},         {"reason", "interrupted before the run started"}};
   }
 
- private:
-  const Options& o_;
   const Plan& p_;
   std::string dir_;
+  service::ShutdownWatcher& shutdown_;
   std::vector<std::unique_ptr<Child>> children_;
 };
 
@@ -368,10 +648,15 @@ std::string sub(const json& j, const char* key, const char* k2, int prec) {
   return os.str();
 }
 
-void print_summary(const json& s, const Plan& p, const Options& o, const std::string& dir) {
+void print_summary(const json& s, const Plan& p) {
+  const std::string& dir = p.out;
   std::cout << "\nbftsmpc run: " << s.value("scenario", p.scenario_name) << ", method " << s.value("method", "")
-            << ", seed " << s.value("seed", 0) << ", " << transports_text(p) << ", " << (o.realtime ? "real-time" : "lockstep")
+            << ", seed " << s.value("seed", 0) << ", " << transports_text(p) << ", " << (p.realtime ? "real-time" : "lockstep")
             << ", DDS domain " << p.domain << "\n";
+  if (s.value("status", "") == "interrupted") {
+    std::cout << "  INTERRUPTED after " << s.value("steps", 0) << " steps; partial outputs in " << dir << "\n";
+    return;
+  }
   if (!s.value("completed", false)) {
     std::cout << "  FAILED: " << s.value("reason", "") << "\n";
     return;
@@ -394,80 +679,130 @@ void print_summary(const json& s, const Plan& p, const Options& o, const std::st
             << "  step latency       median " << sub(s, "step_latency_ms", "median", 2) << " ms, p99 "
             << sub(s, "step_latency_ms", "p99", 2) << " ms   (DDS overhead median "
             << sub(s, "dds_overhead_ms", "median", 2) << " ms)\n";
-  if (o.realtime) std::cout << "  reused commands    " << s.value("reused_commands", 0) << "   (planner late)\n";
+  if (p.realtime) std::cout << "  reused commands    " << s.value("reused_commands", 0) << "   (planner late)\n";
   std::cout << "  output             " << dir << "/summary.json, record.jsonl"
-            << (o.no_plots ? "" : ", *.png") << "; logs in " << dir << "/logs/\n";
+            << (p.no_plots ? "" : ", *.png") << "; logs in " << dir << "/logs/\n";
 }
 
-int do_run(const Options& o, const std::vector<std::string>& methods, bool compare) {
+
+bool write_json(const std::string& path, const json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  out.close();
+  if (!out) std::cerr << "bftsmpc: cannot write " << path << "\n";
+  return static_cast<bool>(out);
+}
+
+/// "interrupted at step k" from the player's interrupted summary.
+std::string interrupted_text(const json& s) {
+  if (s.contains("interrupted_at_step") && s["interrupted_at_step"].is_number_integer())
+    return "interrupted at step " + std::to_string(s["interrupted_at_step"].get<int64_t>());
+  if (s.value("reason", "") == "interrupted before the run started") return "interrupted before the run started";
+  return "interrupted (the scenario player's summary names no step)";
+}
+
+int do_run(const Options& o, const std::vector<std::string>& methods, bool compare,
+           service::ShutdownWatcher& shutdown) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto plan = make_plan(o);
-  if (!plan) {
-    std::cerr << "bftsmpc: " << plan.error().message << "\n";
-    return 2;
+  // 1. Every flag and the scenario file.
+  auto validated = validate(o, methods, compare);
+  if (!validated) {
+    print_error_lines(validated.error().message);
+    return kExitUsage;
   }
-  for (const auto& m : methods)
-    if (!belief::parse_risk_method(m)) {
-      std::cerr << "bftsmpc: " << belief::parse_risk_method(m).error().message << "\n";
-      return 2;
+  Plan plan = validated.value();
+  if (auto st = find_executables(plan); !st) {
+    std::cerr << "bftsmpc: " << st.error().message << "\n";
+    return kExitFailed;
+  }
+  // 2. The output directory: created, writable, nothing foreign in it (removal comes after the
+  //    domain check, so that a refused run leaves an earlier run's outputs alone).
+  std::vector<std::string> all_methods;
+  for (auto m : belief::all_risk_methods()) all_methods.emplace_back(belief::to_string(m));
+  auto out = launcher::prepare_output_dir(plan.out, all_methods);
+  if (!out) {
+    std::cerr << "bftsmpc: " << out.error().message << "\n";
+    return kExitUsage;
+  }
+  // 3. The DDS domain: free of other runs.
+  const auto tp = std::chrono::steady_clock::now();
+  const DomainChoice choice = choose_domain(plan);
+  if (choice.domain < 0) return choice.exit_code;
+  plan.domain = choice.domain;
+  const double probe_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+  if (shutdown.requested()) {
+    std::cerr << "bftsmpc: interrupted before the run started\n";
+    return kExitInterrupted;
+  }
+  if (!out->stale.empty()) {
+    if (auto st = launcher::remove_stale_outputs(out.value()); !st) {
+      std::cerr << "bftsmpc: " << st.error().message << "\n";
+      return kExitFailed;
     }
-  const std::string dir =
-      !o.out.empty() ? o.out : "out/" + plan->scenario_name + "-" + (compare ? std::string("compare") : methods.front());
-  service::ShutdownWatcher shutdown;
-  shutdown.on_signal([](int) {
-    std::lock_guard<std::mutex> lk(g_children_mutex);
-    for (Child* c : g_children)
-      if (!c->exited && c->pid > 0) ::kill(c->pid, SIGTERM);
-  });
-  std::cerr << "bftsmpc: " << plan->scenario_name << " on DDS domain " << plan->domain << ", " << transports_text(*plan)
+    std::string list;
+    for (const auto& e : out->stale) list += (list.empty() ? "" : ", ") + e;
+    std::cerr << "bftsmpc: removed an earlier run's outputs from " << plan.out << ": " << list << "\n";
+  }
+
+  std::cerr << "bftsmpc: " << plan.scenario_name << " on DDS domain " << plan.domain << ", " << transports_text(plan)
             << "; starting the services\n";
-  Session session(o, plan.value(), dir);
+  Session session(plan, shutdown);
   if (auto st = session.start_services(); !st) {
     std::cerr << "bftsmpc: " << st.error().message << "\n";
     session.stop_services();
-    return 1;
+    return kExitFailed;
   }
   std::vector<json> runs;
   std::vector<std::string> run_dirs;
   for (const auto& m : methods) {
-    if (shutdown.requested()) break;
-    const std::string run_dir = compare ? dir + "/" + m : dir;
-    std::cerr << "bftsmpc: running " << plan->scenario_name << " / " << m << "\n";
+    const std::string run_dir = compare ? plan.out + "/" + m : plan.out;
+    if (!shutdown.requested()) std::cerr << "bftsmpc: running " << plan.scenario_name << " / " << m << "\n";
     const auto tr = std::chrono::steady_clock::now();
     json s = session.run_one(m, run_dir);
     s["run_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
     runs.push_back(s);
     run_dirs.push_back(run_dir);
-    if (!s.value("completed", false)) break;
+    if (s["status"] != "completed") break;
   }
+  // The player has exited (or never started): now the stage services.
   json exits = session.stop_services();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const bool interrupted = !runs.empty() && runs.back()["status"] == "interrupted";
   bool all_ok = runs.size() == methods.size();
-  for (auto& s : runs) all_ok = all_ok && s.value("completed", false);
+  for (auto& s : runs) all_ok = all_ok && s["status"] == "completed";
+  if (interrupted) std::cerr << "\nbftsmpc: " << interrupted_text(runs.back()) << "\n";
+  const int code = all_ok ? kExitOk : interrupted ? kExitInterrupted : kExitFailed;
   if (!compare) {
-    json s = runs.empty() ? json{{"completed", false}, {"reason", "interrupted"}} : runs.front();
+    json s = runs.front();
     s["wall_s"] = wall;  // the whole run: start-up, run, shutdown
-    s["transports"] = plan->transport;
+    s["domain_check_s"] = probe_s;
+    s["transports"] = plan.transport;
     s["service_exits"] = exits;
-    std::ofstream(dir + "/summary.json") << s.dump(2) << "\n";
-    print_summary(s, plan.value(), o, dir);
-    return all_ok ? 0 : 1;
+    if (!write_json(plan.out + "/summary.json", s)) return kExitFailed;
+    print_summary(s, plan);
+    return code;
   }
-  json all = {{"scenario", plan->scenario_name}, {"runs", runs}, {"transports", plan->transport},
-              {"wall_s", wall}, {"service_exits", exits}};
-  std::ofstream(dir + "/comparison.json") << all.dump(2) << "\n";
-  if (!o.no_plots && all_ok) {
-    if (auto st = service::make_plots(run_dirs, dir); !st) std::cerr << "bftsmpc: " << st.error().message << "\n";
+  json all = {{"scenario", plan.scenario_name},
+              {"status", all_ok ? "completed" : interrupted ? "interrupted" : "failed"},
+              {"runs", runs},
+              {"transports", plan.transport},
+              {"wall_s", wall},
+              {"domain_check_s", probe_s},
+              {"service_exits", exits}};
+  if (!write_json(plan.out + "/comparison.json", all)) return kExitFailed;
+  if (!plan.no_plots && all_ok) {
+    if (auto st = service::make_plots(run_dirs, plan.out); !st) std::cerr << "bftsmpc: " << st.error().message << "\n";
   }
   char line[512];
-  std::cout << "\nbftsmpc compare: " << plan->scenario_name << ", seed "
-            << (runs.empty() ? 0 : runs.front().value("seed", 0)) << ", " << transports_text(*plan) << "\n";
+  std::cout << "\nbftsmpc compare: " << plan.scenario_name << ", seed "
+            << (runs.empty() ? 0 : runs.front().value("seed", 0)) << ", " << transports_text(plan) << "\n";
   std::snprintf(line, sizeof line, "%-22s %10s %5s %5s %8s %8s %8s %5s %9s %9s\n", "method", "J_sim", "coll", "viol",
                 "min_h", "min_d_m", "v_mean", "degr", "solve_md", "latency");
   std::cout << line;
   for (const auto& s : runs) {
-    if (!s.value("completed", false)) {
-      std::cout << s.value("method", "") << ": FAILED: " << s.value("reason", "") << "\n";
+    if (s["status"] != "completed") {
+      std::cout << s.value("method", "") << ": "
+                << (s["status"] == "interrupted" ? interrupted_text(s) : "FAILED: " + s.value("reason", "")) << "\n";
       continue;
     }
     std::snprintf(line, sizeof line, "%-22s %10s %5d %5d %8s %8s %8s %5d %9s %9s\n", s.value("method", "").c_str(),
@@ -479,8 +814,50 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
   }
   std::cout << "  (J_sim: closed-loop cost, eq. 11; coll/viol: steps with a collision / inside the nominal safety "
                "ellipse; ms medians)\n  "
-            << wall << " s wall in total; " << dir << "/comparison.json\n";
-  return all_ok ? 0 : 1;
+            << wall << " s wall in total; " << plan.out << "/comparison.json\n";
+  return code;
+}
+
+struct DomainsOptions {
+  std::string range = "0..101";
+  std::string transport;
+};
+
+/// `bftsmpc domains`: which domains of the range carry a live bftsmpc run.
+int do_domains(const DomainsOptions& o, const service::ShutdownWatcher& shutdown) {
+  std::vector<std::string> errors;
+  auto range = parse_range(o.range);
+  if (!range)
+    errors.push_back("--range " + quoted(o.range) + ": expected LO..HI with " + range_text() + " and LO <= HI");
+  std::optional<std::string> cli;
+  if (!o.transport.empty()) cli = o.transport;
+  auto backend = transport::resolve_backend(cli);
+  if (!backend) errors.push_back(backend.error().message);
+  if (!errors.empty()) {
+    for (const auto& e : errors) std::cerr << "bftsmpc: " << e << "\n";
+    return kExitUsage;
+  }
+  std::vector<int> domains;
+  for (int d = range->first; d <= range->second; ++d) domains.push_back(d);
+  int busy = 0;
+  for (std::size_t i = 0; i < domains.size(); i += kListBatch) {
+    if (shutdown.requested()) return kExitInterrupted;
+    std::vector<int> batch(domains.begin() + static_cast<std::ptrdiff_t>(i),
+                           domains.begin() + static_cast<std::ptrdiff_t>(std::min(domains.size(), i + kListBatch)));
+    auto r = launcher::probe_domains(backend.value(), batch, kProbeWindow);
+    if (!r) {
+      std::cerr << "bftsmpc: " << r.error().message << "\n";
+      return kExitFailed;
+    }
+    for (const auto& use : r.value())
+      if (use.busy()) {
+        ++busy;
+        std::cout << "domain " << use.domain << ": in use: " << launcher::describe_use(use) << "\n";
+      }
+  }
+  std::cout << domains.size() - static_cast<std::size_t>(busy) << " of " << domains.size() << " domains in "
+            << range->first << ".." << range->second << " free (" << transport::to_string(backend.value()) << ")\n";
+  return kExitOk;
 }
 
 void add_common(CLI::App* cmd, Options& o) {
@@ -490,30 +867,65 @@ void add_common(CLI::App* cmd, Options& o) {
   cmd->add_option("--transport-of", o.transport_of,
                   "SERVICE=BACKEND: one service on another backend (SERVICE: scenario, fusion, belief, planner); "
                   "repeatable");
-  cmd->add_option("--seed", o.seed, "random seed (default: the scenario's)");
-  cmd->add_option("--out", o.out, "output directory");
+  cmd->add_option("--seed", o.seed, "random seed, 0..2^63-1 (default: the scenario's)");
+  cmd->add_option("--out", o.out, "output directory (default: out/SCENARIO-METHOD); an earlier run's outputs in it "
+                                  "are replaced, anything else in it refuses the run");
   cmd->add_flag("--realtime", o.realtime, "real-time mode: 5 Hz wall clock, a late planner's command is reused");
-  cmd->add_option("--domain", o.domain, "DDS domain id (default: 10 + pid % 30)")->check(CLI::Range(0, 101));
+  cmd->add_option("--domain", o.domain, "DDS domain id " + range_text() +
+                                            "; refused if another bftsmpc run is live there (default: a free one "
+                                            "of --domain-range)");
+  cmd->add_option("--domain-range", o.domain_range, "LO..HI: where the free domain is looked for")
+      ->capture_default_str();
   cmd->add_flag("--no-plots", o.no_plots, "do not make the plots");
-  cmd->add_option("--log-level", o.log_level, "services' log level (logs in DIR/logs/)");
-  cmd->add_option("--step-timeout", o.step_timeout_s, "lockstep: seconds to wait for a step's command");
+  cmd->add_option("--log-level", o.log_level, "services' log level: trace, debug, info, warn, error, critical, off "
+                                              "(logs in DIR/logs/)")
+      ->capture_default_str();
+  cmd->add_option("--step-timeout", o.step_timeout, "lockstep: seconds to wait for a step's command, 0.01..3600")
+      ->capture_default_str();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int launcher_main(int argc, char** argv) {
+  // First, before any thread or DDS participant: SIGINT/SIGTERM go to the watcher thread only.
+  service::ShutdownWatcher shutdown;
+  shutdown.on_signal([](int) { on_shutdown_signal(); });
   CLI::App app{"bftsmpc: run the belief-function SMPC scenarios as four DDS services"};
   app.require_subcommand(1);
   Options run_o, cmp_o;
+  DomainsOptions dom_o;
   auto* run = app.add_subcommand("run", "run one scenario with one method");
   add_common(run, run_o);
   run->add_option("--method", run_o.method,
                   "most_likely | all | probability | inverse_plausibility | tightening")->capture_default_str();
   auto* cmp = app.add_subcommand("compare", "run all five methods and print the paper-style table");
   add_common(cmp, cmp_o);
-  CLI11_PARSE(app, argc, argv);
-  if (*run) return do_run(run_o, {run_o.method}, false);
+  auto* dom = app.add_subcommand("domains", "list the DDS domains that carry a live bftsmpc run");
+  dom->add_option("--range", dom_o.range, "LO..HI: the domains to look at")->capture_default_str();
+  dom->add_option("--transport", dom_o.transport, "fastdds | cyclonedds (default: $BFTSMPC_TRANSPORT, then fastdds)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help (CLI11 code 0) prints the help; every other parse error is a bad command line:
+    // exit 2, not CLI11's own codes (104-109...).
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "bftsmpc: " << e.what() << "\nRun with --help for more information.\n";
+    return kExitUsage;
+  }
+  if (*dom) return do_domains(dom_o, shutdown);
+  if (*run) return do_run(run_o, {run_o.method}, false, shutdown);
   std::vector<std::string> methods;
   for (auto m : belief::all_risk_methods()) methods.emplace_back(belief::to_string(m));
-  return do_run(cmp_o, methods, true);
+  return do_run(cmp_o, methods, true, shutdown);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return launcher_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "bftsmpc: internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "bftsmpc: internal error (unknown exception)\n";
+  }
+  return kExitFailed;
 }

@@ -1,0 +1,139 @@
+#include "domain_probe.hpp"
+
+#include <algorithm>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+
+#include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/transport/topics.hpp"
+
+namespace bftsmpc::launcher {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Extra observation time after every probed domain has been found busy, so that all services
+/// of the other run get listed (they are usually discovered within a few ms of each other).
+constexpr std::chrono::milliseconds kBusyGrace{300};
+
+struct Observed {
+  std::map<std::string, msg::Heartbeat> latest;  // by service name
+};
+
+bool is_live(const msg::Heartbeat& h, int64_t now_ns) {
+  if (h.state == "stopped") return false;
+  const double age_s = static_cast<double>(now_ns - h.source_timestamp_ns) * 1e-9;
+  return age_s <= kStaleHeartbeatS;
+}
+
+LiveService to_live(const msg::Heartbeat& h) {
+  LiveService s;
+  s.service_name = h.service_name;
+  s.state = h.state;
+  s.transport = h.transport;
+  s.pid = h.pid;
+  s.step = h.step;
+  for (const auto& c : h.counters)
+    if (c.name == "run_id") s.run_id = c.value;
+  return s;
+}
+
+}  // namespace
+
+Result<std::vector<DomainUse>> probe_domains(transport::Backend backend, const std::vector<int>& domains,
+                                             std::chrono::milliseconds window) {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<Observed> observed(domains.size());
+
+  // Participants first, then subscribers, then one window for all of them. Subscribers are
+  // destroyed before the participants (declaration order below) and before `observed`.
+  std::vector<std::unique_ptr<transport::Participant>> parts;
+  std::vector<std::unique_ptr<transport::Subscriber<msg::Heartbeat>>> subs;
+  auto cleanup = [&] {
+    subs.clear();
+    parts.clear();
+  };
+  for (int d : domains) {
+    auto p = transport::make_participant(backend, d, {"bftsmpc-launcher-probe", transport::FastddsTransport::builtin});
+    if (!p) {
+      cleanup();
+      return make_error("cannot check DDS domain " + std::to_string(d) + ": " + p.error().message);
+    }
+    parts.push_back(std::move(p.value()));
+  }
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    auto s = parts[i]->create_subscriber(topics::heartbeat, [&, i](const msg::Heartbeat& h, const transport::SampleInfo&) {
+      std::lock_guard<std::mutex> lk(mutex);
+      auto& slot = observed[i].latest[h.service_name];
+      if (h.source_timestamp_ns >= slot.source_timestamp_ns) slot = h;
+      changed.notify_all();
+    });
+    if (!s) {
+      cleanup();
+      return make_error("cannot check DDS domain " + std::to_string(domains[i]) + ": " + s.error().message);
+    }
+    subs.push_back(std::move(s.value()));
+  }
+
+  auto busy_count = [&](int64_t now_ns) {
+    std::size_t n = 0;
+    for (const auto& o : observed) {
+      bool any = false;
+      for (const auto& [name, h] : o.latest) any = any || is_live(h, now_ns);
+      n += any ? 1 : 0;
+    }
+    return n;
+  };
+  {
+    std::unique_lock<std::mutex> lk(mutex);
+    auto deadline = Clock::now() + window;
+    bool all_busy_seen = false;
+    // The observation window is the measurement itself: a free domain is one that stays silent
+    // for the whole window. Wake on every heartbeat to stop early once every domain is busy.
+    while (Clock::now() < deadline) {
+      changed.wait_until(lk, deadline);
+      if (!all_busy_seen && !domains.empty() && busy_count(service::wall_now_ns()) == domains.size()) {
+        all_busy_seen = true;
+        deadline = std::min(deadline, Clock::now() + kBusyGrace);
+      }
+    }
+  }
+  cleanup();
+
+  std::vector<DomainUse> out;
+  const int64_t now_ns = service::wall_now_ns();
+  for (std::size_t i = 0; i < domains.size(); ++i) {
+    DomainUse u;
+    u.domain = domains[i];
+    for (const auto& [name, h] : observed[i].latest)
+      if (is_live(h, now_ns)) u.services.push_back(to_live(h));
+    out.push_back(std::move(u));
+  }
+  return out;
+}
+
+std::string describe_use(const DomainUse& use) {
+  std::map<int64_t, std::vector<const LiveService*>> by_run;
+  for (const auto& s : use.services) by_run[s.run_id].push_back(&s);
+  std::ostringstream os;
+  bool first_run = true;
+  for (const auto& [run_id, services] : by_run) {
+    os << (first_run ? "" : "; ") << (run_id != 0 ? "run " + std::to_string(run_id) : std::string("no run id")) << " (";
+    first_run = false;
+    bool first = true;
+    for (const LiveService* s : services) {
+      os << (first ? "" : ", ") << s->service_name << " pid " << s->pid << " " << s->state;
+      if (s->step >= 0) os << " at step " << s->step;
+      first = false;
+    }
+    os << ")";
+  }
+  return os.str();
+}
+
+}  // namespace bftsmpc::launcher
