@@ -117,6 +117,44 @@ Result<std::vector<DomainUse>> probe_domains(transport::Backend backend, const s
   return out;
 }
 
+Result<std::unique_ptr<DomainGuard>> DomainGuard::start(transport::Backend backend, int domain,
+                                                         std::function<void(const DomainUse&)> on_conflict) {
+  std::unique_ptr<DomainGuard> g(new DomainGuard());
+  g->domain_ = domain;
+  g->on_conflict_ = std::move(on_conflict);
+  auto p = transport::make_participant(backend, domain, {"bftsmpc-launcher-guard", transport::FastddsTransport::builtin});
+  if (!p) return make_error("cannot watch DDS domain " + std::to_string(domain) + ": " + p.error().message);
+  g->participant_ = std::move(p.value());
+  auto s = g->participant_->create_subscriber(
+      topics::heartbeat, [raw = g.get()](const msg::Heartbeat& h, const transport::SampleInfo&) { raw->on_heartbeat(h); });
+  if (!s) return make_error("cannot watch DDS domain " + std::to_string(domain) + ": " + s.error().message);
+  g->subscriber_ = std::move(s.value());
+  return g;
+}
+
+DomainGuard::~DomainGuard() {
+  subscriber_.reset();  // no callback runs after this
+  participant_.reset();
+}
+
+void DomainGuard::allow_pid(uint32_t pid) {
+  std::lock_guard<std::mutex> lk(mutex_);
+  allowed_.insert(pid);
+}
+
+void DomainGuard::on_heartbeat(const msg::Heartbeat& h) {
+  if (!is_live(h, service::wall_now_ns())) return;
+  {
+    std::lock_guard<std::mutex> lk(mutex_);
+    if (fired_ || allowed_.count(h.pid)) return;
+    fired_ = true;
+  }
+  DomainUse use;
+  use.domain = domain_;
+  use.services.push_back(to_live(h));
+  on_conflict_(use);
+}
+
 std::string describe_use(const DomainUse& use) {
   std::map<int64_t, std::vector<const LiveService*>> by_run;
   for (const auto& s : use.services) by_run[s.run_id].push_back(&s);

@@ -20,6 +20,10 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -53,6 +57,33 @@ struct DomainUse {
 /// could not be created (names the domain and the backend's message).
 Result<std::vector<DomainUse>> probe_domains(transport::Backend backend, const std::vector<int>& domains,
                                              std::chrono::milliseconds window);
+
+/// Watches the run's own domain while it runs: a live heartbeat from a process that is not one
+/// of ours means another run is on the domain too (its launcher probed in the same window, or
+/// discovery was slower than the window: measured up to ~1.8 s under load, see docs/services.md).
+/// Thread-safety: allow_pid() from any thread; on_conflict runs once, on a backend thread, and
+/// must return quickly (it must not block the middleware).
+class DomainGuard {
+ public:
+  /// Errors: the participant or the subscriber could not be created.
+  static Result<std::unique_ptr<DomainGuard>> start(transport::Backend backend, int domain,
+                                                    std::function<void(const DomainUse&)> on_conflict);
+  ~DomainGuard();
+  /// Heartbeats from this pid are ours (a service the launcher started).
+  void allow_pid(uint32_t pid);
+
+ private:
+  DomainGuard() = default;
+  void on_heartbeat(const msg::Heartbeat& h);
+
+  int domain_ = 0;
+  std::function<void(const DomainUse&)> on_conflict_;
+  std::mutex mutex_;
+  std::set<uint32_t> allowed_;
+  bool fired_ = false;
+  std::unique_ptr<transport::Participant> participant_;
+  std::unique_ptr<transport::Subscriber<msg::Heartbeat>> subscriber_;
+};
 
 /// "run 77 (fusion pid 12 idle, planner pid 13 running at step 5)"; several runs joined by "; ".
 std::string describe_use(const DomainUse& use);

@@ -331,8 +331,19 @@ struct PlayerSlot {
   pid_t pid = -1;
   bool exited = true;
   bool terminated = false;  // we sent it SIGTERM because of a signal
+  std::string conflict;     // non-empty: another run showed up on our domain (DomainGuard)
 };
 PlayerSlot g_player;
+
+/// DomainGuard's callback (a DDS thread: must not block): remember the other run, stop our player.
+void on_domain_conflict(const launcher::DomainUse& use) {
+  std::lock_guard<std::mutex> lk(g_player.mutex);
+  if (!g_player.conflict.empty()) return;
+  g_player.conflict = "another bftsmpc run is on DDS domain " + std::to_string(use.domain) + " too: " +
+                      launcher::describe_use(use) + "; the two runs would mix, so this one was stopped";
+  std::cerr << "\nbftsmpc: " << g_player.conflict << "\n";
+  if (g_player.pid > 0 && !g_player.exited) ::kill(g_player.pid, SIGTERM);
+}
 
 void on_shutdown_signal() {
   std::unique_lock<std::mutex> lk(g_player.mutex);
@@ -480,7 +491,8 @@ std::string transports_text(const Plan& p) {
 
 class Session {
  public:
-  Session(const Plan& p, service::ShutdownWatcher& shutdown) : p_(p), dir_(p.out), shutdown_(shutdown) {}
+  Session(const Plan& p, service::ShutdownWatcher& shutdown, launcher::DomainGuard& guard)
+      : p_(p), dir_(p.out), shutdown_(shutdown), guard_(guard) {}
 
   std::string service_block(const std::string& svc) const {
     std::ostringstream os;
@@ -510,6 +522,7 @@ class Session {
       auto pid = spawn(argv, dir_ + "/logs/" + s + ".log");
       if (!pid) return make_error(pid.error().message);
       c->pid = pid.value();
+      guard_.allow_pid(static_cast<uint32_t>(c->pid));
       children_.push_back(std::move(c));
     }
     return Ok{};
@@ -546,6 +559,10 @@ class Session {
       // Checked and registered under the lock the signal callback takes: a signal either finds
       // the player registered (and stops it) or is seen here (and the player is not started).
       std::lock_guard<std::mutex> lk(g_player.mutex);
+      if (!g_player.conflict.empty()) {
+        failure["reason"] = g_player.conflict;
+        return failure;
+      }
       if (shutdown_.requested()) return interrupted_before_start(method);
       auto pid = spawn_scenario(argv, log);
       if (!pid) {
@@ -553,6 +570,7 @@ class Session {
         return failure;
       }
       sc.pid = pid.value();
+      guard_.allow_pid(static_cast<uint32_t>(sc.pid));
       g_player.pid = sc.pid;
       g_player.exited = false;
       g_player.terminated = false;
@@ -569,10 +587,12 @@ class Session {
       stop_child(sc, kServiceGrace);
     }
     bool terminated = false;
+    std::string conflict;
     {
       std::lock_guard<std::mutex> lk(g_player.mutex);
       g_player.exited = true;
       terminated = g_player.terminated;
+      conflict = g_player.conflict;
       g_player.pid = -1;
       g_player.exited_cv.notify_all();
     }
@@ -594,6 +614,13 @@ class Session {
       s["reason"] = "the scenario service wrote no summary (" + describe_status(sc.status) + ")";
     }
     if (!s.is_object()) s = failure;
+    if (!conflict.empty()) {
+      s["completed"] = false;
+      s["status"] = "failed";
+      s["reason"] = conflict;
+      s["scenario_exit"] = describe_status(sc.status);
+      return s;
+    }
     const bool completed = s.value("completed", false);
     const bool interrupted = !completed && (terminated || s.value("status", "") == "interrupted" ||
                                             (WIFEXITED(sc.status) && WEXITSTATUS(sc.status) == service::kExitInterrupted));
@@ -628,6 +655,7 @@ class Session {
   const Plan& p_;
   std::string dir_;
   service::ShutdownWatcher& shutdown_;
+  launcher::DomainGuard& guard_;
   std::vector<std::unique_ptr<Child>> children_;
 };
 
@@ -744,9 +772,16 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
     std::cerr << "bftsmpc: removed an earlier run's outputs from " << plan.out << ": " << list << "\n";
   }
 
+  // Keeps watching the domain during the run (what the probe window may have missed).
+  auto guard = launcher::DomainGuard::start(transport::parse_backend(plan.transport.at("scenario")).value(),
+                                            plan.domain, on_domain_conflict);
+  if (!guard) {
+    std::cerr << "bftsmpc: " << guard.error().message << "\n";
+    return kExitFailed;
+  }
   std::cerr << "bftsmpc: " << plan.scenario_name << " on DDS domain " << plan.domain << ", " << transports_text(plan)
             << "; starting the services\n";
-  Session session(plan, shutdown);
+  Session session(plan, shutdown, *guard.value());
   if (auto st = session.start_services(); !st) {
     std::cerr << "bftsmpc: " << st.error().message << "\n";
     session.stop_services();

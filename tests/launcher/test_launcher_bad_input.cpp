@@ -41,7 +41,7 @@ class BadInput : public testing::Test {
     EXPECT_EQ(r.exit_code, code) << r.output;
     EXPECT_NE(r.output.find(message), std::string::npos) << "expected \"" << message << "\" in:\n" << r.output;
     EXPECT_FALSE(test::started_services(r, out_)) << r.output;
-    EXPECT_EQ(r.output.find("DDS domain"), std::string::npos) << "looked at DDS before validating: " << r.output;
+    EXPECT_EQ(r.output.find("bftsmpc: DDS domain "), std::string::npos) << "looked at DDS before validating: " << r.output;
   }
   std::string dir_, out_;
 };

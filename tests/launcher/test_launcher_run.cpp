@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "launcher_test_support.hpp"
 
@@ -173,6 +174,33 @@ TEST(LauncherRun, SigintStopsThePlayerFirstAndReportsTheStep) {
   for (const char* svc : {"fusion", "belief", "planner"})
     EXPECT_EQ(s["service_exits"].value(svc, ""), "exit code 0") << svc << ": " << s.dump(2);
   EXPECT_EQ(s.value("scenario_exit", ""), "exit code " + std::to_string(service::kExitInterrupted)) << s.dump(2);
+}
+
+TEST(LauncherRun, AnotherRunAppearingMidRunStopsThisOne) {
+  // What the start-up check cannot see: a run that joins later (or was missed by the window).
+  const std::string dir = test::temp_dir("launcher-conflict");
+  constexpr int kDomain = 45;
+  auto part = transport::make_participant("fastdds", kDomain, {"watch", transport::FastddsTransport::builtin});
+  ASSERT_TRUE(part) << part.error().message;
+  test::HeartbeatWatch watch(*part.value());
+  test::Process p({test::bin("bftsmpc"), "run", "highway", "--realtime", "--domain", std::to_string(kDomain),
+                   "--no-plots", "--out", dir + "/out"},
+                  dir + "/launcher.log");
+  ASSERT_TRUE(watch.wait("scenario", [](const msg::Heartbeat& h) { return h.state == "running" && h.step >= 2; }, 60s))
+      << test::read_text(dir + "/launcher.log");
+  FakeService intruder(kDomain, "planner_of_another_run", "idle", 4242);
+  ASSERT_TRUE(p.wait_exit(60s)) << "the launcher did not stop its run";
+  const std::string log = test::read_text(dir + "/launcher.log");
+  EXPECT_EQ(p.exit_code(), 1) << log;
+  EXPECT_NE(log.find("bftsmpc: another bftsmpc run is on DDS domain 45 too: run 4242 (planner_of_another_run pid " +
+                     std::to_string(::getpid()) + " idle)"),
+            std::string::npos)
+      << log;
+  const json s = read_json(dir + "/out/summary.json");
+  EXPECT_EQ(s.value("status", ""), "failed") << s.dump(2);
+  EXPECT_NE(s.value("reason", "").find("another bftsmpc run is on DDS domain 45"), std::string::npos) << s.dump(2);
+  for (const char* svc : {"fusion", "belief", "planner"})
+    EXPECT_EQ(s["service_exits"].value(svc, ""), "exit code 0") << svc << ": " << s.dump(2);
 }
 
 }  // namespace
