@@ -19,6 +19,8 @@ using Clock = std::chrono::steady_clock;
 /// Extra observation time after every probed domain has been found busy, so that all services
 /// of the other run get listed (they are usually discovered within a few ms of each other).
 constexpr std::chrono::milliseconds kBusyGrace{300};
+/// Extra time when a domain's heartbeat writer has matched but its newest sample has not arrived.
+constexpr std::chrono::milliseconds kMatchedGrace{1000};
 
 struct Observed {
   std::map<std::string, msg::Heartbeat> latest;  // by service name
@@ -50,24 +52,38 @@ Result<std::vector<DomainUse>> probe_domains(transport::Backend backend, const s
   std::condition_variable changed;
   std::vector<Observed> observed(domains.size());
 
-  // Participants first, then subscribers, then one window for all of them. Subscribers are
-  // destroyed before the participants (declaration order below) and before `observed`.
+  // Participants first, then subscribers, then one window for all of them. Each domain is
+  // watched through both backends (they interoperate): discovery of a live service sometimes
+  // takes longer than the window on one of them (measured: no match within 1 s in 5 of 30
+  // Fast DDS probes, 1 of 30 Cyclone probes, of an idle Fast DDS service on a loaded host), and
+  // the union misses far less. The other backend is best-effort: if it cannot create a
+  // participant, the chosen one alone decides.
+  const transport::Backend other =
+      backend == transport::Backend::fastdds ? transport::Backend::cyclonedds : transport::Backend::fastdds;
   std::vector<std::unique_ptr<transport::Participant>> parts;
+  std::vector<std::size_t> part_domain;  // index into `domains` of each participant
   std::vector<std::unique_ptr<transport::Subscriber<msg::Heartbeat>>> subs;
+  std::vector<std::size_t> sub_domain;
   auto cleanup = [&] {
     subs.clear();
     parts.clear();
   };
-  for (int d : domains) {
-    auto p = transport::make_participant(backend, d, {"bftsmpc-launcher-probe", transport::FastddsTransport::builtin});
+  for (std::size_t i = 0; i < domains.size(); ++i) {
+    auto p = transport::make_participant(backend, domains[i], {"bftsmpc-launcher-probe", transport::FastddsTransport::builtin});
     if (!p) {
       cleanup();
-      return make_error("cannot check DDS domain " + std::to_string(d) + ": " + p.error().message);
+      return make_error("cannot check DDS domain " + std::to_string(domains[i]) + ": " + p.error().message);
     }
     parts.push_back(std::move(p.value()));
+    part_domain.push_back(i);
+    if (auto q = transport::make_participant(other, domains[i], {"bftsmpc-launcher-probe", transport::FastddsTransport::builtin})) {
+      parts.push_back(std::move(q.value()));
+      part_domain.push_back(i);
+    }
   }
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    auto s = parts[i]->create_subscriber(topics::heartbeat, [&, i](const msg::Heartbeat& h, const transport::SampleInfo&) {
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    const std::size_t i = part_domain[j];
+    auto s = parts[j]->create_subscriber(topics::heartbeat, [&, i](const msg::Heartbeat& h, const transport::SampleInfo&) {
       std::lock_guard<std::mutex> lk(mutex);
       auto& slot = observed[i].latest[h.service_name];
       if (h.source_timestamp_ns >= slot.source_timestamp_ns) slot = h;
@@ -78,6 +94,7 @@ Result<std::vector<DomainUse>> probe_domains(transport::Backend backend, const s
       return make_error("cannot check DDS domain " + std::to_string(domains[i]) + ": " + s.error().message);
     }
     subs.push_back(std::move(s.value()));
+    sub_domain.push_back(i);
   }
 
   auto busy_count = [&](int64_t now_ns) {
@@ -92,15 +109,23 @@ Result<std::vector<DomainUse>> probe_domains(transport::Backend backend, const s
   {
     std::unique_lock<std::mutex> lk(mutex);
     auto deadline = Clock::now() + window;
-    bool all_busy_seen = false;
+    bool all_busy_seen = false, extended = false;
     // The observation window is the measurement itself: a free domain is one that stays silent
     // for the whole window. Wake on every heartbeat to stop early once every domain is busy.
-    while (Clock::now() < deadline) {
+    for (;;) {
       changed.wait_until(lk, deadline);
       if (!all_busy_seen && !domains.empty() && busy_count(service::wall_now_ns()) == domains.size()) {
         all_busy_seen = true;
         deadline = std::min(deadline, Clock::now() + kBusyGrace);
       }
+      if (Clock::now() < deadline) continue;
+      // A heartbeat writer already matched but no sample yet: its data is in flight.
+      bool pending = false;
+      for (std::size_t j = 0; j < subs.size(); ++j)
+        pending = pending || (observed[sub_domain[j]].latest.empty() && subs[j]->matched_count() > 0);
+      if (!pending || extended) break;
+      extended = true;
+      deadline = Clock::now() + kMatchedGrace;
     }
   }
   cleanup();

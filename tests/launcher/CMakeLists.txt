@@ -1,7 +1,7 @@
 # The `bftsmpc` launcher as a user meets it: bad input refused before anything starts (one CTest
 # entry per case of docs/services.md "Bad input"), the DDS domain check, stale outputs, Ctrl-C.
-# Domain ids 40..49 and 100..101 (the bad-input cases only name 46..49 as --domain-range and never
-# reach DDS unless the validation is broken).
+# Domain ids 40..49 and 100..101: 40..46 and 100..101 one set per test; the bad-input cases only
+# name 48..49 as --domain-range and never reach DDS unless the validation is broken.
 if(NOT TARGET bftsmpc_service)
   return()
 endif()

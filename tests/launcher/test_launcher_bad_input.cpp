@@ -1,7 +1,7 @@
 // docs/services.md "Bad input": every bad flag or file is refused with a message naming it and
 // exit code 2, before any service process starts (no DIR/logs/, no DIR/config/, no "starting the
 // services"). One test per row of the table. No DDS here: the launcher must refuse before it
-// looks at a domain (the cases give --domain-range 46..49 so that a broken validation could
+// looks at a domain (the cases give --domain-range 48..49 so that a broken validation could
 // only reach the launcher tests' own domains).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -31,9 +31,9 @@ class BadInput : public testing::Test {
     fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ec);
     if (!HasFailure()) fs::remove_all(dir_, ec);
   }
-  /// `bftsmpc run ARGS... --out OUT --domain-range 46..49` (unless `plain`).
+  /// `bftsmpc run ARGS... --out OUT --domain-range 48..49` (unless `plain`).
   test::LauncherResult run(std::vector<std::string> args, bool plain = false) {
-    if (!plain) args.insert(args.end(), {"--out", out_, "--domain-range", "46..49"});
+    if (!plain) args.insert(args.end(), {"--out", out_, "--domain-range", "48..49"});
     return test::run_launcher(args, dir_ + "/launcher.log");
   }
   /// The refusal every row of the table asserts.

@@ -2,7 +2,7 @@
 // heartbeats (naming the run, services and pids), picks a free one by itself, lists the busy ones
 // (`bftsmpc domains`), replaces an earlier run's outputs, and on SIGINT stops the scenario player
 // first (partial summary, "interrupted at step k", exit 130) and the stage services after it.
-// Domains 40..45 and 100..101, one set per test.
+// Domains 40..46 and 100..101, one set per test.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -162,9 +162,9 @@ TEST(LauncherRun, SigintStopsThePlayerFirstAndReportsTheStep) {
   EXPECT_EQ(p.exit_code(), 130) << log;
   EXPECT_EQ(log.find("ended early"), std::string::npos) << "the stage services must outlive the player: " << log;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(log, m, std::regex("bftsmpc: interrupted at step ([0-9]+)"))) << log;
-  const int k = std::stoi(m[1]);
-  EXPECT_GE(k, 5) << log;
+  int k = -1;
+  if (std::regex_search(log, m, std::regex("bftsmpc: interrupted at step ([0-9]+)"))) k = std::stoi(m[1]);
+  EXPECT_GE(k, 5) << "\"interrupted at step k\" with k from the player's summary: " << log;
   EXPECT_LT(k, 75) << log;
   const json s = read_json(out + "/summary.json");
   EXPECT_EQ(s.value("status", ""), "interrupted") << s.dump(2);
@@ -174,6 +174,33 @@ TEST(LauncherRun, SigintStopsThePlayerFirstAndReportsTheStep) {
   for (const char* svc : {"fusion", "belief", "planner"})
     EXPECT_EQ(s["service_exits"].value(svc, ""), "exit code 0") << svc << ": " << s.dump(2);
   EXPECT_EQ(s.value("scenario_exit", ""), "exit code " + std::to_string(service::kExitInterrupted)) << s.dump(2);
+}
+
+TEST(LauncherRun, SigtermDuringCompareStopsAfterTheRunningMethod) {
+  const std::string dir = test::temp_dir("launcher-sigterm");
+  const std::string out = dir + "/out";
+  constexpr int kDomain = 46;
+  auto part = transport::make_participant("fastdds", kDomain, {"watch", transport::FastddsTransport::builtin});
+  ASSERT_TRUE(part) << part.error().message;
+  test::HeartbeatWatch watch(*part.value());
+  test::Process p({test::bin("bftsmpc"), "compare", "highway", "--realtime", "--domain", std::to_string(kDomain),
+                   "--no-plots", "--out", out},
+                  dir + "/launcher.log");
+  ASSERT_TRUE(watch.wait("scenario", [](const msg::Heartbeat& h) { return h.state == "running" && h.step >= 3; }, 60s))
+      << test::read_text(dir + "/launcher.log");
+  ASSERT_EQ(::kill(p.pid(), SIGTERM), 0);
+  ASSERT_TRUE(p.wait_exit(60s)) << "the launcher did not end after SIGTERM";
+  const std::string log = test::read_text(dir + "/launcher.log");
+  EXPECT_EQ(p.exit_code(), 130) << log;
+  EXPECT_EQ(log.find("ended early"), std::string::npos) << log;
+  EXPECT_EQ(log.find("running highway / all"), std::string::npos) << "no method after the interrupted one: " << log;
+  const json all = read_json(out + "/comparison.json");
+  EXPECT_EQ(all.value("status", ""), "interrupted") << all.dump(2);
+  ASSERT_EQ(all["runs"].size(), 1u) << all.dump(2);
+  EXPECT_EQ(all["runs"][0].value("status", ""), "interrupted") << all.dump(2);
+  EXPECT_EQ(all["runs"][0].value("method", ""), "most_likely") << all.dump(2);
+  for (const char* svc : {"fusion", "belief", "planner"})
+    EXPECT_EQ(all["service_exits"].value(svc, ""), "exit code 0") << svc << ": " << all.dump(2);
 }
 
 TEST(LauncherRun, AnotherRunAppearingMidRunStopsThisOne) {
