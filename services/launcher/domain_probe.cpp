@@ -190,7 +190,9 @@ std::string describe_use(const DomainUse& use) {
     first_run = false;
     bool first = true;
     for (const LiveService* s : services) {
-      os << (first ? "" : ", ") << s->service_name << " pid " << s->pid << " " << s->state;
+      // An empty name: a heartbeat from a build with another IDL version (garbled fields).
+      os << (first ? "" : ", ") << (s->service_name.empty() ? "(unnamed service)" : s->service_name) << " pid "
+         << s->pid << " " << s->state;
       if (s->step >= 0) os << " at step " << s->step;
       first = false;
     }

@@ -63,7 +63,7 @@ constexpr double kHeartbeatPeriodS = 0.5;
 constexpr std::chrono::milliseconds kProbeWindow{static_cast<int>(2 * kHeartbeatPeriodS * 1000)};
 /// Domains probed at once when the launcher picks one (`run`) and when it lists them (`domains`).
 constexpr std::size_t kPickBatch = 4;
-constexpr std::size_t kListBatch = 16;
+constexpr std::size_t kListBatch = 34;
 /// After SIGTERM, how long the scenario player may take to write its partial outputs.
 constexpr std::chrono::milliseconds kPlayerGrace{20000};
 constexpr std::chrono::milliseconds kServiceGrace{5000};
