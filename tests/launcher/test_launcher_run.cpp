@@ -169,8 +169,11 @@ TEST(LauncherRun, SigintStopsThePlayerFirstAndReportsTheStep) {
   const json s = read_json(out + "/summary.json");
   EXPECT_EQ(s.value("status", ""), "interrupted") << s.dump(2);
   EXPECT_EQ(s.value("completed", true), false) << s.dump(2);
-  EXPECT_EQ(s.value("interrupted_at_step", -1), k) << s.dump(2);
-  EXPECT_EQ(s.value("steps", -1), k) << "steps done = the step it stopped at: " << s.dump(2);
+  ASSERT_TRUE(s.contains("interrupted_at_step") && s["interrupted_at_step"].is_number_integer()) << s.dump(2);
+  EXPECT_EQ(s["interrupted_at_step"].get<int>(), k) << s.dump(2);
+  ASSERT_TRUE(s.contains("steps") && s["steps"].is_number_integer()) << s.dump(2);
+  EXPECT_EQ(s["steps"].get<int>(), k) << "steps done = the step it stopped at: " << s.dump(2);
+  EXPECT_TRUE(s.contains("j_sim")) << "the metrics of what ran: " << s.dump(2);
   for (const char* svc : {"fusion", "belief", "planner"})
     EXPECT_EQ(s["service_exits"].value(svc, ""), "exit code 0") << svc << ": " << s.dump(2);
   EXPECT_EQ(s.value("scenario_exit", ""), "exit code " + std::to_string(service::kExitInterrupted)) << s.dump(2);
