@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -167,11 +169,26 @@ void DomainGuard::allow_pid(uint32_t pid) {
   allowed_.insert(pid);
 }
 
+namespace {
+/// The parent of `pid` from /proc (0 if unknown: gone, or on another host / pid namespace).
+uint32_t parent_of(uint32_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("PPid:", 0) == 0) return static_cast<uint32_t>(std::strtoul(line.c_str() + 5, nullptr, 10));
+  return 0;
+}
+}  // namespace
+
 void DomainGuard::on_heartbeat(const msg::Heartbeat& h) {
   if (!is_live(h, service::wall_now_ns())) return;
   {
     std::lock_guard<std::mutex> lk(mutex_);
-    if (fired_ || allowed_.count(h.pid)) return;
+    if (fired_) return;
+    // Ours: a child we started, or a descendant of one (a service run through a wrapper).
+    uint32_t pid = h.pid;
+    for (int depth = 0; depth < 8 && pid > 1; ++depth, pid = parent_of(pid))
+      if (allowed_.count(pid)) return;
     fired_ = true;
   }
   DomainUse use;

@@ -69,7 +69,7 @@ class DomainGuard {
   static Result<std::unique_ptr<DomainGuard>> start(transport::Backend backend, int domain,
                                                     std::function<void(const DomainUse&)> on_conflict);
   ~DomainGuard();
-  /// Heartbeats from this pid are ours (a service the launcher started).
+  /// Heartbeats from this pid, or from a descendant of it (/proc), are ours.
   void allow_pid(uint32_t pid);
 
  private:

@@ -55,7 +55,7 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;  // a run failed, or an internal error
 constexpr int kExitUsage = 2;   // refused before anything started: command line, file, --out, busy domain
-constexpr int kExitInterrupted = 130;  // 128 + SIGINT, the shell's convention for Ctrl-C
+constexpr int kExitSignalled = 130;   // interrupted: 128 + SIGINT, the shell's convention for Ctrl-C
 
 /// How long a domain is observed for heartbeats: two periods of the services' heartbeat (0.5 s,
 /// written into their configs below), so that a live service is seen even if discovery is slow.
@@ -649,7 +649,8 @@ class Session {
  private:
   json interrupted_before_start(const std::string& method) const {
     return {{"scenario", p_.scenario_name}, {"method", method},  {"completed", false},
-            {"status", "interrupted"},      {"steps", 0},         {"reason", "interrupted before the run started"}};
+            {"status", "interrupted"},      {"steps", 0},
+            {"reason", "interrupted before the " + method + " run started"}};
   }
 
   const Plan& p_;
@@ -725,7 +726,7 @@ bool write_json(const std::string& path, const json& j) {
 std::string interrupted_text(const json& s) {
   if (s.contains("interrupted_at_step") && s["interrupted_at_step"].is_number_integer())
     return "interrupted at step " + std::to_string(s["interrupted_at_step"].get<int64_t>());
-  if (s.value("reason", "") == "interrupted before the run started") return "interrupted before the run started";
+  if (s.value("reason", "").rfind("interrupted before", 0) == 0) return s.value("reason", "");
   return "interrupted (the scenario player's summary names no step)";
 }
 
@@ -760,7 +761,7 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
   const double probe_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
   if (shutdown.requested()) {
     std::cerr << "bftsmpc: interrupted before the run started\n";
-    return kExitInterrupted;
+    return kExitSignalled;
   }
   if (!out->stale.empty()) {
     if (auto st = launcher::remove_stale_outputs(out.value()); !st) {
@@ -806,7 +807,7 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
   bool all_ok = runs.size() == methods.size();
   for (auto& s : runs) all_ok = all_ok && s["status"] == "completed";
   if (interrupted) std::cerr << "\nbftsmpc: " << interrupted_text(runs.back()) << "\n";
-  const int code = all_ok ? kExitOk : interrupted ? kExitInterrupted : kExitFailed;
+  const int code = all_ok ? kExitOk : interrupted ? kExitSignalled : kExitFailed;
   if (!compare) {
     json s = runs.front();
     s["wall_s"] = wall;  // the whole run: start-up, run, shutdown
@@ -876,7 +877,7 @@ int do_domains(const DomainsOptions& o, const service::ShutdownWatcher& shutdown
   for (int d = range->first; d <= range->second; ++d) domains.push_back(d);
   int busy = 0;
   for (std::size_t i = 0; i < domains.size(); i += kListBatch) {
-    if (shutdown.requested()) return kExitInterrupted;
+    if (shutdown.requested()) return kExitSignalled;
     std::vector<int> batch(domains.begin() + static_cast<std::ptrdiff_t>(i),
                            domains.begin() + static_cast<std::ptrdiff_t>(std::min(domains.size(), i + kListBatch)));
     auto r = launcher::probe_domains(backend.value(), batch, kProbeWindow);
