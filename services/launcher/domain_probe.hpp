@@ -1,7 +1,7 @@
 #pragma once
 // Is a DDS domain in use by another bftsmpc run? The launcher asks before it starts anything.
 //
-// How: one participant per probed domain (all created before the common observation window
+// How: participants on every probed domain (all created before the common observation window
 // starts, so probing N domains costs about one window, not N), each with a `bftsmpc/heartbeat`
 // subscriber. Heartbeats are keyed_latest (reliable, transient-local, newest per service), so a
 // reader that joins gets every live service's newest heartbeat as soon as discovery matches it,
@@ -51,8 +51,9 @@ struct DomainUse {
   bool busy() const { return !services.empty(); }
 };
 
-/// Observes every domain in `domains` for `window` on `backend` and returns one DomainUse per
-/// domain, in the order given. Stops early when every domain has been found busy (plus a short
+/// Observes every domain in `domains` for `window` through `backend` and (best-effort) the other
+/// backend, and returns one DomainUse per domain, in the order given. The window is extended once
+/// by 1 s when a heartbeat writer has matched but its sample has not arrived yet. Stops early when every domain has been found busy (plus a short
 /// grace so that the other run's services are all listed). Errors: a participant or subscriber
 /// could not be created (names the domain and the backend's message).
 Result<std::vector<DomainUse>> probe_domains(transport::Backend backend, const std::vector<int>& domains,
