@@ -96,12 +96,24 @@ TEST(LauncherDomain, DomainsListsLiveRunsAndIgnoresStoppedServices) {
   const std::string dir = test::temp_dir("launcher-domains");
   FakeService live(42, "belief", "running", 9, 3);
   FakeService gone(43, "belief", "stopped", 10);
+  // And a heartbeat 30 s old, as a killed process leaves it behind until its lease ends.
+  auto stale_part = transport::make_participant("cyclonedds", 43, {"stale", transport::FastddsTransport::builtin});
+  ASSERT_TRUE(stale_part) << stale_part.error().message;
+  auto stale_pub = stale_part.value()->create_publisher(topics::heartbeat);
+  ASSERT_TRUE(stale_pub) << stale_pub.error().message;
+  msg::Heartbeat old;
+  old.source_timestamp_ns = service::wall_now_ns() - 30'000'000'000LL;
+  old.service_name = "planner";
+  old.state = "running";
+  old.pid = 1;
+  ASSERT_TRUE(stale_pub.value()->write(old));
   const auto r = test::run_launcher({"domains", "--range", "42..43"}, dir + "/launcher.log");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("domain 42: in use: run 9 (belief pid " + std::to_string(::getpid()) + " running at step 3)"),
             std::string::npos)
       << r.output;
-  EXPECT_EQ(r.output.find("domain 43:"), std::string::npos) << "a stopped service is not a live run: " << r.output;
+  EXPECT_EQ(r.output.find("domain 43:"), std::string::npos)
+      << "neither a stopped service nor a 30 s old heartbeat is a live run: " << r.output;
   EXPECT_NE(r.output.find("1 of 2 domains in 42..43 free"), std::string::npos) << r.output;
 }
 
