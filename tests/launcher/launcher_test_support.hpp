@@ -33,6 +33,28 @@ inline LauncherResult run_launcher(const std::vector<std::string>& args, const s
   return r;
 }
 
+/// Starts ARGV as the leader of a new session and process group, as a shell starts a foreground
+/// job, so that a test can send a signal to the whole group as a terminal's Ctrl-C does.
+/// Returns the pid (= the group id); the caller waits with wait_group_exit.
+inline pid_t start_group_leader(const std::vector<std::string>& argv, const std::string& log_path) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setsid();
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    std::vector<char*> a;
+    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    _exit(127);
+  }
+  return pid;
+}
+
 /// What a launcher that started services leaves behind: DIR/logs/, DIR/config/, and the line
 /// announcing the start.
 inline bool started_services(const LauncherResult& r, const std::string& out_dir) {

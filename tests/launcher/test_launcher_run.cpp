@@ -163,15 +163,40 @@ TEST(LauncherRun, SigintStopsThePlayerFirstAndReportsTheStep) {
   ASSERT_TRUE(part) << part.error().message;
   test::HeartbeatWatch watch(*part.value());
   // Real-time mode: 75 steps at 5 Hz, so the run is surely still going when the signal arrives.
-  test::Process p({test::bin("bftsmpc"), "run", "highway", "--realtime", "--domain", std::to_string(kDomain),
-                   "--no-plots", "--out", out},
-                  dir + "/launcher.log");
-  ASSERT_TRUE(watch.wait("scenario", [](const msg::Heartbeat& h) { return h.state == "running" && h.step >= 5; }, 60s))
-      << test::read_text(dir + "/launcher.log");
-  ASSERT_EQ(::kill(p.pid(), SIGINT), 0);
-  ASSERT_TRUE(p.wait_exit(60s)) << "the launcher did not end after SIGINT";
+  // The launcher leads its own process group and SIGINT goes to the whole group, as a terminal's
+  // Ctrl-C does: the stage services must not get it before the player has finished.
+  const pid_t pid = test::start_group_leader({test::bin("bftsmpc"), "run", "highway", "--realtime", "--domain",
+                                              std::to_string(kDomain), "--no-plots", "--out", out},
+                                             dir + "/launcher.log");
+  ASSERT_GT(pid, 0);
+  const bool running =
+      watch.wait("scenario", [](const msg::Heartbeat& h) { return h.state == "running" && h.step >= 5; }, 60s);
+  if (!running) ::kill(pid, SIGKILL);
+  ASSERT_TRUE(running) << test::read_text(dir + "/launcher.log");
+  ASSERT_EQ(::kill(-pid, SIGINT), 0);
+  // Wait for the exit with a deadline: a reaper thread blocks in waitpid (as test::Process does).
+  std::mutex mu;
+  std::condition_variable cv;
+  bool done = false;
+  int status = 0;
+  std::thread reaper([&] {
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+    std::lock_guard<std::mutex> lk(mu);
+    status = st;
+    done = true;
+    cv.notify_all();
+  });
+  bool exited;
+  {
+    std::unique_lock<std::mutex> lk(mu);
+    exited = cv.wait_for(lk, 60s, [&] { return done; });
+    if (!exited) ::kill(-pid, SIGKILL);
+  }
+  reaper.join();
+  ASSERT_TRUE(exited) << "the launcher did not end after SIGINT";
   const std::string log = test::read_text(dir + "/launcher.log");
-  EXPECT_EQ(p.exit_code(), 130) << log;
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 130) << log;
   EXPECT_EQ(log.find("ended early"), std::string::npos) << "the stage services must outlive the player: " << log;
   std::smatch m;
   int k = -1;
