@@ -101,7 +101,7 @@ TEST(BeliefService, MalformedOpinionGetsADiagnosticAndTheServiceKeepsRunning) {
 // Isolated runs: while serving run 21 the service ignores (and counts) the samples and the run
 // spec of run 22; after run 21 stops it serves run 22, which waited.
 TEST(BeliefService, ServesOneRunAtATimeAndIgnoresSamplesOfAnotherRun) {
-  BeliefFixture f(46);
+  BeliefFixture f(93);
   ASSERT_TRUE(f.spec_pub->write(test::start_spec(21, kHighway, "tightening")).ok());
   ASSERT_TRUE(f.hb->wait_ready("belief", 21, 20s));
   ASSERT_TRUE(f.spec_pub->write(test::start_spec(22, kHighway, "all")).ok());
@@ -133,7 +133,7 @@ TEST(BeliefService, ServesOneRunAtATimeAndIgnoresSamplesOfAnotherRun) {
 // A service started with --run-id serves only those runs (as the launcher starts them), so a
 // second launcher's run on the same domain is never taken.
 TEST(BeliefService, WithRunIdsServesOnlyThoseRuns) {
-  const int domain = 47;
+  const int domain = 94;
   const std::string dir = test::temp_dir("belief-runid");
   test::write_file(dir + "/belief.yaml", test::service_block(domain, "fastdds") + "belief:\n  method: from_run\n");
   test::Process proc({test::bin("bftsmpc-belief"), "--config", dir + "/belief.yaml", "--run-id", "31"},
