@@ -10,7 +10,7 @@ PKGS=(
   libgtest-dev libgmock-dev
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
   python3 python3-matplotlib python3-yaml
-  docker-compose iproute2
+  docker-compose iproute2 util-linux mount strace
 )
 missing=()
 for p in "${PKGS[@]}"; do

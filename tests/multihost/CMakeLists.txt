@@ -1,0 +1,18 @@
+# MultiHost: the scenario player and the three stage services in four network namespaces joined
+# by a bridge, over the network only (no shared memory), with the stage services unable to see
+# any scenario file; the summary must equal the in-process run. One test per backend.
+# Needs root (namespaces, bridge, mounts); fails with the reason otherwise. Domain ids 40..41
+# (the namespaces isolate them anyway). docs/services.md, "Services on separate hosts".
+find_program(BFTSMPC_PYTHON3 python3 REQUIRED)
+set(_domain 40)
+foreach(backend fastdds cyclonedds)
+  add_test(NAME MultiHost.highway_${backend}
+           COMMAND ${BFTSMPC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_run.py
+                   --bin-dir ${CMAKE_BINARY_DIR}/bin --source-dir ${CMAKE_SOURCE_DIR}
+                   --backend ${backend} --domain ${_domain} --scenario highway
+                   --work-root ${CMAKE_CURRENT_BINARY_DIR}/work --timeout-s 420)
+  # The script's own deadline (420 s run + set-up) stays below the CTest timeout, so that the
+  # script, not a SIGKILL from CTest, ends a hung run and cleans up.
+  set_tests_properties(MultiHost.highway_${backend} PROPERTIES TIMEOUT 600 LABELS multihost)
+  math(EXPR _domain "${_domain} + 1")
+endforeach()
