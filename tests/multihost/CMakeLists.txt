@@ -3,11 +3,15 @@
 # any scenario file; the summary must equal the in-process run. One test per backend.
 # Needs root (namespaces, bridge, mounts); fails with the reason otherwise. Domain ids 40..41
 # (the namespaces isolate them anyway). docs/services.md, "Services on separate hosts".
-find_program(BFTSMPC_PYTHON3 python3 REQUIRED)
+# The system python3 (standard library only), as idl/ finds it.
+if(NOT BFTSMPC_SYSTEM_PYTHON)
+  find_program(BFTSMPC_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(BFTSMPC_SYSTEM_PYTHON python3 REQUIRED)
+endif()
 set(_domain 40)
 foreach(backend fastdds cyclonedds)
   add_test(NAME MultiHost.highway_${backend}
-           COMMAND ${BFTSMPC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_run.py
+           COMMAND ${BFTSMPC_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_run.py
                    --bin-dir ${CMAKE_BINARY_DIR}/bin --source-dir ${CMAKE_SOURCE_DIR}
                    --backend ${backend} --domain ${_domain} --scenario highway
                    --work-root ${CMAKE_CURRENT_BINARY_DIR}/work --timeout-s 420)

@@ -291,12 +291,25 @@ class Services:
         return {s: self.stop(s) for s in list(self.procs)}
 
 
-def shm_files(pid):
-    """Files in the /dev/shm a live process sees (its private tmpfs); None if it has exited."""
+def shm_files(pid, exe):
+    """Files in the /dev/shm a live process sees (its private tmpfs), once it runs `exe` (before
+    that it is still `ip`/`unshare`/`sh` and may see the host's /dev/shm); None otherwise."""
     try:
+        if os.path.basename(os.readlink(f"/proc/{pid}/exe")) != os.path.basename(exe):
+            return None
         return set(os.listdir(f"/proc/{pid}/root/dev/shm"))
     except OSError:
         return None
+
+
+def e2e_metric_keys(source_dir):
+    """kMetricKeys of tests/e2e/test_e2e_services.cpp, or None if it is not found there."""
+    try:
+        with open(os.path.join(source_dir, "tests", "e2e", "test_e2e_services.cpp")) as f:
+            m = re.search(r"kMetricKeys\[\]\s*=\s*\{(.*?)\};", f.read(), re.S)
+    except OSError:
+        return None
+    return re.findall(r'"([^"]+)"', m.group(1)) if m else None
 
 
 def describe(code):
@@ -347,6 +360,12 @@ def main():
                 raise Failure(f"{e} not found: build all targets first")
         if not os.path.isfile(scenario_src):
             raise Failure(f"scenario file {scenario_src} not found")
+        e2e_keys = e2e_metric_keys(source_dir)
+        if e2e_keys is None:
+            log("kMetricKeys not found in tests/e2e/test_e2e_services.cpp: using this script's list")
+        elif e2e_keys != METRIC_KEYS:
+            raise Failure(f"METRIC_KEYS here {METRIC_KEYS} differ from kMetricKeys of tests/e2e/test_e2e_services.cpp "
+                          f"{e2e_keys}: update this script")
 
         shutil.rmtree(work, ignore_errors=True)
         dirs = {s: os.path.join(work, "hosts", s) for s in SERVICES}
@@ -405,7 +424,7 @@ def main():
         player = svcs.procs["scenario"]
         while player.poll() is None:
             for s, pr in svcs.procs.items():
-                files = shm_files(pr.pid)
+                files = shm_files(pr.pid, exes[s])
                 if files:
                     shm_seen.setdefault(s, set()).update(files)
             early = svcs.exited_early(STAGES)
@@ -421,7 +440,7 @@ def main():
                 pass
         log(f"player finished: {describe(player.returncode)}")
         for s in STAGES:  # the stages are still up: their last view of /dev/shm
-            files = shm_files(svcs.procs[s].pid)
+            files = shm_files(svcs.procs[s].pid, exes[s])
             if files:
                 shm_seen.setdefault(s, set()).update(files)
 
@@ -433,7 +452,7 @@ def main():
         if not got.get("completed", False):
             problems.append(f"the run did not complete ({describe(player.returncode)}): "
                             f"{got.get('reason', 'no summary.json')}\n  player log ends with:\n"
-                            f"{tail(svcs.logs['scenario'])}")
+                            f"{tail(svcs.logs['scenario'], 4)}")
         else:
             for k in METRIC_KEYS:
                 if k not in want:
@@ -459,8 +478,11 @@ def main():
             if rx == 0 or tx == 0:
                 problems.append(f"no traffic on {s}'s veth (rx {rx}, tx {tx} bytes)")
         for s, files in shm_seen.items():
-            problems.append(f"{s} created shared-memory files {sorted(files)[:6]}: the shared-memory "
-                            "transport was not disabled")
+            why = ("Fast DDS did not apply the UDPv4-only participant profile of FASTRTPS_DEFAULT_PROFILES_FILE, "
+                   "so its shared-memory transport is on" if a.backend == "fastdds" else
+                   "the shared-memory transport is on")
+            problems.append(f"{s} created shared-memory files {sorted(files)[:4]}: {why} (the data still crossed "
+                            "the bridge: every process has a private /dev/shm)")
         if not shm_seen:
             log("no process created a shared-memory file")
     except Failure as e:
