@@ -8,8 +8,9 @@ Runs `bftsmpc run SCENARIO --no-plots --out DIR --domain N` under
 `strace -f -ff -y -e trace=execve,clone,clone3,fork,vfork,open,openat,openat2` and attributes
 every traced thread to the program it runs (its last execve, else its creator's program when it
 was cloned). Fails when a process running bftsmpc-fusion, bftsmpc-belief or bftsmpc-planner
-opened (or tried to open) anything in the repository's scenarios/ directory, any path with a
-`scenarios` directory component, or any *.yaml / *.yml other than its own --config file. The
+opened (or tried to open) anything in a directory the services search for built-in scenarios
+(the repository's scenarios/, BIN/../share/bftsmpc/scenarios), or any *.yaml / *.yml other than
+its own --config file. The
 player (bftsmpc-scenario) and the launcher may open what they like.
 
 Positive controls, so that a broken trace cannot pass: each of the three stage programs must be
@@ -143,7 +144,11 @@ def main():
     if not os.access(launcher, os.X_OK):
         print(f"FAILED: {launcher} not found: build all targets first")
         return 1
-    scenarios_dir = os.path.realpath(os.path.join(a.source_dir, "scenarios"))
+    bin_dir = os.path.abspath(a.bin_dir)
+    # Where the services look for built-in scenarios (libs/service paths.cpp scenario_search_dirs).
+    scenario_dirs = sorted({os.path.realpath(d) for d in (os.path.join(a.source_dir, "scenarios"),
+                                                          os.path.join(bin_dir, "..", "..", "scenarios"),
+                                                          os.path.join(bin_dir, "..", "share", "bftsmpc", "scenarios"))})
     work = os.path.join(os.path.abspath(a.work_root), f"stage-file-opens-{a.scenario}")
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(os.path.join(work, "trace"))
@@ -189,8 +194,7 @@ def main():
         if own_real and real == own_real:
             own_config_opened[exe] = True
             continue
-        parts = real.split(os.sep)
-        bad = (real == scenarios_dir or real.startswith(scenarios_dir + os.sep) or "scenarios" in parts[:-1]
+        bad = (any(real == d or real.startswith(d + os.sep) for d in scenario_dirs)
                or real.endswith((".yaml", ".yml")))
         if bad:
             violations.append(f"{exe} (tid {tid}) opened {name!r} -> {real} = {ret}")
