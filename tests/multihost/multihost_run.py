@@ -291,15 +291,20 @@ class Services:
         return {s: self.stop(s) for s in list(self.procs)}
 
 
-def shm_files(pid, exe):
-    """Files in the /dev/shm a live process sees (its private tmpfs), once it runs `exe` (before
-    that it is still `ip`/`unshare`/`sh` and may see the host's /dev/shm); None otherwise."""
+def files_seen_by(pid, exe, directory):
+    """The entries of `directory` as the live process `pid` sees it (through its own mount
+    namespace), once it runs `exe` (before that it is still `ip`/`unshare`/`sh` and sees the
+    host's mounts); None otherwise."""
     try:
         if os.path.basename(os.readlink(f"/proc/{pid}/exe")) != os.path.basename(exe):
             return None
-        return set(os.listdir(f"/proc/{pid}/root/dev/shm"))
+        return set(os.listdir(f"/proc/{pid}/root{directory}"))
     except OSError:
         return None
+
+
+def shm_files(pid, exe):
+    return files_seen_by(pid, exe, "/dev/shm")
 
 
 def e2e_metric_keys(source_dir):
@@ -443,6 +448,12 @@ def main():
             files = shm_files(svcs.procs[s].pid, exes[s])
             if files:
                 shm_seen.setdefault(s, set()).update(files)
+            for d in hide:  # and the hidden directories really are empty for them
+                seen = files_seen_by(svcs.procs[s].pid, exes[s], d)
+                if seen is None:
+                    problems.append(f"cannot look into {s}'s mount namespace (pid {svcs.procs[s].pid})")
+                elif seen:
+                    problems.append(f"{s} sees {sorted(seen)[:4]} in {d}, which should be hidden from it")
 
         summary_path = os.path.join(out_dir, "summary.json")
         got = {}
