@@ -1,5 +1,6 @@
 # Project-level tests: build-system guards, deployment files. Service and end-to-end tests live in
-# tests/services/ and tests/e2e/ when present.
+# tests/services/ and tests/e2e/ when present; the standalone-stage checks in tests/standalone/ and
+# the services on four network namespaces in tests/multihost/ (root needed, docs/services.md).
 
 foreach(kind bad good)
   add_test(NAME cmake_guard.${kind}
