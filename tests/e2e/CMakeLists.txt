@@ -10,3 +10,10 @@ target_compile_definitions(test_e2e_services PRIVATE
   BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
 target_include_directories(test_e2e_services PRIVATE ${CMAKE_SOURCE_DIR}/tests/services)
 add_dependencies(test_e2e_services bftsmpc-fusion bftsmpc-belief bftsmpc-planner bftsmpc-scenario bftsmpc)
+
+# A belief stage written against the wire contract only (generated message types + transport).
+add_executable(standin_belief standin_belief.cpp)
+target_compile_options(standin_belief PRIVATE ${BFTSMPC_WARNINGS})
+target_link_libraries(standin_belief PRIVATE bftsmpc_transport)
+add_dependencies(test_e2e_services standin_belief)
+target_compile_definitions(test_e2e_services PRIVATE BFTSMPC_STANDIN_BELIEF="$<TARGET_FILE:standin_belief>")

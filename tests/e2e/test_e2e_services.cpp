@@ -208,3 +208,48 @@ TEST(BftsmpcRun, UnknownScenarioAndBackendGiveClearErrors) {
     EXPECT_NE(t.find("cyclonedds"), std::string::npos) << "lists the available backends: " << t;
   }
 }
+
+// docs/topics.md is enough to write a compatible stage: tests/e2e/standin_belief.cpp (no
+// libs/scenario, libs/belief, libs/service, no scenario file) takes the place of bftsmpc-belief
+// next to the real player, fusion and planner, and the run equals the in-process run.
+class StandIn : public testing::TestWithParam<std::string> {};
+
+TEST_P(StandIn, BeliefStageWrittenAgainstTheIdlOnly) {
+  const std::string method = GetParam();
+  const int domain = method == "all" ? 99 : 39;
+  const std::string dir = test::temp_dir("standin-" + method);
+  auto block = [&](const char* backend) { return test::service_block(domain, backend); };
+  test::write_file(dir + "/fusion.yaml", block("fastdds") + "fusion:\n  max_pending_steps: 16\n");
+  test::write_file(dir + "/planner.yaml", block("cyclonedds") +
+                                              "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: "
+                                              "16\n  solver: {}\n");
+  test::write_file(dir + "/scenario.yaml",
+                   block("fastdds") + "scenario:\n  scenario: " + std::string(BFTSMPC_SCENARIOS_DIR) +
+                       "/highway.yaml\n  method: " + method +
+                       "\n  seed: -1\n  mode: lockstep\n  step_timeout_s: 30\n  startup_timeout_s: 30\n"
+                       "  record: true\n  plots: false\n");
+  test::Process belief({BFTSMPC_STANDIN_BELIEF, std::to_string(domain), "cyclonedds"}, dir + "/standin.log");
+  test::Process fusion({test::bin("bftsmpc-fusion"), "--config", dir + "/fusion.yaml"}, dir + "/fusion.log");
+  test::Process planner({test::bin("bftsmpc-planner"), "--config", dir + "/planner.yaml"}, dir + "/planner.log");
+  test::Process player({test::bin("bftsmpc-scenario"), "--config", dir + "/scenario.yaml", "--out", dir + "/out",
+                        "--no-plots"},
+                       dir + "/scenario.log");
+  ASSERT_TRUE(player.wait_exit(180s)) << "player did not finish; " << dir;
+  ASSERT_EQ(player.exit_code(), 0) << "see " << dir << "/scenario.log";
+  const json got = read_json(dir + "/out/summary.json");
+  ASSERT_TRUE(got.value("completed", false)) << got.dump(2);
+  const InProcess& want = in_process("highway", method);
+  for (const char* k : kMetricKeys) EXPECT_EQ(got[k], want.summary[k]) << "summary key " << k;
+  std::ifstream rec(dir + "/out/record.jsonl");
+  const auto steps = step_lines(rec);
+  ASSERT_EQ(steps.size(), want.steps.size());
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    ASSERT_EQ(steps[i], want.steps[i]) << "record step " << i;
+  EXPECT_EQ(belief.terminate(), 0);
+  EXPECT_EQ(fusion.terminate(), 0);
+  EXPECT_EQ(planner.terminate(), 0);
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, StandIn, testing::Values("all", "most_likely"),
+                         [](const testing::TestParamInfo<std::string>& i) { return i.param; });

@@ -39,11 +39,15 @@ Planner make_planner(const PlannerConfig& c) {
 }
 
 PlannerConfig config_for(SizeLaw law, DegradedChoice choice) {
-  // Defaults (incl. time limits) and the test run's linear solver (test_config_env.hpp); only the
-  // size law and the degraded choice vary.
+  // Defaults and the test run's linear solver (test_config_env.hpp); only the size law and the
+  // degraded choice vary. The time limits are lifted (as in lockstep runs): with the real-time
+  // 50 ms / 100 ms limits the step deadline (now enforced inside Ipopt) binds on a loaded machine
+  // and the outcome depends on the load; the deadline's own behaviour is test_deadline.cpp's.
   PlannerConfig c = bftsmpc::planner::test::config_from_env();
   c.size_law = law;
   c.degraded_choice = choice;
+  c.max_cpu_time_s = 10.0;
+  c.step_time_budget_s = 60.0;
   return c;
 }
 
