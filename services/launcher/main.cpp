@@ -341,7 +341,7 @@ void on_domain_conflict(const launcher::DomainUse& use) {
   std::lock_guard<std::mutex> lk(g_player.mutex);
   if (!g_player.conflict.empty()) return;
   g_player.conflict = "another bftsmpc run is on DDS domain " + std::to_string(use.domain) + " too: " +
-                      launcher::describe_use(use) + "; the two runs would mix, so this one was stopped";
+                      launcher::describe_use(use) + "; this run was stopped (one bftsmpc run per domain: use another --domain)";
   std::cerr << "\nbftsmpc: " << g_player.conflict << "\n";
   if (g_player.pid > 0 && !g_player.exited) ::kill(g_player.pid, SIGTERM);
 }

@@ -253,3 +253,42 @@ TEST_P(StandIn, BeliefStageWrittenAgainstTheIdlOnly) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, StandIn, testing::Values("all", "most_likely"),
                          [](const testing::TestParamInfo<std::string>& i) { return i.param; });
+
+// Isolated runs: two `bftsmpc run highway` with different methods started together on one
+// --domain. Each either returns exactly its solo (in-process) result with exit code 0, or refuses
+// clearly (a non-zero exit code and a message naming the domain or the other run); never a wrong
+// result with exit code 0. Repeated, since which of the outcomes happens depends on timing.
+TEST(ConcurrentRuns, OnOneDomainEachEqualsItsSoloRunOrRefusesClearly) {
+  const int domain = 47;
+  const std::vector<std::string> methods = {"inverse_plausibility", "tightening"};
+  int completed = 0, refused = 0;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<std::unique_ptr<test::Process>> procs;
+    std::vector<std::string> dirs;
+    for (const auto& m : methods) {
+      dirs.push_back(test::temp_dir("concurrent-" + std::to_string(round) + "-" + m));
+      procs.push_back(std::make_unique<test::Process>(
+          std::vector<std::string>{test::bin("bftsmpc"), "run", "highway", "--method", m, "--domain",
+                                   std::to_string(domain), "--no-plots", "--out", dirs.back() + "/out"},
+          dirs.back() + "/launcher.log"));
+    }
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      SCOPED_TRACE("round " + std::to_string(round) + ", " + methods[i] + ": " + dirs[i]);
+      ASSERT_TRUE(procs[i]->wait_exit(180s));
+      std::ifstream in(dirs[i] + "/launcher.log");
+      const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (procs[i]->exit_code() == 0) {
+        ++completed;
+        const json got = read_json(dirs[i] + "/out/summary.json");
+        const InProcess& want = in_process("highway", methods[i]);
+        for (const char* k : kMetricKeys) EXPECT_EQ(got[k], want.summary[k]) << "summary key " << k << "\n" << log;
+      } else {
+        ++refused;
+        const bool names_it = log.find("domain " + std::to_string(domain)) != std::string::npos ||
+                              log.find("run ") != std::string::npos;
+        EXPECT_TRUE(names_it) << "a refusal must name the domain or the other run:\n" << log;
+      }
+    }
+  }
+  std::printf("concurrent launches: %d completed with the solo result, %d refused\n", completed, refused);
+}
