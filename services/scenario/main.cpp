@@ -85,7 +85,11 @@ int main(int argc, char** argv) {
   app.add_flag("--realtime", realtime, "real-time mode (overrides the config's mode)");
   app.add_flag("--progress", progress, "print the progress on stdout");
   app.add_flag("--no-plots", no_plots, "do not make the plots");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitConfig;  // --help: 0; every bad command line: 2 (not CLI11's own codes)
+  }
 
   auto cfg = load_config(args.config_path);
   if (!cfg) {

@@ -140,10 +140,24 @@ TEST_F(BadInput, OutUnderARegularFile) {
 }
 
 TEST_F(BadInput, OutNotWritable) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root writes into a mode-0500 directory; OutUnderARegularFile covers root";
   fs::create_directories(out_);
-  fs::permissions(out_, fs::perms::owner_read | fs::perms::owner_exec);
-  expect_refused(run({"run", "highway"}), "bftsmpc: --out '" + out_ + "': not writable: Permission denied");
+  fs::permissions(out_, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read | fs::perms::group_exec |
+                            fs::perms::others_read | fs::perms::others_exec);
+  if (::geteuid() != 0) {
+    expect_refused(run({"run", "highway"}), "bftsmpc: --out '" + out_ + "': not writable: Permission denied");
+    return;
+  }
+  // Root writes into a mode-0555 directory: run the launcher as nobody (util-linux setpriv).
+  fs::permissions(dir_, fs::perms::all);
+  const std::vector<std::string> argv = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups",
+                                         test::bin("bftsmpc"), "run", "highway", "--out", out_, "--domain-range",
+                                         "48..49"};
+  test::Process p(argv, dir_ + "/launcher.log");
+  ASSERT_TRUE(p.wait_exit(std::chrono::seconds(30)));
+  test::LauncherResult r;
+  r.exit_code = p.exit_code();
+  r.output = test::read_text(dir_ + "/launcher.log");
+  expect_refused(r, "bftsmpc: --out '" + out_ + "': not writable: Permission denied");
 }
 
 TEST_F(BadInput, OutHoldsForeignFiles) {

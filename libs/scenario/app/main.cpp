@@ -172,7 +172,11 @@ int main(int argc, char** argv) {
   rob->add_option("--seeds", seeds, "seeds")->delimiter(',');
   rob->add_option("--out", rout, "output directory (default: out/SCENARIO-robustness)");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; every bad command line: 2 (not CLI11's own codes)
+  }
 
   auto load = [](const std::string& arg) -> Result<Scenario> { return load_scenario(resolve_scenario(arg)); };
   // --linear-solver overrides the scenario's planner.linear_solver; false (message printed) if unknown.
