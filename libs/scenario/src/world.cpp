@@ -9,9 +9,7 @@
 
 namespace bftsmpc::scenario {
 
-namespace {
-
-planner::TpType planner_type(TpType t) {
+planner::TpType to_planner(TpType t) {
   switch (t) {
     case TpType::vehicle: return planner::TpType::vehicle;
     case TpType::cyclist: return planner::TpType::cyclist;
@@ -19,6 +17,8 @@ planner::TpType planner_type(TpType t) {
   }
   return planner::TpType::vehicle;
 }
+
+namespace {
 
 // One step of the TP tracking model in a path's Frenet frame (docs/maths.md §5's K): the along-path
 // speed tracks the candidate's speed, the offset converges to 0. Exact double-integrator update
@@ -82,7 +82,7 @@ planner::CandidatePrediction predict_one(const CandidateSpec& candidate, const P
     vs = dot(velocity_mps, f.tangent);
     vd = dot(velocity_mps, f.normal);
   }
-  planner::NoiseModel noise = planner::default_noise_model(planner_type(type));
+  planner::NoiseModel noise = planner::default_noise_model(to_planner(type));
   Eigen::Matrix<double, 2, 4> K;
   K << 0, -model.speed_gain_per_s, 0, 0, 0, 0, -model.lateral_gain_per_s2, -model.lateral_damping_per_s;
   // Covariance in Frenet coordinates [s, v_s, d, v_d], rotated into the world at each predicted point.

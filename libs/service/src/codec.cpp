@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <sstream>
 
 #include "bftsmpc/belief/frame.hpp"
@@ -88,34 +89,14 @@ msg::RunSpec encode_run_spec(const scenario::RunSpec& s) {
   m.beta_all = s.risk.beta_all;
   m.gamma = s.risk.gamma;
   m.alpha = s.risk.alpha;
-  const auto& c = s.planner;
-  auto& p = m.planner;
-  p.sample_time_s = c.sample_time_s;
-  p.horizon_steps = c.horizon_steps;
-  std::copy(c.q_diag.begin(), c.q_diag.end(), p.q_diag.begin());
-  std::copy(c.p_diag.begin(), c.p_diag.end(), p.p_diag.begin());
-  std::copy(c.r_diag.begin(), c.r_diag.end(), p.r_diag.begin());
-  std::copy(c.s_diag.begin(), c.s_diag.end(), p.s_diag.begin());
-  p.v_ref_mps = c.v_ref_mps;
-  p.lane_centre_y_m = c.lane_centre_y_m;
-  p.lane_centres_m = c.lane_centres_m;
-  p.y_min_m = c.y_min_m;
-  p.y_max_m = c.y_max_m;
-  p.vx_min_mps = c.vx_min_mps;
-  p.vx_max_mps = c.vx_max_mps;
-  p.vy_min_mps = c.vy_min_mps;
-  p.vy_max_mps = c.vy_max_mps;
-  p.ax_min_mps2 = c.ax_min_mps2;
-  p.ax_max_mps2 = c.ax_max_mps2;
-  p.ay_min_mps2 = c.ay_min_mps2;
-  p.ay_max_mps2 = c.ay_max_mps2;
-  p.ev_length_m = c.ev_length_m;
-  p.ev_width_m = c.ev_width_m;
-  p.size_law = planner::to_string(c.size_law);
-  p.footprint_enclosing_factor = c.footprint_enclosing_factor;
-  p.beta_cap = c.beta_cap;
-  p.degraded_choice = planner::to_string(c.degraded_choice);
-  p.linear_solver = planner::to_string(c.linear_solver);
+  // The problem's fields under the same names; enums travel by name.
+  scenario::for_each_problem_field(m.planner, s.planner, [](const char*, auto& wire, const auto& core) {
+    using W = std::decay_t<decltype(wire)>;
+    if constexpr (std::is_same_v<W, std::string>)
+      wire = to_string(core);
+    else
+      wire = core;
+  });
   return m;
 }
 
@@ -165,42 +146,26 @@ Result<scenario::RunSpec> decode_run_spec(const msg::RunSpec& m, const planner::
   s.risk.beta_all = m.beta_all;
   s.risk.gamma = m.gamma;
   s.risk.alpha = m.alpha;
-  const auto& p = m.planner;
   planner::PlannerConfig c;
-  c.sample_time_s = p.sample_time_s;
-  c.horizon_steps = p.horizon_steps;
-  std::copy(p.q_diag.begin(), p.q_diag.end(), c.q_diag.begin());
-  std::copy(p.p_diag.begin(), p.p_diag.end(), c.p_diag.begin());
-  std::copy(p.r_diag.begin(), p.r_diag.end(), c.r_diag.begin());
-  std::copy(p.s_diag.begin(), p.s_diag.end(), c.s_diag.begin());
-  c.v_ref_mps = p.v_ref_mps;
-  c.lane_centre_y_m = p.lane_centre_y_m;
-  c.lane_centres_m = p.lane_centres_m;
-  c.y_min_m = p.y_min_m;
-  c.y_max_m = p.y_max_m;
-  c.vx_min_mps = p.vx_min_mps;
-  c.vx_max_mps = p.vx_max_mps;
-  c.vy_min_mps = p.vy_min_mps;
-  c.vy_max_mps = p.vy_max_mps;
-  c.ax_min_mps2 = p.ax_min_mps2;
-  c.ax_max_mps2 = p.ax_max_mps2;
-  c.ay_min_mps2 = p.ay_min_mps2;
-  c.ay_max_mps2 = p.ay_max_mps2;
-  c.ev_length_m = p.ev_length_m;
-  c.ev_width_m = p.ev_width_m;
-  if (auto v = by_name<planner::SizeLaw>("planner.size_law", p.size_law,
-                       {planner::SizeLaw::confidence_region, planner::SizeLaw::linearized_gaussian}))
-    c.size_law = *v;
-  else
-    note(v.error().message);
-  c.footprint_enclosing_factor = p.footprint_enclosing_factor;
-  c.beta_cap = p.beta_cap;
-  if (auto v = by_name<planner::DegradedChoice>("planner.degraded_choice", p.degraded_choice,
-                       {planner::DegradedChoice::soft_optimum, planner::DegradedChoice::collision_outcome}))
-    c.degraded_choice = *v;
-  else
-    note(v.error().message);
-  if (auto v = planner::parse_linear_solver(p.linear_solver)) c.linear_solver = *v; else note("planner.linear_solver: " + v.error().message);
+  scenario::for_each_problem_field(c, m.planner, [&note](const char* name, auto& core, const auto& wire) {
+    using C = std::decay_t<decltype(core)>;
+    if constexpr (std::is_same_v<C, planner::SizeLaw>) {
+      auto v = by_name<C>(std::string("planner.") + name, wire,
+                          {planner::SizeLaw::confidence_region, planner::SizeLaw::linearized_gaussian});
+      if (v) core = *v; else note(v.error().message);
+    } else if constexpr (std::is_same_v<C, planner::DegradedChoice>) {
+      auto v = by_name<C>(std::string("planner.") + name, wire,
+                          {planner::DegradedChoice::soft_optimum, planner::DegradedChoice::collision_outcome});
+      if (v) core = *v; else note(v.error().message);
+    } else if constexpr (std::is_same_v<C, planner::LinearSolver>) {
+      auto v = by_name<C>(std::string("planner.") + name, wire,
+                          {planner::LinearSolver::mumps, planner::LinearSolver::eigen_ldlt,
+                           planner::LinearSolver::automatic});
+      if (v) core = *v; else note(v.error().message);
+    } else {
+      core = wire;
+    }
+  });
   s.planner = scenario::with_problem(settings, c);
   if (s.mode == scenario::RunMode::lockstep) s.planner = scenario::apply_lockstep_limits(s.planner);
   if (errors.empty())

@@ -82,6 +82,38 @@ RunSpec make_run_spec(const Scenario& scenario, belief::RiskMethod method, SizeL
 /// with the planner's. Errors name every offending field and value, all at once.
 Status validate(const RunSpec& spec);
 
+/// The planning-problem fields, the one list: calls f(name, a.field, b.field) for each (the wire
+/// type msg::RunSpecPlanner has the same names, so the codec visits it with PlannerConfig).
+template <typename A, typename B, typename F>
+void for_each_problem_field(A& a, B& b, F&& f) {
+  f("sample_time_s", a.sample_time_s, b.sample_time_s);
+  f("horizon_steps", a.horizon_steps, b.horizon_steps);
+  f("q_diag", a.q_diag, b.q_diag);
+  f("p_diag", a.p_diag, b.p_diag);
+  f("r_diag", a.r_diag, b.r_diag);
+  f("s_diag", a.s_diag, b.s_diag);
+  f("v_ref_mps", a.v_ref_mps, b.v_ref_mps);
+  f("lane_centre_y_m", a.lane_centre_y_m, b.lane_centre_y_m);
+  f("lane_centres_m", a.lane_centres_m, b.lane_centres_m);
+  f("y_min_m", a.y_min_m, b.y_min_m);
+  f("y_max_m", a.y_max_m, b.y_max_m);
+  f("vx_min_mps", a.vx_min_mps, b.vx_min_mps);
+  f("vx_max_mps", a.vx_max_mps, b.vx_max_mps);
+  f("vy_min_mps", a.vy_min_mps, b.vy_min_mps);
+  f("vy_max_mps", a.vy_max_mps, b.vy_max_mps);
+  f("ax_min_mps2", a.ax_min_mps2, b.ax_min_mps2);
+  f("ax_max_mps2", a.ax_max_mps2, b.ax_max_mps2);
+  f("ay_min_mps2", a.ay_min_mps2, b.ay_min_mps2);
+  f("ay_max_mps2", a.ay_max_mps2, b.ay_max_mps2);
+  f("ev_length_m", a.ev_length_m, b.ev_length_m);
+  f("ev_width_m", a.ev_width_m, b.ev_width_m);
+  f("size_law", a.size_law, b.size_law);
+  f("footprint_enclosing_factor", a.footprint_enclosing_factor, b.footprint_enclosing_factor);
+  f("beta_cap", a.beta_cap, b.beta_cap);
+  f("degraded_choice", a.degraded_choice, b.degraded_choice);
+  f("linear_solver", a.linear_solver, b.linear_solver);
+}
+
 /// Copies the planning-problem fields (the ones the run spec carries on the wire: T, N, weights,
 /// reference, lanes, bounds, EV footprint, size law, footprint factor, β cap, degraded choice,
 /// linear solver) from `problem` into `settings` and returns it; every other field (solver

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bftsmpc/planner/config.hpp"
+#include "bftsmpc/planner/types.hpp"
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/scenario/geometry.hpp"
 
@@ -85,6 +86,8 @@ struct EgoSpec {
 
 enum class TpType { vehicle, cyclist, pedestrian };
 const char* to_string(TpType type);
+/// The planner's name for the same kind of TP.
+planner::TpType to_planner(TpType type);
 
 /// How a candidate's nominal prediction starts (docs/scenarios.md, "Anchoring"):
 ///  - path: on the path (offset 0), at the projection of the measured position, moving along the
