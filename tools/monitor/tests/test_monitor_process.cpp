@@ -446,7 +446,7 @@ TEST(MonitorProcess, CanonicalQosReceivesLatchedHistory) {
   rc.source_timestamp_ns = wall_now_ns();
   rc.step = -1;
   rc.run_id = 9;
-  rc.command = "start";
+  rc.command = "stop";
   ASSERT_TRUE((*rc_pub)->write(rc).ok());
   ASSERT_TRUE((*hb_pub)->write(heartbeat("test_launcher", "running", "fastdds")).ok());
 

@@ -3,7 +3,7 @@
 // thread runs the core):
 //   - ServiceArgs: --config FILE, --transport NAME, --domain N, --log-level L;
 //   - EventQueue: callbacks push closures, the main thread runs them in arrival order;
-//   - RunStart: a decoded RunControl "start" (the scenario file every stage loads).
+//   - the exit codes of the services.
 //
 // Thread-safety: EventQueue is thread-safe (many producers, one consumer).
 
