@@ -100,7 +100,9 @@ int main(int argc, char** argv) {
   return run_stage_service<BeliefService>(
       argc, argv,
       StageSpec{"bftsmpc-belief", "belief",
-                "fused opinion -> per-candidate risk parameters by method (DDS service)"},
+                "fused opinion -> per-candidate risk parameters by method (DDS service)",
+                // The risk mapping takes microseconds: no hand-off to the main thread per sample.
+                StageDispatch::direct},
       load_config, topics::risk_assessment, [](auto& in) {
         in(topics::opinion, &BeliefService::on_opinion);
       });

@@ -145,7 +145,9 @@ int main(int argc, char** argv) {
   return run_stage_service<FusionService>(
       argc, argv,
       StageSpec{"bftsmpc-fusion", "perception_fusion",
-                "per-source evidence -> fused opinion per TP (DDS service)"},
+                "per-source evidence -> fused opinion per TP (DDS service)",
+                // Fusing a step takes microseconds: no hand-off to the main thread per sample.
+                StageDispatch::direct},
       load_config, topics::opinion, [](auto& in) {
         in(topics::scenario_step, &FusionService::on_step);
         in(topics::evidence, &FusionService::on_evidence);

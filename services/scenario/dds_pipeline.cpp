@@ -72,16 +72,18 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
   auto os = part.create_subscriber(topics::opinion, [self, mine](const msg::Opinion& o, const transport::SampleInfo&) {
     std::lock_guard<std::mutex> lk(self->mutex_);
     if (!mine(o.run_id)) return;
-    self->rx_[o.step].opinions[o.tp_id] = o;
-    self->cv_.notify_all();
+    auto& r = self->rx_[o.step];
+    r.opinions[o.tp_id] = o;
+    if (r.command) self->cv_.notify_all();  // decide() waits for these only after the command
   });
   if (!os) return fail("opinion subscriber", os.error());
   p->op_sub_ = std::move(os.value());
   auto rs = part.create_subscriber(topics::risk_assessment, [self, mine](const msg::RiskAssessment& r, const transport::SampleInfo&) {
     std::lock_guard<std::mutex> lk(self->mutex_);
     if (!mine(r.run_id)) return;
-    self->rx_[r.step].risks[r.tp_id] = r;
-    self->cv_.notify_all();
+    auto& x = self->rx_[r.step];
+    x.risks[r.tp_id] = r;
+    if (x.command) self->cv_.notify_all();
   });
   if (!rs) return fail("risk_assessment subscriber", rs.error());
   p->risk_sub_ = std::move(rs.value());

@@ -148,24 +148,35 @@ void HealthReporter::publish_now() {
 void HealthReporter::loop() {
   std::unique_lock<std::mutex> lk(mutex_);
   while (!stop_) {
-    cv_.wait_for(lk, period_, [&] { return stop_; });
+    // A change (state or diagnostic) is published at once, otherwise one heartbeat per period.
+    cv_.wait_for(lk, period_, [&] { return stop_ || changed_; });
     if (stop_) break;
+    changed_ = false;
     msg::Heartbeat hb = snapshot_locked();
     lk.unlock();
-    (void)pub_->write(hb);
+    if (auto st = pub_->write(hb); !st) spdlog::warn("heartbeat write failed: {}", st.error().message);
     lk.lock();
   }
+}
+
+void HealthReporter::publish_soon_locked() {
+  changed_ = true;
+  cv_.notify_all();
 }
 
 void HealthReporter::set_state(const std::string& state, int64_t step) {
   {
     std::lock_guard<std::mutex> lk(mutex_);
     if (state_ == state && step_ == step) return;
-    state_ = state;
     step_ = step;
+    // The step alone (every step of a run) travels with the next periodic heartbeat: publishing
+    // it at once cost every service a heartbeat write per step, and the player a wake-up per
+    // service, on the two cores the step's critical path runs on.
+    if (state_ == state) return;
+    state_ = state;
+    publish_soon_locked();
   }
   spdlog::debug("state {}", state);
-  publish_now();
 }
 
 void HealthReporter::set_counter(const std::string& name, int64_t value) {
@@ -191,8 +202,8 @@ void HealthReporter::report_error(const std::string& message, int64_t step) {
     last_error_ = message;
     last_error_step_ = step;
     counters_["errors"] += 1;
+    publish_soon_locked();
   }
-  publish_now();
 }
 
 void HealthReporter::stop(const std::string& final_state) {

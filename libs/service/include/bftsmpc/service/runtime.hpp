@@ -68,8 +68,11 @@ Result<Connection> connect(const CommonConfig& config, const std::optional<std::
                            const std::optional<int>& cli_domain, const std::string& participant_name);
 
 /// Publishes bftsmpc/heartbeat for one service: periodically (config period) and immediately on
-/// every state change or error. Counters are named int64 values (e.g. "samples_in",
-/// "malformed_samples", "run_id"). report_error() also logs at warn level.
+/// every state change or error. Publishing happens on the reporter's own thread, never inside the
+/// caller's call (set_state, report_error return without writing), except publish_now() and stop().
+/// A new step with the same state is not a state change: it goes out with the next periodic
+/// heartbeat. Counters are named int64 values (e.g. "samples_in", "malformed_samples", "run_id").
+/// report_error() also logs at warn level.
 class HealthReporter {
  public:
   /// Errors: the heartbeat publisher could not be created.
@@ -83,7 +86,8 @@ class HealthReporter {
   void set_counter(const std::string& name, int64_t value);
   void add_counter(const std::string& name, int64_t delta = 1);
   int64_t counter(const std::string& name) const;
-  /// Records a diagnostic (last_error, counter "errors" + 1, warn log) and publishes it now.
+  /// Records a diagnostic (last_error, counter "errors" + 1, warn log); published at once (by
+  /// the reporter thread).
   void report_error(const std::string& message, int64_t step = -1);
   /// Publishes a heartbeat now.
   void publish_now();
@@ -93,6 +97,8 @@ class HealthReporter {
  private:
   HealthReporter() = default;
   msg::Heartbeat snapshot_locked() const;
+  /// Wakes the reporter thread to publish the current snapshot (mutex_ held).
+  void publish_soon_locked();
   void loop();
 
   std::unique_ptr<transport::Publisher<msg::Heartbeat>> pub_;
@@ -102,6 +108,7 @@ class HealthReporter {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   bool stop_ = false;
+  bool changed_ = false;  ///< a state change or diagnostic not yet published
   std::string state_ = "starting";
   int64_t step_ = -1;
   std::map<std::string, int64_t> counters_;

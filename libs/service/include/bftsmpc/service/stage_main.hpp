@@ -5,8 +5,12 @@
 //      --log-level/--run-id, load and validate the config (exit kExitConfig with every error);
 //   2. logging, the DDS connection, the heartbeat, the output publisher (exit kExitTransport);
 //   3. the service object, constructed as Service(config, health, publisher, gate);
-//   4. one subscriber per input; every DDS callback only enqueues, the handler runs on the main
-//      thread (so no exception can reach a DDS thread, and the core is single-threaded);
+//   4. one subscriber per input. The handlers never run concurrently (one lock, the core stays
+//      single-threaded) and no exception reaches a DDS thread (the transport catches and counts
+//      it). Where they run is the StageSpec's `dispatch`: `queued` (the DDS callback only
+//      enqueues, the main thread runs the handler, Autoware style) or `direct` (the DDS callback
+//      runs the handler itself: no thread hand-off per sample; for handlers that take
+//      microseconds, see StageDispatch);
 //   5. runs: a RunSpec (admitted by the RunGate) is decoded with the service's solver settings
 //      and handed to Service::configure; RunControl "stop" calls Service::unload; "shutdown" and
 //      SIGINT/SIGTERM stop the subscribers, publish a final "stopped" heartbeat, exit kExitOk.
@@ -25,6 +29,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <functional>
 #include <optional>
@@ -41,6 +46,18 @@
 
 namespace bftsmpc::service {
 
+/// Where a stage service's handlers run (see the header comment, step 4).
+enum class StageDispatch {
+  /// The DDS callback enqueues the sample; the main thread runs the handler. Costs one thread
+  /// hand-off (a wake-up of the main thread) per sample; the DDS thread is never blocked.
+  queued,
+  /// The DDS callback runs the handler on the middleware's thread, under the service's lock. No
+  /// hand-off: on the lockstep pipeline this took ~0.1 ms off every step per service (fusion,
+  /// belief: docs/BENCHMARKS.md, "DDS overhead per step"). The handler blocks that DDS thread
+  /// while it runs, so use it only for handlers that take microseconds (not a solve).
+  direct,
+};
+
 struct StageSpec {
   /// Executable name, for messages: "bftsmpc-belief".
   const char* executable;
@@ -48,6 +65,7 @@ struct StageSpec {
   const char* service_name;
   /// One line for --help.
   const char* description;
+  StageDispatch dispatch = StageDispatch::queued;
 };
 
 /// Reports that run `run_id` could not be set up and sets the service state to "failed".
@@ -111,11 +129,13 @@ class StageRuns {
 template <typename Service>
 class StageInputs {
  public:
-  StageInputs(transport::Participant& part, EventQueue& queue, Service& svc)
-      : part_(part), queue_(queue), svc_(svc) {}
+  StageInputs(transport::Participant& part, EventQueue& queue, std::mutex& core_mutex, StageDispatch dispatch,
+              Service& svc)
+      : part_(part), queue_(queue), core_mutex_(core_mutex), dispatch_(dispatch), svc_(svc) {}
 
-  /// Subscribes to `topic`; every sample is queued and handed to (svc.*handler)(sample) on the
-  /// main thread. A failure is remembered and reported by error().
+  /// Subscribes to `topic`; every sample is handed to (svc.*handler)(sample), on the main thread
+  /// or the DDS thread (StageDispatch), under the service's lock. A failure is remembered and
+  /// reported by error().
   template <typename T>
   void operator()(const transport::Topic<T>& topic, void (Service::*handler)(const T&)) {
     Service* svc = &svc_;
@@ -126,10 +146,23 @@ class StageInputs {
   template <typename T>
   void subscribe(const transport::Topic<T>& topic, std::function<void(const T&)> handler) {
     EventQueue* queue = &queue_;
-    auto sub =
-        part_.create_subscriber(topic, [queue, handler](const T& m, const transport::SampleInfo&) {
-          queue->push([handler, m] { handler(m); });
+    std::mutex* core = &core_mutex_;
+    typename transport::Subscriber<T>::Callback cb;
+    if (dispatch_ == StageDispatch::direct) {
+      // Every topic, control topics included, so samples are handled in arrival order.
+      cb = [core, handler](const T& m, const transport::SampleInfo&) {
+        std::lock_guard<std::mutex> lk(*core);
+        handler(m);
+      };
+    } else {
+      cb = [queue, core, handler](const T& m, const transport::SampleInfo&) {
+        queue->push([core, handler, m] {
+          std::lock_guard<std::mutex> lk(*core);
+          handler(m);
         });
+      };
+    }
+    auto sub = part_.create_subscriber(topic, std::move(cb));
     if (!sub) {
       if (error_.empty()) error_ = "subscriber of " + std::string(topic.name) + ": " + sub.error().message;
       return;
@@ -144,6 +177,8 @@ class StageInputs {
  private:
   transport::Participant& part_;
   EventQueue& queue_;
+  std::mutex& core_mutex_;  ///< held while a handler runs: the core is single-threaded
+  StageDispatch dispatch_;
   Service& svc_;
   std::vector<std::shared_ptr<void>> subscribers_;
   std::string error_;
@@ -199,7 +234,12 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
     spdlog::info("signal {}: shutting down", sig);
     queue.wake();
   });
-  StageInputs<Service> inputs(part, queue, svc);
+  // Before the subscribers: with direct dispatch a latched run spec can start the run (state
+  // "ready") inside the first create_subscriber call.
+  spdlog::info("up on {} domain {}; waiting for a run_spec", transport::to_string(conn->backend), conn->domain_id);
+  health.value()->set_state("idle");
+  std::mutex core_mutex;
+  StageInputs<Service> inputs(part, queue, core_mutex, spec.dispatch, svc);
   inputs.subscribe(topics::run_spec, std::function<void(const msg::RunSpec&)>(
                                          [&runs](const msg::RunSpec& m) { runs.on_spec(m); }));
   inputs.subscribe(topics::run_control, std::function<void(const msg::RunControl&)>(
@@ -209,9 +249,12 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
     spdlog::error("{}", inputs.error());
     return kExitTransport;
   }
-  spdlog::info("up on {} domain {}; waiting for a run_spec", transport::to_string(conn->backend), conn->domain_id);
-  health.value()->set_state("idle");
-  while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
+  if (spec.dispatch == StageDispatch::direct) {
+    while (!shutdown.wait_for(std::chrono::milliseconds(200))) {
+    }
+  } else {
+    while (!shutdown.requested()) queue.run_pending(std::chrono::milliseconds(200));
+  }
   health.value()->set_state("stopping");
   inputs.close();
   health.value()->stop("stopped");
