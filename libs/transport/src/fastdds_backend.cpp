@@ -136,9 +136,9 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
     // match and every 100 ms while samples are unacknowledged.
     q.reliable_writer_qos().times.initialHeartbeatDelay = eprosima::fastrtps::Duration_t(0, 0);
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
-    // No heartbeat piggybacked on every DATA: each one made every reader answer with an ACKNACK
-    // (a message and a thread wake-up in the writer's process per sample, in the middle of the
-    // next steps). The periodic heartbeat above still drives acknowledgement and repair; a reader
+    // No heartbeat piggybacked on every DATA: each one asks every reader for an ACKNACK (a
+    // message and a thread wake-up in the writer's process per sample and reader, in the middle
+    // of the next steps). The periodic heartbeat above still drives acknowledgement and repair; a reader
     // that misses a sample gets it at the next heartbeat (<= 100 ms). Measured on the lockstep
     // pipeline: DDS overhead per step -12..16 % (docs/BENCHMARKS.md, "DDS overhead per step").
     q.reliable_writer_qos().disable_heartbeat_piggyback = true;
