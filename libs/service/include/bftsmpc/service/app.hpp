@@ -1,6 +1,7 @@
 #pragma once
-// The skeleton every service main shares (Autoware style: DDS callbacks only enqueue; the main
-// thread runs the core):
+// The skeleton every service main shares (DDS callbacks enqueue, the main thread runs the core —
+// Autoware style — except where a stage service runs its microsecond handlers in the callback,
+// stage_main.hpp StageDispatch):
 //   - ServiceArgs: --config FILE, --transport NAME, --domain N, --log-level L;
 //   - EventQueue: callbacks push closures, the main thread runs them in arrival order;
 //   - RunStart: a decoded RunControl "start" (the scenario file every stage loads).

@@ -10,7 +10,8 @@
 // Two runs on one DDS domain therefore never corrupt each other (docs/services.md, "Isolated
 // runs").
 //
-// Thread-safety: not thread-safe (used on the service's main thread).
+// Thread-safety: not thread-safe (used by one thread at a time: under the service's lock,
+// stage_main.hpp).
 
 #include <algorithm>
 #include <cstdint>

@@ -12,7 +12,8 @@
 // (counted as `overflow_dropped`, its number handed out by take_overflowed() for a diagnostic).
 // A sample of a step at or before the last served one is `stale` (counted, slot() returns null).
 //
-// Thread-safety: not thread-safe (one per service, used on the main thread).
+// Thread-safety: not thread-safe (one per service, used by one thread at a time: under the
+// service's lock, stage_main.hpp).
 
 #include <cstddef>
 #include <cstdint>
