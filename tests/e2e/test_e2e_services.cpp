@@ -55,7 +55,8 @@ const InProcess& in_process(const std::string& scenario, const std::string& meth
 }
 
 const char* const kMetricKeys[] = {"scenario",       "method",       "seed",          "steps",
-                                   "j_sim",          "collisions",   "safety_violations", "min_safety_value",
+                                   "j_sim",          "collisions",   "collisions_ev_moving", "collisions_ev_standing",
+                                   "safety_violations", "min_safety_value",
                                    "min_distance_m", "mean_speed_mps", "progress_m",  "min_speed_mps",
                                    "tp_collisions",  "tp_safety_violations", "degraded_steps", "status_counts",
                                    "overtake_time_s"};

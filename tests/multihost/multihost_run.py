@@ -38,7 +38,8 @@ import sys
 import time
 
 # The summary keys tests/e2e/test_e2e_services.cpp (kMetricKeys) compares with the in-process run.
-METRIC_KEYS = ["scenario", "method", "seed", "steps", "j_sim", "collisions", "safety_violations",
+METRIC_KEYS = ["scenario", "method", "seed", "steps", "j_sim", "collisions", "collisions_ev_moving",
+               "collisions_ev_standing", "safety_violations",
                "min_safety_value", "min_distance_m", "mean_speed_mps", "progress_m", "min_speed_mps",
                "tp_collisions", "tp_safety_violations", "degraded_steps", "status_counts",
                "overtake_time_s"]

@@ -1,6 +1,7 @@
 #include "bftsmpc/scenario/metrics.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace bftsmpc::scenario {
 
@@ -20,10 +21,14 @@ double safety_value(Vec2 ego, Vec2 tp, double a0_m, double b0_m) {
   return dx * dx + dy * dy;
 }
 
+bool ev_standing(double vx_mps, double vy_mps) { return std::hypot(vx_mps, vy_mps) < kEvStandingSpeedMps; }
+
 void MetricsAccumulator::add(const StepMetrics& m, const EgoState& ego_after) {
   s_.steps += 1;
   s_.j_sim += m.stage_cost;
   s_.collisions += m.collision ? 1 : 0;
+  s_.collisions_ev_moving += m.collision && !m.ev_standing ? 1 : 0;
+  s_.collisions_ev_standing += m.collision && m.ev_standing ? 1 : 0;
   s_.safety_violations += m.safety_violation ? 1 : 0;
   s_.min_safety_value = std::min(s_.min_safety_value, m.min_safety_value);
   s_.min_distance_m = std::min(s_.min_distance_m, m.min_distance_m);

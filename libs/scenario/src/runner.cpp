@@ -132,6 +132,7 @@ void write_record_step(std::ostream& out, const Observation& obs, const Decision
   j["metrics"] = {{"stage_cost", m.stage_cost},
                   {"cumulative_cost", m.cumulative_cost},
                   {"collision", m.collision},
+                  {"ev_standing", m.ev_standing},
                   {"safety_violation", m.safety_violation},
                   {"min_safety_value", num(m.min_safety_value)},
                   {"min_distance_m", num(m.min_distance_m)}};
@@ -199,6 +200,8 @@ nlohmann::json to_json(const RunSummary& s) {
   j["steps"] = s.metrics.steps;
   j["j_sim"] = num(s.metrics.j_sim);
   j["collisions"] = s.metrics.collisions;
+  j["collisions_ev_moving"] = s.metrics.collisions_ev_moving;
+  j["collisions_ev_standing"] = s.metrics.collisions_ev_standing;
   j["safety_violations"] = s.metrics.safety_violations;
   j["min_safety_value"] = num(s.metrics.min_safety_value);
   j["min_distance_m"] = num(s.metrics.min_distance_m);
@@ -232,6 +235,8 @@ Result<RunSummary> summary_from_json(const nlohmann::json& j) {
     s.metrics.steps = j.at("steps").get<int>();
     s.metrics.j_sim = d("j_sim", inf);
     s.metrics.collisions = j.at("collisions").get<int>();
+    s.metrics.collisions_ev_moving = j.at("collisions_ev_moving").get<int>();
+    s.metrics.collisions_ev_standing = j.at("collisions_ev_standing").get<int>();
     s.metrics.safety_violations = j.at("safety_violations").get<int>();
     s.metrics.min_safety_value = d("min_safety_value", inf);
     s.metrics.min_distance_m = d("min_distance_m", inf);
@@ -256,13 +261,14 @@ Result<RunSummary> summary_from_json(const nlohmann::json& j) {
 std::string comparison_table(const std::vector<RunSummary>& runs) {
   std::ostringstream os;
   char line[512];
-  std::snprintf(line, sizeof line, "%-22s %10s %6s %6s %8s %8s %8s %9s %5s %8s %8s\n", "method", "J_sim", "coll",
-                "viol", "min_h", "min_d_m", "v_mean", "progress", "degr", "solve_md", "solve_mx");
+  std::snprintf(line, sizeof line, "%-22s %10s %6s %6s %6s %6s %8s %8s %8s %9s %5s %8s %8s\n", "method", "J_sim",
+                "coll", "c_mov", "c_std", "viol", "min_h", "min_d_m", "v_mean", "progress", "degr", "solve_md", "solve_mx");
   os << line;
   for (const auto& r : runs) {
     const auto& m = r.metrics;
-    std::snprintf(line, sizeof line, "%-22s %10.1f %6d %6d %8.3f %8.2f %8.2f %9.1f %5d %8.2f %8.2f\n", r.method.c_str(),
-                  m.j_sim, m.collisions, m.safety_violations, m.min_safety_value, m.min_distance_m, m.mean_speed_mps,
+    std::snprintf(line, sizeof line, "%-22s %10.1f %6d %6d %6d %6d %8.3f %8.2f %8.2f %9.1f %5d %8.2f %8.2f\n",
+                  r.method.c_str(), m.j_sim, m.collisions, m.collisions_ev_moving, m.collisions_ev_standing,
+                  m.safety_violations, m.min_safety_value, m.min_distance_m, m.mean_speed_mps,
                   m.progress_m, r.degraded_steps, r.solve_ms.median, r.solve_ms.max);
     os << line;
   }

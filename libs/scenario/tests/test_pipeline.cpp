@@ -154,6 +154,8 @@ TEST(ScenarioInProcess, ShortRunIsFiniteAndRecordsEveryStep) {
   auto back = summary_from_json(to_json(r.value()));
   ASSERT_TRUE(back.ok()) << back.error().message;
   EXPECT_DOUBLE_EQ(back->metrics.j_sim, r->metrics.j_sim);
+  EXPECT_EQ(back->metrics.collisions_ev_moving, r->metrics.collisions_ev_moving);
+  EXPECT_EQ(back->metrics.collisions_ev_standing, r->metrics.collisions_ev_standing);
   EXPECT_EQ(back->method, "inverse_plausibility");
 }
 
@@ -165,7 +167,8 @@ TEST(ScenarioSimProgram, WritesSummaryWithTheDocumentedFieldsAndRejectsBadFiles)
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream in(out / "summary.json");
   auto j = nlohmann::json::parse(in);
-  for (const char* k : {"scenario", "method", "seed", "steps", "j_sim", "collisions", "safety_violations",
+  for (const char* k : {"scenario", "method", "seed", "steps", "j_sim", "collisions", "collisions_ev_moving",
+                        "collisions_ev_standing", "safety_violations",
                         "min_safety_value", "min_distance_m", "mean_speed_mps", "progress_m", "degraded_steps",
                         "solve_ms", "wall_s"})
     EXPECT_TRUE(j.contains(k)) << k;

@@ -85,6 +85,36 @@ TEST(ScenarioMetrics, CollisionAndSafetyViolationCounted) {
   EXPECT_EQ(s.collisions, 1);
   EXPECT_EQ(s.safety_violations, 1);
   EXPECT_EQ(s.tp_collisions.at(0), 1);
+  EXPECT_FALSE(m.ev_standing);  // EV at 20 m/s
+  EXPECT_EQ(s.collisions_ev_moving, 1);
+  EXPECT_EQ(s.collisions_ev_standing, 0);
+}
+
+// A standing EV struck from behind by a TP that never reacts: the collision is EV-standing.
+TEST(ScenarioMetrics, CollisionWithTheEvStoppedCountsAsEvStanding) {
+  Scenario sc = minimal();
+  sc.ego.initial = {0.0, 0.0, 1.75, 0.0};   // standing at x = 0
+  sc.tps[0].initial_position = {-8.0, 1.75};  // 20 m/s from behind: at x = -4 after one step
+  World w(sc, 7, weights_of(sc));
+  StepMetrics m0 = w.step({0.0, 0.0});  // EV stays at x = 0: |dx| = 4 < 5, overlap
+  ASSERT_TRUE(m0.collision);
+  EXPECT_TRUE(m0.ev_standing);
+  StepMetrics m1 = w.step({1.0, 0.0});  // EV at v_x = 0.2 m/s, TP overlapping it still
+  ASSERT_TRUE(m1.collision);
+  EXPECT_FALSE(m1.ev_standing);
+  auto s = w.metrics().summary();
+  EXPECT_EQ(s.collisions, 2);
+  EXPECT_EQ(s.collisions_ev_standing, 1);
+  EXPECT_EQ(s.collisions_ev_moving, 1);
+}
+
+TEST(ScenarioMetrics, EvStandingBelowOneTenthMetrePerSecond) {
+  EXPECT_TRUE(ev_standing(0.0, 0.0));
+  EXPECT_TRUE(ev_standing(0.099, 0.0));
+  EXPECT_TRUE(ev_standing(0.06, 0.07));   // |v| = 0.0922
+  EXPECT_FALSE(ev_standing(0.08, 0.08));  // |v| = 0.113: each component below 0.1, the speed not
+  EXPECT_FALSE(ev_standing(0.1, 0.0));
+  EXPECT_FALSE(ev_standing(0.0, -0.5));
 }
 
 TEST(ScenarioMetrics, FarTpNoCollisionDistanceBetweenFootprints) {

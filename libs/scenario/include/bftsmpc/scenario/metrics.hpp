@@ -14,6 +14,11 @@
 // where e_x, e_y are the TP footprint's world-axis extents, f the footprint factor of the
 // planner (√2): the ellipse the planner keeps the nominal TP out of with β = 0. h < 1 is a
 // violation. Collisions are overlaps of the true footprint rectangles (oriented by heading).
+//
+// Every collision step is also classified by the EV's own state at that step (the evaluated state
+// ξ_{k+1}): EV-standing if its speed sqrt(v_x² + v_y²) < kEvStandingSpeedMps, else EV-moving. The
+// split tells a braking EV that was stopped and then struck by a TP that never reacts (the TPs of
+// the shipped scenarios follow their paths whatever the EV does) from one that drove into a TP.
 // Thread-safety: value types.
 
 #include <array>
@@ -24,6 +29,15 @@
 #include "bftsmpc/scenario/scenario.hpp"
 
 namespace bftsmpc::scenario {
+
+/// Speed below which the EV counts as standing at a collision step [m/s]. 0.1 m/s moves the EV
+/// 2 cm per 0.2 s step (below any footprint tolerance) and is the speed below which World already
+/// treats the EV as stopped (heading frozen); a planner that brakes to v_x = 0 (the lower bound)
+/// ends well below it, an EV still rolling into a TP at walking pace (≥ 1 m/s) well above.
+inline constexpr double kEvStandingSpeedMps = 0.1;
+
+/// True if the EV with these velocity components counts as standing (see kEvStandingSpeedMps).
+bool ev_standing(double vx_mps, double vy_mps);
 
 /// Weights of cost (10)/(11) and the reference. Defaults: the paper's Q, R, S.
 struct CostWeights {
@@ -53,6 +67,7 @@ struct StepMetrics {
   double stage_cost = 0.0;
   double cumulative_cost = 0.0;
   bool collision = false;
+  bool ev_standing = false;  ///< EV speed < kEvStandingSpeedMps in the evaluated state
   bool safety_violation = false;
   double min_safety_value = std::numeric_limits<double>::infinity();
   double min_distance_m = std::numeric_limits<double>::infinity();
@@ -63,6 +78,8 @@ struct MetricsSummary {
   int steps = 0;
   double j_sim = 0.0;
   int collisions = 0;          ///< steps with any footprint overlap
+  int collisions_ev_moving = 0;    ///< collision steps with the EV moving (not ev_standing)
+  int collisions_ev_standing = 0;  ///< collision steps with the EV standing; the two sum to collisions
   int safety_violations = 0;   ///< steps with any h < 1
   double min_safety_value = std::numeric_limits<double>::infinity();
   double min_distance_m = std::numeric_limits<double>::infinity();

@@ -63,8 +63,8 @@ Result<RunSummary> run_scenario(const Scenario& scenario, const RunOptions& opti
 /// run_scenario with an InProcessPipeline.
 Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& options, std::ostream* record);
 
-/// summary.json: scenario, method, seed, size_law, steps, j_sim, collisions, safety_violations,
-/// min_safety_value, min_distance_m, mean_speed_mps, progress_m, degraded_steps,
+/// summary.json: scenario, method, seed, size_law, steps, j_sim, collisions, collisions_ev_moving,
+/// collisions_ev_standing, safety_violations, min_safety_value, min_distance_m, mean_speed_mps, progress_m, degraded_steps,
 /// solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s. Non-finite numbers → null.
 nlohmann::json to_json(const RunSummary& summary);
 
