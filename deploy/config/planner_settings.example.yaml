@@ -38,7 +38,8 @@ ev_width_m: 2.0                   # > 0
 size_law: confidence_region       # confidence_region | linearized_gaussian
 footprint_enclosing_factor: 1.4142135623730951  # sqrt(2): the ellipse encloses the rectangle, >= 1
 beta_cap: 0.99                    # beta is capped to this, in (0, 1)
-beta_min_linearized: 0.001        # linearized_gaussian: candidates below this beta dropped, in (0, 0.5)
+beta_min_linearized: 0.001        # linearized_gaussian without the floor below: candidates below this beta dropped, in (0, 0.5)
+linearized_keep_footprint: true   # linearized_gaussian: margin max(Phi^-1(beta), 0) * spread, no plan enters a footprint
 slack_penalty: 10000.0            # rho of the L1 collision slack, > 0
 violation_tolerance: 0.001        # a plan meets the constraints if every slack <= this, > 0
 prune_unreachable: true           # drop rows the EV cannot reach (exact)

@@ -162,6 +162,7 @@ void read_settings(yaml::KeyReader& r, PlannerConfig& c) {
   s.number("footprint_enclosing_factor", c.footprint_enclosing_factor);
   s.number("beta_cap", c.beta_cap);
   s.number("beta_min_linearized", c.beta_min_linearized);
+  s.boolean("linearized_keep_footprint", c.linearized_keep_footprint);
   s.number("slack_penalty", c.slack_penalty);
   s.number("violation_tolerance", c.violation_tolerance);
   s.boolean("prune_unreachable", c.prune_unreachable);

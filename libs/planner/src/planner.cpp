@@ -331,7 +331,9 @@ struct Planner::Impl {
         const auto& cand = tp.candidates[c];
         if (!cand.risk.active) continue;
         const double beta = std::min(cand.risk.beta, cfg.beta_cap);
-        if (cfg.size_law == SizeLaw::linearized_gaussian && beta < cfg.beta_min_linearized) continue;
+        if (cfg.size_law == SizeLaw::linearized_gaussian && !cfg.linearized_keep_footprint &&
+            beta < cfg.beta_min_linearized)
+          continue;
         const double sc = cand.risk.scale;
         for (int k = 1; k <= d.n; ++k) {
           const Eigen::Vector2d mu = cand.prediction.positions_m[static_cast<size_t>(k - 1)];
@@ -352,7 +354,7 @@ struct Planner::Impl {
             row.a = sc * Eigen::Vector2d(1.0 / (fp(0) * fp(0)), 1.0 / (fp(1) * fp(1))).asDiagonal();
             const Eigen::Matrix2d sym = 0.5 * (cov + cov.transpose());
             row.w = 4.0 * row.a * sym * row.a;
-            row.c = (beta <= 0.0) ? -1e3 : normal_quantile(beta);
+            row.c = linearized_quantile(beta, cfg.linearized_keep_footprint);
             // h < 0 only where |v| < rho, v = A^(1/2) d (see docs/planner.md).
             const Eigen::Vector2d sa(std::sqrt(row.a(0, 0)), std::sqrt(row.a(1, 1)));
             Eigen::Matrix2d m = sa.asDiagonal() * sym * sa.asDiagonal();

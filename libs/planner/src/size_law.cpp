@@ -56,13 +56,21 @@ Eigen::Vector2d confidence_region_semi_axes(const Eigen::Vector2d& footprint, do
   return {footprint(0) + std::sqrt(k * std::max(0.0, cov(0, 0))), footprint(1) + std::sqrt(k * std::max(0.0, cov(1, 1)))};
 }
 
+double linearized_quantile(double beta, bool keep_footprint) {
+  BFTSMPC_CHECK(beta < 1.0, "beta=" << beta);
+  // Without the floor, beta < 0.5 gives a negative margin: g >= -|c| spread lets the plan enter the
+  // nominal footprint (g < 0) by up to |c| spread, a plan to hit the candidate if it materialises.
+  if (keep_footprint) return beta <= 0.5 ? 0.0 : normal_quantile(beta);
+  return beta <= 0.0 ? -1e3 : normal_quantile(beta);
+}
+
 LinearizedGaussianTerms linearized_gaussian_terms(const Eigen::Matrix2d& a0, const Eigen::Vector2d& d,
-                                                  const Eigen::Matrix2d& cov, double beta) {
+                                                  const Eigen::Matrix2d& cov, double beta, bool keep_footprint) {
   LinearizedGaussianTerms t;
   t.g = d.dot(a0 * d) - 1.0;
   const Eigen::Vector2d grad = 2.0 * a0 * d;
   t.spread = std::sqrt(std::max(0.0, grad.dot(cov * grad)));
-  t.margin = normal_quantile(beta) * t.spread;
+  t.margin = linearized_quantile(beta, keep_footprint) * t.spread;
   return t;
 }
 

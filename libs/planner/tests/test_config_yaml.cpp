@@ -63,6 +63,7 @@ constexpr std::size_t aggregate_field_count() {
   X(footprint_enclosing_factor) \
   X(beta_cap) \
   X(beta_min_linearized) \
+  X(linearized_keep_footprint) \
   X(slack_penalty) \
   X(violation_tolerance) \
   X(prune_unreachable) \
@@ -141,6 +142,7 @@ size_law: linearized_gaussian
 footprint_enclosing_factor: 1.2
 beta_cap: 0.95
 beta_min_linearized: 0.01
+linearized_keep_footprint: false
 slack_penalty: 1000
 violation_tolerance: 0.01
 prune_unreachable: false
@@ -193,6 +195,7 @@ PlannerConfig all_different() {
   c.footprint_enclosing_factor = 1.2;
   c.beta_cap = 0.95;
   c.beta_min_linearized = 0.01;
+  c.linearized_keep_footprint = false;
   c.slack_penalty = 1000;
   c.violation_tolerance = 0.01;
   c.prune_unreachable = false;

@@ -153,7 +153,7 @@ TEST(Planner, BindingEllipseIsRespected) {
         const Eigen::Matrix2d a0 = Eigen::Vector2d(1 / (fp(0) * fp(0)), 1 / (fp(1) * fp(1))).asDiagonal();
         for (int k = 1; k <= c.horizon_steps; ++k) {
           const Eigen::Vector2d d = Eigen::Vector2d(r.states[k].x_m, r.states[k].y_m) - tp.candidates[0].prediction.positions_m[k - 1];
-          const auto t = linearized_gaussian_terms(a0, d, tp.candidates[0].prediction.position_covariance_m2[k - 1], 0.9);
+          const auto t = linearized_gaussian_terms(a0, d, tp.candidates[0].prediction.position_covariance_m2[k - 1], 0.9, true);
           EXPECT_GE(t.g - t.margin, -c.violation_tolerance) << "step " << i << " k " << k;
           min_value = std::min(min_value, 1.0 + t.g - t.margin);
         }
@@ -165,6 +165,44 @@ TEST(Planner, BindingEllipseIsRespected) {
     EXPECT_LT(min_value, 1.0 + 0.02) << to_string(law) << ": the constraint never became active";
     EXPECT_NEAR(s.vx_mps, 20.0, 0.5) << to_string(law) << ": the EV should follow at the TP's speed";
     EXPECT_LT(s.x_m, tp_state(0) - 5.0);
+  }
+}
+
+// Linearised law, an unlikely candidate (beta = 0.2) closing in ahead on a single lane: the paper's
+// margin Phi^-1(0.2) spread < 0 lets the plan enter the candidate's nominal footprint ellipse
+// (g < 0); with linearized_keep_footprint (the default) no planned state is inside it.
+TEST(Planner, LinearizedLawKeepsUnlikelyCandidatesFootprintClear) {
+  const Eigen::Vector2d fp = footprint_semi_axes(5, 2, 5, 2, std::sqrt(2.0));
+  const Eigen::Matrix2d a0 = Eigen::Vector2d(1 / (fp(0) * fp(0)), 1 / (fp(1) * fp(1))).asDiagonal();
+  auto min_g = [&](const PlanResult& r, const TrafficParticipant& tp, int n) {
+    double g = 1e9;
+    for (int k = 1; k <= n; ++k) {
+      const Eigen::Vector2d d = Eigen::Vector2d(r.states[k].x_m, r.states[k].y_m) - tp.candidates[0].prediction.positions_m[k - 1];
+      g = std::min(g, d.dot(a0 * d) - 1.0);
+    }
+    return g;
+  };
+  for (bool keep : {false, true}) {
+    PlannerConfig c = untimed_config();
+    EXPECT_TRUE(c.linearized_keep_footprint);  // the default
+    c.size_law = SizeLaw::linearized_gaussian;
+    c.linearized_keep_footprint = keep;
+    c.lane_centres_m = {1.75};
+    c.y_min_m = 1.5;
+    c.y_max_m = 2.0;
+    Planner planner = make_planner(c);
+    const EgoState s{0.0, 25.0, 1.75, 0.0};
+    const auto tp = lane_vehicle(1, Eigen::Vector4d(16.0, 20.0, 1.75, 0.0), {1.75}, 0.2, c.horizon_steps);
+    const PlanResult r = planner.plan(s, {tp});
+    ASSERT_TRUE(r.status == PlanStatus::optimal || r.status == PlanStatus::degraded_acceptable)
+        << "keep=" << keep << ": " << to_string(r.status) << " " << r.reason;
+    EXPECT_LE(r.max_violation, c.violation_tolerance);  // the plan meets its (beta = 0.2) constraint
+    const double g = min_g(r, tp, c.horizon_steps);
+    // Measured: min g = -0.167 (a_x0 = +1.59 m/s^2) without the floor, 0.000 (a_x0 = +0.76) with it.
+    if (keep)
+      EXPECT_GE(g, -c.violation_tolerance) << "a planned state is inside the footprint";
+    else
+      EXPECT_LT(g, -0.1) << "the paper's law should admit entering the footprint here";
   }
 }
 

@@ -88,14 +88,27 @@ TEST(SizeLaw, NormalQuantile) {
 TEST(SizeLaw, LinearizedGaussianTestVector) {
   const Eigen::Matrix2d a0 = Eigen::Vector2d(1.0 / 25.0, 1.0 / 4.0).asDiagonal();
   const Eigen::Matrix2d cov = Eigen::Vector2d(0.59184, 0.02255).asDiagonal();
-  const auto t85 = linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.85);
+  const auto t85 = linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.85, false);
   EXPECT_NEAR(t85.g, 1.81, 1e-12);
   EXPECT_NEAR(t85.spread, 0.498051, 1e-6);
   EXPECT_NEAR(t85.margin, 0.516197, 1e-6);
-  const auto t99 = linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.99);
+  const auto t99 = linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.99, false);
   EXPECT_NEAR(t99.margin, 1.158641, 1e-6);
   // beta < 0.5 loosens: negative margin.
-  EXPECT_LT(linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.2).margin, 0.0);
+  EXPECT_LT(linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.2, false).margin, 0.0);
+  // ... unless the margin is floored at the footprint (PlannerConfig::linearized_keep_footprint).
+  EXPECT_EQ(linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.2, true).margin, 0.0);
+  EXPECT_NEAR(linearized_gaussian_terms(a0, Eigen::Vector2d(8.0, 1.0), cov, 0.85, true).margin, 0.516197, 1e-6);
+}
+
+TEST(SizeLaw, LinearizedQuantileFlooredAtTheFootprint) {
+  EXPECT_NEAR(linearized_quantile(0.2, false), -0.8416212335729143, 1e-10);
+  EXPECT_EQ(linearized_quantile(0.2, true), 0.0);
+  EXPECT_EQ(linearized_quantile(0.0, true), 0.0);
+  EXPECT_EQ(linearized_quantile(0.0, false), -1e3);
+  EXPECT_EQ(linearized_quantile(0.5, true), 0.0);
+  EXPECT_NEAR(linearized_quantile(0.85, true), 1.0364333894937898, 1e-10);
+  EXPECT_NEAR(linearized_quantile(0.85, false), 1.0364333894937898, 1e-10);
 }
 
 TEST(SizeLaw, ConfidenceRegionAndFootprint) {

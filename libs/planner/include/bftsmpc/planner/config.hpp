@@ -18,7 +18,8 @@ namespace bftsmpc::planner {
 ///  - confidence_region: semi-axes a = a0 + sqrt(kappa(beta) Sigma_xx), b = b0 + sqrt(kappa Sigma_yy),
 ///    kappa(beta) = -2 ln(1 - beta); constraint (p - mu)^T (scale * diag(1/a^2, 1/b^2)) (p - mu) >= 1.
 ///  - linearized_gaussian: g(p) = (p - mu)^T (scale * A0) (p - mu) - 1 with A0 = diag(1/a0^2, 1/b0^2),
-///    constraint g(p) >= Phi^-1(beta) * sqrt(grad g^T Sigma grad g).
+///    constraint g(p) >= Phi^-1(beta) * sqrt(grad g^T Sigma grad g); with
+///    PlannerConfig::linearized_keep_footprint (default) Phi^-1(beta) is floored at 0.
 enum class SizeLaw { confidence_region, linearized_gaussian };
 const char* to_string(SizeLaw law);
 
@@ -106,9 +107,17 @@ struct PlannerConfig {
   double footprint_enclosing_factor = std::sqrt(2.0);
   /// beta is capped to this value, in (0, 1).
   double beta_cap = 0.99;
-  /// linearized_gaussian only: a candidate with beta below this is dropped (Phi^-1(0) = -inf,
-  /// the candidate stops constraining). In (0, 0.5).
+  /// linearized_gaussian only, with linearized_keep_footprint false: a candidate with beta below
+  /// this is dropped (Phi^-1(0) = -inf, the candidate stops constraining). In (0, 0.5).
   double beta_min_linearized = 1e-3;
+  /// linearized_gaussian only (not in the paper): the margin of candidate i is
+  /// max(Phi^-1(beta_i), 0) * spread instead of Phi^-1(beta_i) * spread, and no active candidate is
+  /// dropped for a small beta. Phi^-1(beta) < 0 for beta < 0.5 would admit plans that enter the
+  /// candidate's nominal footprint ellipse (g < 0: a plan to hit it if it materialises); with the
+  /// floor every active candidate keeps the EV out of its footprint at least, as the
+  /// confidence-region law does at beta = 0 (kappa(0) = 0). false: the law as the paper writes it
+  /// (kept for A/B measurements; docs/planner.md, "No plan through a candidate's footprint").
+  bool linearized_keep_footprint = true;
   /// Penalty rho of the L1 slack s >= 0 of every soft collision row h(p) + s >= 0 (exact penalty:
   /// s = 0 whenever the hard problem is feasible and rho exceeds its multipliers). > 0.
   double slack_penalty = 1e4;

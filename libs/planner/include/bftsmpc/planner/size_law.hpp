@@ -24,13 +24,21 @@ Eigen::Vector2d confidence_region_semi_axes(const Eigen::Vector2d& footprint_sem
 
 /// Linearised Gaussian law (b), evaluated at EV position p for a TP at mu:
 ///  g = (p - mu)^T A0 (p - mu) - 1, spread = sqrt(grad g^T Sigma grad g) with grad g = 2 A0 (p - mu),
-///  margin = Phi^-1(beta) * spread; the constraint is g >= margin.
+///  margin = c * spread with c = linearized_quantile(beta, keep_footprint); the constraint is g >= margin.
 struct LinearizedGaussianTerms {
   double g = 0.0;
   double spread = 0.0;
   double margin = 0.0;
 };
 LinearizedGaussianTerms linearized_gaussian_terms(const Eigen::Matrix2d& a0, const Eigen::Vector2d& p_minus_mu,
-                                                  const Eigen::Matrix2d& position_covariance, double beta);
+                                                  const Eigen::Matrix2d& position_covariance, double beta,
+                                                  bool keep_footprint);
+
+/// The factor c of the linearised law's margin c * spread for a candidate with risk beta:
+///  keep_footprint: max(Phi^-1(beta), 0), 0 for beta <= 0 (the constraint g >= c * spread never
+///    admits g < 0, the inside of the nominal footprint ellipse; PlannerConfig::linearized_keep_footprint);
+///  else Phi^-1(beta), -1e3 for beta <= 0 (the paper's law; negative below beta = 0.5).
+/// Precondition beta < 1 (checked). beta 0.2 -> 0 (keep) / -0.841621; 0.85 -> 1.036433 either way.
+double linearized_quantile(double beta, bool keep_footprint);
 
 }  // namespace bftsmpc::planner
