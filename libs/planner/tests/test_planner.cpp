@@ -168,7 +168,7 @@ TEST(Planner, BindingEllipseIsRespected) {
   }
 }
 
-// Linearised law, an unlikely candidate (beta = 0.2) closing in ahead on a single lane: the paper's
+// Linearised law, an unlikely candidate (beta = 0.2) closing in ahead on a single lane: the unfloored
 // margin Phi^-1(0.2) spread < 0 lets the plan enter the candidate's nominal footprint ellipse
 // (g < 0); with linearized_keep_footprint (the default) no planned state is inside it.
 TEST(Planner, LinearizedLawKeepsUnlikelyCandidatesFootprintClear) {
@@ -202,7 +202,7 @@ TEST(Planner, LinearizedLawKeepsUnlikelyCandidatesFootprintClear) {
     if (keep)
       EXPECT_GE(g, -c.violation_tolerance) << "a planned state is inside the footprint";
     else
-      EXPECT_LT(g, -0.1) << "the paper's law should admit entering the footprint here";
+      EXPECT_LT(g, -0.1) << "the unfloored law should admit entering the footprint here";
   }
 }
 

@@ -133,11 +133,13 @@ TEST(ScenarioIntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
   }
 }
 
-// NOT REPRODUCED with the shipped scenario (seed 1, linearized_gaussian): J_ip = 920.1 is below
-// most_likely (1604.6) and all (1326.6) but above probability (584.5), and it holds in 0 of 8
-// seed x size-law runs (docs/BENCHMARKS.md ("Scenario runs")). The assertion is the issue's, unchanged;
-// it is disabled rather than bent. Run it with --gtest_also_run_disabled_tests.
-TEST(ScenarioIntersectionE2E, DISABLED_InversePlausibilityCheaperThanEachComparisonMethod) {
+// Reproduced since the linearised law keeps every candidate's footprint clear
+// (planner::PlannerConfig::linearized_keep_footprint): seed 1, linearized_gaussian, J_ip = 973.8
+// below most_likely (1604.6), all (1326.6) and probability (1240.1); it holds in 3 of 4 linearised
+// runs, 0 of 4 confidence-region runs (docs/BENCHMARKS.md, "Scenario runs"). Before the floor
+// probability ran at 584.5 by planning through its unlikely candidates' footprints, and this test
+// was disabled.
+TEST(ScenarioIntersectionE2E, InversePlausibilityCheaperThanEachComparisonMethod) {
   auto c = claim("intersection", "ip_cheapest");
   EXPECT_TRUE(c.holds) << c.detail;
 }

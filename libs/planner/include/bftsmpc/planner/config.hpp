@@ -115,7 +115,7 @@ struct PlannerConfig {
   /// dropped for a small beta. Phi^-1(beta) < 0 for beta < 0.5 would admit plans that enter the
   /// candidate's nominal footprint ellipse (g < 0: a plan to hit it if it materialises); with the
   /// floor every active candidate keeps the EV out of its footprint at least, as the
-  /// confidence-region law does at beta = 0 (kappa(0) = 0). false: the law as the paper writes it
+  /// confidence-region law does at beta = 0 (kappa(0) = 0). false: the law as docs/maths.md §5 writes it
   /// (kept for A/B measurements; docs/planner.md, "No plan through a candidate's footprint").
   bool linearized_keep_footprint = true;
   /// Penalty rho of the L1 slack s >= 0 of every soft collision row h(p) + s >= 0 (exact penalty:

@@ -37,7 +37,7 @@ LinearizedGaussianTerms linearized_gaussian_terms(const Eigen::Matrix2d& a0, con
 /// The factor c of the linearised law's margin c * spread for a candidate with risk beta:
 ///  keep_footprint: max(Phi^-1(beta), 0), 0 for beta <= 0 (the constraint g >= c * spread never
 ///    admits g < 0, the inside of the nominal footprint ellipse; PlannerConfig::linearized_keep_footprint);
-///  else Phi^-1(beta), -1e3 for beta <= 0 (the paper's law; negative below beta = 0.5).
+///  else Phi^-1(beta), -1e3 for beta <= 0 (docs/maths.md §5 as written; negative below beta = 0.5).
 /// Precondition beta < 1 (checked). beta 0.2 -> 0 (keep) / -0.841621; 0.85 -> 1.036433 either way.
 double linearized_quantile(double beta, bool keep_footprint);
 
