@@ -21,7 +21,7 @@ double safety_value(Vec2 ego, Vec2 tp, double a0_m, double b0_m) {
   return dx * dx + dy * dy;
 }
 
-bool ev_standing(double vx_mps, double vy_mps) { return std::hypot(vx_mps, vy_mps) < kEvStandingSpeedMps; }
+bool ev_standing(const EgoState& ev) { return std::abs(ev.vx_mps) < kEvStandingSpeedMps; }
 
 void MetricsAccumulator::add(const StepMetrics& m, const EgoState& ego_after) {
   s_.steps += 1;

@@ -275,7 +275,7 @@ StepMetrics World::step(const Command& u) {
   sm.stage_cost = stage_cost(weights_, ego_, u, last_u_);
   cumulative_cost_ += sm.stage_cost;
   sm.cumulative_cost = cumulative_cost_;
-  sm.ev_standing = ev_standing(ego_.vx_mps, ego_.vy_mps);
+  sm.ev_standing = ev_standing(ego_);
   last_u_ = u;
   const auto& ev = scenario_.ego;
   OrientedRect ego_rect{{ego_.x_m, ego_.y_m}, std::atan2(ego_.vy_mps, std::max(ego_.vx_mps, 1e-3)), ev.length_m, ev.width_m};

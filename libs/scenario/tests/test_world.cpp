@@ -108,13 +108,13 @@ TEST(ScenarioMetrics, CollisionWithTheEvStoppedCountsAsEvStanding) {
   EXPECT_EQ(s.collisions_ev_moving, 1);
 }
 
-TEST(ScenarioMetrics, EvStandingBelowOneTenthMetrePerSecond) {
-  EXPECT_TRUE(ev_standing(0.0, 0.0));
-  EXPECT_TRUE(ev_standing(0.099, 0.0));
-  EXPECT_TRUE(ev_standing(0.06, 0.07));   // |v| = 0.0922
-  EXPECT_FALSE(ev_standing(0.08, 0.08));  // |v| = 0.113: each component below 0.1, the speed not
-  EXPECT_FALSE(ev_standing(0.1, 0.0));
-  EXPECT_FALSE(ev_standing(0.0, -0.5));
+TEST(ScenarioMetrics, EvStandingBelowOneTenthMetrePerSecondLongitudinally) {
+  EXPECT_TRUE(ev_standing({0.0, 0.0, 1.75, 0.0}));
+  EXPECT_TRUE(ev_standing({0.0, 0.099, 1.75, 0.0}));
+  EXPECT_TRUE(ev_standing({0.0, -0.05, 1.75, 0.0}));
+  EXPECT_TRUE(ev_standing({0.0, 0.0, 1.75, -2.0}));  // stopped, sliding sideways: standing (see metrics.hpp)
+  EXPECT_FALSE(ev_standing({0.0, 0.1, 1.75, 0.0}));
+  EXPECT_FALSE(ev_standing({0.0, 1.0, 1.75, 0.0}));
 }
 
 TEST(ScenarioMetrics, FarTpNoCollisionDistanceBetweenFootprints) {

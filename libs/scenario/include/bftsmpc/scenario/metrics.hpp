@@ -16,9 +16,13 @@
 // violation. Collisions are overlaps of the true footprint rectangles (oriented by heading).
 //
 // Every collision step is also classified by the EV's own state at that step (the evaluated state
-// ξ_{k+1}): EV-standing if its speed sqrt(v_x² + v_y²) < kEvStandingSpeedMps, else EV-moving. The
-// split tells a braking EV that was stopped and then struck by a TP that never reacts (the TPs of
-// the shipped scenarios follow their paths whatever the EV does) from one that drove into a TP.
+// ξ_{k+1}): EV-standing if its longitudinal speed |v_x| < kEvStandingSpeedMps, else EV-moving.
+// The split tells a braking EV that stopped and was then struck by a TP that never reacts (the
+// TPs of the shipped scenarios follow their paths whatever the EV does) from one that drove into
+// a TP. Longitudinal, not |v|: the point-mass EV can still slide sideways at v_x = 0 (|v_y| up to
+// its bound, 3 m/s), which a car cannot; measured, every collision step of the intersection with
+// degraded_choice collision_outcome has v_x = 0 and |v_y| 0.16–2 m/s (the EV stopped in the
+// junction, its swerve still running), and |v| would call all of them "moving" (docs/scenarios.md).
 // Thread-safety: value types.
 
 #include <array>
@@ -30,14 +34,14 @@
 
 namespace bftsmpc::scenario {
 
-/// Speed below which the EV counts as standing at a collision step [m/s]. 0.1 m/s moves the EV
-/// 2 cm per 0.2 s step (below any footprint tolerance) and is the speed below which World already
-/// treats the EV as stopped (heading frozen); a planner that brakes to v_x = 0 (the lower bound)
-/// ends well below it, an EV still rolling into a TP at walking pace (≥ 1 m/s) well above.
+/// Longitudinal speed below which the EV counts as standing at a collision step [m/s]. 0.1 m/s
+/// moves the EV 2 cm per 0.2 s step (far below any footprint) and is the speed below which World
+/// already treats the EV as stopped (heading frozen); a planner that brakes to v_x = 0 (the lower
+/// bound) ends well below it, an EV still rolling into a TP at walking pace (≥ 1 m/s) well above.
 inline constexpr double kEvStandingSpeedMps = 0.1;
 
-/// True if the EV with these velocity components counts as standing (see kEvStandingSpeedMps).
-bool ev_standing(double vx_mps, double vy_mps);
+/// True if the EV counts as standing: |v_x| < kEvStandingSpeedMps (v_y is not looked at, see above).
+bool ev_standing(const EgoState& ev);
 
 /// Weights of cost (10)/(11) and the reference. Defaults: the paper's Q, R, S.
 struct CostWeights {
@@ -67,7 +71,7 @@ struct StepMetrics {
   double stage_cost = 0.0;
   double cumulative_cost = 0.0;
   bool collision = false;
-  bool ev_standing = false;  ///< EV speed < kEvStandingSpeedMps in the evaluated state
+  bool ev_standing = false;  ///< ev_standing() of the evaluated state
   bool safety_violation = false;
   double min_safety_value = std::numeric_limits<double>::infinity();
   double min_distance_m = std::numeric_limits<double>::infinity();
