@@ -20,7 +20,7 @@
 // The split tells a braking EV that stopped and was then struck by a TP that never reacts (the
 // TPs of the shipped scenarios follow their paths whatever the EV does) from one that drove into
 // a TP. Longitudinal, not |v|: the point-mass EV can still slide sideways at v_x = 0 (|v_y| up to
-// its bound, 3 m/s), which a car cannot; measured, every collision step of the intersection with
+// its v_y bound), which a car cannot; measured, every collision step of the intersection with
 // degraded_choice collision_outcome has v_x = 0 and |v_y| 0.16–2 m/s (the EV stopped in the
 // junction, its swerve still running), and |v| would call all of them "moving" (docs/scenarios.md).
 // Thread-safety: value types.

@@ -64,8 +64,8 @@ Result<RunSummary> run_scenario(const Scenario& scenario, const RunOptions& opti
 Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& options, std::ostream* record);
 
 /// summary.json: scenario, method, seed, size_law, steps, j_sim, collisions, collisions_ev_moving,
-/// collisions_ev_standing, safety_violations, min_safety_value, min_distance_m, mean_speed_mps, progress_m, degraded_steps,
-/// solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s. Non-finite numbers → null.
+/// collisions_ev_standing (metrics.hpp), safety_violations, min_safety_value, min_distance_m,
+/// mean_speed_mps, progress_m, degraded_steps, solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s. Non-finite numbers → null.
 nlohmann::json to_json(const RunSummary& summary);
 
 /// Inverse of to_json (null numbers read back as +inf for minima, −1 for overtake times).
