@@ -10,7 +10,6 @@
 #include <spdlog/spdlog.h>
 
 #include <map>
-#include <set>
 
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/service/app.hpp"
@@ -62,10 +61,10 @@ class FusionService {
     if (!stage) return make_error(stage.error().message);
     spec_ = spec;
     stage_ = std::make_unique<scenario::FusionStage>(std::move(stage.value()));
-    expected_.clear();
-    for (std::size_t s = 0; s < spec.sources.size(); ++s)
-      for (std::size_t t : spec.sources[s].tps) expected_.emplace(s, t);
-    const std::size_t n = expected_.size();
+    // One sample per (source, TP) pair; validate(spec) rules out a TP listed twice by a source,
+    // and decode_evidence only admits pairs of the spec, so a step is complete at n samples.
+    std::size_t n = 0;
+    for (const auto& src : spec.sources) n += src.tps.size();
     steps_ = std::make_unique<StepAssembler<FusionStep>>(
         ServeRule::oldest_first, static_cast<std::size_t>(cfg_.max_pending_steps),
         [n](const FusionStep& p) { return p.tick && p.evidence.size() == n; });
@@ -135,7 +134,6 @@ class FusionService {
   RunGate& gate_;
   scenario::RunSpec spec_;
   std::unique_ptr<scenario::FusionStage> stage_;
-  std::set<std::pair<std::size_t, std::size_t>> expected_;
   std::unique_ptr<StepAssembler<FusionStep>> steps_;
 };
 

@@ -40,17 +40,7 @@ inline pid_t start_group_leader(const std::vector<std::string>& argv, const std:
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setsid();
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDOUT_FILENO);
-      ::dup2(fd, STDERR_FILENO);
-    }
-    std::vector<char*> a;
-    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    ::execv(a[0], a.data());
-    _exit(127);
+    exec_child(argv, log_path);
   }
   return pid;
 }

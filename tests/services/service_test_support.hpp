@@ -42,24 +42,28 @@ inline std::string service_block(int domain, const std::string& transport) {
          "\n  log_level: info\n  heartbeat_period_s: 0.2\n";
 }
 
+/// In a forked child: dies with the test (never outlives a crashed one), sends stdout and stderr
+/// to `log_path`, execs argv. Never returns.
+[[noreturn]] inline void exec_child(const std::vector<std::string>& argv, const std::string& log_path) {
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd >= 0) {
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+  }
+  std::vector<char*> a;
+  for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+  a.push_back(nullptr);
+  ::execv(a[0], a.data());
+  _exit(127);
+}
+
 /// A child process; killed (SIGKILL) by the destructor if still running.
 class Process {
  public:
   Process(const std::vector<std::string>& argv, const std::string& log_path) {
     pid_ = ::fork();
-    if (pid_ == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive a crashed test
-      int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, STDOUT_FILENO);
-        ::dup2(fd, STDERR_FILENO);
-      }
-      std::vector<char*> a;
-      for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-      a.push_back(nullptr);
-      ::execv(a[0], a.data());
-      _exit(127);
-    }
+    if (pid_ == 0) exec_child(argv, log_path);
   }
   ~Process() {
     if (running()) {

@@ -77,7 +77,7 @@ const char* to_string(LinearSolver solver) {
 }
 
 Result<LinearSolver> parse_linear_solver(const std::string& name) {
-  for (LinearSolver s : {LinearSolver::mumps, LinearSolver::eigen_ldlt, LinearSolver::automatic})
+  for (LinearSolver s : kLinearSolvers)
     if (name == to_string(s)) return s;
   return make_error("planner config: linear_solver='" + name + "' must be mumps, eigen_ldlt or automatic");
 }

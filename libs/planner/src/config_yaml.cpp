@@ -30,16 +30,6 @@ Enum from_name(const std::array<Enum, N>& values, const std::string& name, Enum 
   return fallback;  // the reader has recorded the unknown name
 }
 
-constexpr std::array kSizeLaws = {SizeLaw::confidence_region, SizeLaw::linearized_gaussian};
-constexpr std::array kFormulations = {Formulation::single_shooting, Formulation::multiple_shooting,
-                                      Formulation::automatic};
-constexpr std::array kMultistarts = {MultistartMode::ipopt_every_guess, MultistartMode::probe_then_ipopt};
-constexpr std::array kDegradedChoices = {DegradedChoice::soft_optimum, DegradedChoice::collision_outcome};
-constexpr std::array kLinearSolvers = {LinearSolver::mumps, LinearSolver::eigen_ldlt,
-                                       LinearSolver::automatic};
-constexpr std::array kGuesses = {InitialGuess::shifted, InitialGuess::lane_keeping, InitialGuess::braking,
-                                 InitialGuess::swing_left, InitialGuess::swing_right};
-
 class Settings {
  public:
   explicit Settings(yaml::KeyReader& r) : r_(r) {}
@@ -78,11 +68,11 @@ class Settings {
   void guesses(const char* key, std::vector<InitialGuess>& field) {
     if (!r_.take(key).IsDefined()) return;
     std::vector<InitialGuess> values;
-    const auto valid = names(kGuesses);
+    const auto valid = names(kInitialGuesses);
     r_.reader().sequence(
         r_.node(), r_.path(), key, 1, SIZE_MAX,
         [&](const YAML::Node& item, const std::string& p, std::size_t) {
-          values.push_back(from_name(kGuesses, r_.reader().choice_node(item, p, valid), kGuesses.front()));
+          values.push_back(from_name(kInitialGuesses, r_.reader().choice_node(item, p, valid), kInitialGuesses.front()));
         });
     field = values;
   }

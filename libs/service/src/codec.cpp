@@ -27,20 +27,10 @@ bool finite_all(std::initializer_list<double> xs) {
   return true;
 }
 
-}  // namespace
-
-namespace {
-
-/// The enum value whose to_string() is `name`, among `values`; the error lists the valid names.
-template <typename E>
-Result<E> by_name(const std::string& what, const std::string& name, std::initializer_list<E> values) {
-  std::string valid;
-  for (E v : values) {
-    if (name == to_string(v)) return v;
-    valid += (valid.empty() ? "" : ", ") + std::string(to_string(v));
-  }
-  return make_error(what + " '" + name + "' unknown (valid: " + valid + ")");
-}
+/// The values of each planner enum the run spec carries by name.
+constexpr const auto& all_values(planner::SizeLaw) { return planner::kSizeLaws; }
+constexpr const auto& all_values(planner::DegradedChoice) { return planner::kDegradedChoices; }
+constexpr const auto& all_values(planner::LinearSolver) { return planner::kLinearSolvers; }
 
 const char* wire_kind(scenario::EvidenceKind k) {
   return k == scenario::EvidenceKind::scripted ? "mass_function" : "measurement";
@@ -117,8 +107,7 @@ Result<scenario::RunSpec> decode_run_spec(const msg::RunSpec& m, const planner::
     const auto& w = m.tps[i];
     scenario::RunTp t;
     t.name = w.name;
-    auto type = by_name<planner::TpType>("tps[" + std::to_string(i) + "].tp_kind", w.tp_kind,
-                        {planner::TpType::vehicle, planner::TpType::cyclist, planner::TpType::pedestrian});
+    auto type = planner::parse_name(planner::kTpTypes, w.tp_kind, "tps[" + std::to_string(i) + "].tp_kind");
     if (type) t.type = *type; else note(type.error().message);
     t.length_m = w.length_m;
     t.width_m = w.width_m;
@@ -149,19 +138,9 @@ Result<scenario::RunSpec> decode_run_spec(const msg::RunSpec& m, const planner::
   planner::PlannerConfig c;
   scenario::for_each_problem_field(c, m.planner, [&note](const char* name, auto& core, const auto& wire) {
     using C = std::decay_t<decltype(core)>;
-    if constexpr (std::is_same_v<C, planner::SizeLaw>) {
-      auto v = by_name<C>(std::string("planner.") + name, wire,
-                          {planner::SizeLaw::confidence_region, planner::SizeLaw::linearized_gaussian});
-      if (v) core = *v; else note(v.error().message);
-    } else if constexpr (std::is_same_v<C, planner::DegradedChoice>) {
-      auto v = by_name<C>(std::string("planner.") + name, wire,
-                          {planner::DegradedChoice::soft_optimum, planner::DegradedChoice::collision_outcome});
-      if (v) core = *v; else note(v.error().message);
-    } else if constexpr (std::is_same_v<C, planner::LinearSolver>) {
-      auto v = by_name<C>(std::string("planner.") + name, wire,
-                          {planner::LinearSolver::mumps, planner::LinearSolver::eigen_ldlt,
-                           planner::LinearSolver::automatic});
-      if (v) core = *v; else note(v.error().message);
+    if constexpr (std::is_enum_v<C>) {
+      if (auto v = planner::parse_name(all_values(C{}), wire, std::string("planner.") + name)) core = *v;
+      else note(v.error().message);
     } else {
       core = wire;
     }

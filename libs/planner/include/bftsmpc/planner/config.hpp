@@ -68,6 +68,29 @@ const char* to_string(LinearSolver solver);
 /// "mumps" | "eigen_ldlt" | "automatic"; the error names the value.
 Result<LinearSolver> parse_linear_solver(const std::string& name);
 
+/// Every value of each option enum, for parsing by name and listing the valid names.
+inline constexpr std::array kSizeLaws = {SizeLaw::confidence_region, SizeLaw::linearized_gaussian};
+inline constexpr std::array kFormulations = {Formulation::single_shooting, Formulation::multiple_shooting,
+                                             Formulation::automatic};
+inline constexpr std::array kMultistarts = {MultistartMode::ipopt_every_guess, MultistartMode::probe_then_ipopt};
+inline constexpr std::array kDegradedChoices = {DegradedChoice::soft_optimum, DegradedChoice::collision_outcome};
+inline constexpr std::array kLinearSolvers = {LinearSolver::mumps, LinearSolver::eigen_ldlt, LinearSolver::automatic};
+inline constexpr std::array kTpTypes = {TpType::vehicle, TpType::cyclist, TpType::pedestrian};
+inline constexpr std::array kInitialGuesses = {InitialGuess::shifted, InitialGuess::lane_keeping, InitialGuess::braking,
+                                               InitialGuess::swing_left, InitialGuess::swing_right};
+
+/// The value among `values` whose to_string() is `name`. Error: "WHAT 'NAME' unknown (valid: a,
+/// b, ...)".
+template <typename Enum, std::size_t N>
+Result<Enum> parse_name(const std::array<Enum, N>& values, const std::string& name, const std::string& what) {
+  std::string valid;
+  for (Enum v : values) {
+    if (name == to_string(v)) return v;
+    valid += (valid.empty() ? "" : ", ") + std::string(to_string(v));
+  }
+  return make_error(what + " '" + name + "' unknown (valid: " + valid + ")");
+}
+
 struct PlannerConfig {
   // --- model and horizon (paper §IV) ---
   double sample_time_s = 0.2;  ///< T, > 0

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -40,7 +41,7 @@ class RunGate {
       return std::nullopt;
     }
     if (current_ && m.run_id == *current_) return std::nullopt;
-    if (!may_serve(m.run_id) || std::find(finished_.begin(), finished_.end(), m.run_id) != finished_.end()) {
+    if (!may_serve(m.run_id) || finished_.count(m.run_id)) {
       health_.add_counter("foreign_run_specs");
       return std::nullopt;
     }
@@ -64,7 +65,7 @@ class RunGate {
   }
   /// The caller could not configure run `run_id` (it reports why); the service stays idle.
   void failed(uint32_t run_id) {
-    finished_.push_back(run_id);
+    finished_.insert(run_id);
     if (pending_ && pending_->run_id == run_id) pending_.reset();
   }
 
@@ -79,13 +80,13 @@ class RunGate {
     }
     if (rc.command == "stop") {
       if (current_ && rc.run_id == *current_) {
-        finished_.push_back(*current_);
+        finished_.insert(*current_);
         current_.reset();
         health_.set_counter("run_id", 0);
         return Action::stop;
       }
       if (!mine) health_.add_counter("foreign_run_controls");
-      finished_.push_back(rc.run_id);  // a stopped run is never started later (late RunSpec)
+      finished_.insert(rc.run_id);  // a stopped run is never started later (late RunSpec)
       if (pending_ && pending_->run_id == rc.run_id) pending_.reset();
       return Action::none;
     }
@@ -116,7 +117,7 @@ class RunGate {
   std::vector<uint32_t> allowed_;
   std::optional<uint32_t> current_;
   std::optional<msg::RunSpec> pending_;
-  std::vector<uint32_t> finished_;
+  std::set<uint32_t> finished_;  ///< stopped or failed runs: their latched specs never start
 };
 
 }  // namespace bftsmpc::service
