@@ -147,9 +147,10 @@ TEST_F(BadInput, OutNotWritable) {
     expect_refused(run({"run", "highway"}), "bftsmpc: --out '" + out_ + "': not writable: Permission denied");
     return;
   }
-  // Root writes into a mode-0555 directory: run the launcher as nobody (util-linux setpriv).
-  fs::permissions(dir_, fs::perms::all);
-  const std::vector<std::string> argv = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups",
+  // Root writes into a mode-0555 directory through CAP_DAC_OVERRIDE: run the launcher as root
+  // without any capability (util-linux setpriv), so the mode applies and the checkout, wherever
+  // it is, stays readable.
+  const std::vector<std::string> argv = {"/usr/bin/setpriv", "--bounding-set=-all", "--inh-caps=-all",
                                          test::bin("bftsmpc"), "run", "highway", "--out", out_, "--domain-range",
                                          "48..49"};
   test::Process p(argv, dir_ + "/launcher.log");
