@@ -348,7 +348,8 @@ int main(int argc, char** argv) {
   base.max_cpu_time_s = max_cpu_ms * 1e-3;
   base.deadline_in_solver = deadline_in_solver == "on";
 
-  const std::vector<Case> cases = {{2, 2, 8}, {3, 3, 8}, {10, 3, 8}, {20, 3, 8}, {2, 2, 20}, {3, 3, 20}, {10, 3, 20}, {20, 3, 20}};
+  const std::vector<Case> cases = {{2, 2, 8}, {3, 3, 8}, {10, 3, 8}, {20, 3, 8}, {2, 2, 20}, {3, 3, 20}, {10, 3, 20}, {20, 3, 20},
+                                   {2, 2, 25}, {20, 3, 25}};
   std::printf("bench_planner: formulation=%s size_law=%s multistart=%s linear_solver=%s steps=%d prune=%s screening=%g "
               "budget_ms=%g max_cpu_ms=%g deadline_in_solver=%s%s\n",
               formulation.c_str(), size_law.c_str(), to_string(base.multistart), to_string(base.linear_solver), steps,

@@ -17,6 +17,19 @@
 // ordering/matching/scaling/refinement settings in iparm are not used: the ordering is AMD, no
 // scaling, no pivoting, no internal refinement (Ipopt refines on the full system itself).
 //
+// Regularised quasi-definite mode (bftsmpc_kkt_ldlt_set_dual_rows(m) before the analysis, m > 0:
+// the last m rows are Ipopt's constraint rows y_c, y_d, the others x and s): the factor is that of
+// A + R, R = diag(+rho_p on the primal rows, -rho_d on the dual rows). The multiple-shooting KKT
+// matrix has zero diagonals (dynamics rows; the x position has Q = 0), which an unpivoted
+// factorisation may meet as exact zero pivots; with R a dual pivot is <= -rho_d before any
+// elimination, a primal one >= +rho_p when the (reduced) Hessian is positive definite, so the
+// factorisation exists in any order (Vanderbei's quasi-definite matrices) and AMD's ordering is
+// kept. Its inertia is the one Ipopt tests: the dual block contributes m negative pivots, the
+// primal Schur complement H + rho_p I + J^T J / rho_d is positive definite iff H is on the
+// null space of J (up to O(rho)). The solution is refined against A itself (not A + R):
+// x += (A + R)^{-1} (b - A x) until the residual stops falling, so the regularisation does not
+// reach Ipopt's step (the contraction factor is |(A + R)^{-1} R| << 1 for rho = 1e-8).
+//
 // Numerics: P A P^T = L D L^T with unit lower L and diagonal D (Eigen::SimplicialLDLT). Without
 // pivoting the factorisation exists iff no pivot is zero; when it exists, D has the inertia of A
 // (Sylvester). A pivot that is zero relative to the magnitude of its row of A is reported as
@@ -62,6 +75,19 @@ constexpr int kInternalError = -5;
 // multiplier / slack ratios), a global threshold would flag healthy small rows as singular.
 constexpr double kZeroPivotRelative = 64.0 * std::numeric_limits<double>::epsilon();
 
+// Quasi-definite mode: the static regularisation of the primal and dual diagonals (Clarabel's
+// static regularisation constant is the same 1e-8) and the iterative refinement against the
+// unregularised matrix: at most kMaxRefinement corrections, stopping when the residual
+// |b - A x|_inf is <= kRefinementTol * (|b|_inf + |A|_max |x|_inf) or falls by less than half.
+constexpr double kRegPrimal = 1e-8;
+constexpr double kRegDual = 1e-8;
+constexpr int kMaxRefinement = 10;
+constexpr double kRefinementTol = 1e-15;
+
+// The layout hint of bftsmpc_kkt_ldlt_set_dual_rows, per thread (Ipopt factorises on the thread
+// that called it).
+thread_local int t_dual_rows = 0;
+
 using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
 
@@ -75,7 +101,11 @@ struct State {
   Ldlt ldlt;
   bool analysed = false;
   bool factorised = false;
-  Eigen::VectorXd work;
+  int dual_rows = 0;            // quasi-definite mode when > 0: the last dual_rows rows are dual
+  std::vector<int> diag_slot;   // row j -> index of A(j, j) in A.valuePtr() (always in the pattern)
+  std::vector<double> row_max;  // max |A(j, :)| of the last factorisation
+  double a_max = 0.0;           // max |A| of the last factorisation
+  Eigen::VectorXd work, x, r;
 };
 
 State* state_of(void** pt) { return static_cast<State*>(pt[0]); }
@@ -97,7 +127,9 @@ int analyse(State& s, int n, const int* ia, const int* ja) {
     int col, row, k;
   };
   std::vector<Entry> entries;
-  entries.reserve(static_cast<size_t>(nnz));
+  entries.reserve(static_cast<size_t>(nnz) + static_cast<size_t>(n));
+  // Every diagonal is in the pattern (k = -1: no entry of a), so that it can be regularised.
+  for (int i = 0; i < n; ++i) entries.push_back({i, i, -1});
   for (int i = 0; i < n; ++i) {
     for (int k = ia[i] - 1; k < ia[i + 1] - 1; ++k) {
       const int j = ja[k] - 1;
@@ -120,6 +152,7 @@ int analyse(State& s, int n, const int* ia, const int* ja) {
       inner.push_back(entries[e].row);
       ++outer[static_cast<size_t>(entries[e].col) + 1];
     }
+    if (entries[e].k < 0) continue;
     const auto k = static_cast<size_t>(entries[e].k);
     s.slot[k] = static_cast<int>(inner.size()) - 1;
     s.row_of[k] = entries[e].row;
@@ -133,7 +166,13 @@ int analyse(State& s, int n, const int* ia, const int* ja) {
   std::copy(inner.begin(), inner.end(), s.A.innerIndexPtr());
   std::fill(s.A.valuePtr(), s.A.valuePtr() + inner.size(), 0.0);
 
+  s.diag_slot.assign(static_cast<size_t>(n), -1);
+  for (int c = 0; c < n; ++c)  // the first entry of column c of the lower triangle is (c, c)
+    s.diag_slot[static_cast<size_t>(c)] = outer[static_cast<size_t>(c)];
+
   s.n = n;
+  s.dual_rows = t_dual_rows;
+  if (s.dual_rows >= n) return kInconsistentInput;  // a layout that cannot be this matrix's
   s.ia.assign(ia, ia + n + 1);
   s.ja.assign(ja, ja + nnz);
   s.analysed = false;
@@ -142,6 +181,9 @@ int analyse(State& s, int n, const int* ia, const int* ja) {
   if (s.ldlt.info() != Eigen::Success) return kInternalError;
   s.analysed = true;
   s.work.resize(n);
+  s.x.resize(n);
+  s.r.resize(n);
+  s.row_max.assign(static_cast<size_t>(n), 0.0);
   return kOk;
 }
 
@@ -150,7 +192,8 @@ int factorise(State& s, const double* a, int* iparm) {
   s.factorised = false;
   double* v = s.A.valuePtr();
   std::fill(v, v + s.A.nonZeros(), 0.0);
-  std::vector<double> row_max(static_cast<size_t>(s.n), 0.0);
+  std::vector<double>& row_max = s.row_max;
+  std::fill(row_max.begin(), row_max.end(), 0.0);
   for (size_t k = 0; k < s.slot.size(); ++k) {
     const double x = a[k];
     if (!std::isfinite(x)) return kInconsistentInput;
@@ -161,7 +204,17 @@ int factorise(State& s, const double* a, int* iparm) {
     r = std::max(r, ax);
     c = std::max(c, ax);
   }
-  s.ldlt.factorize(s.A);
+  s.a_max = row_max.empty() ? 0.0 : *std::max_element(row_max.begin(), row_max.end());
+  if (s.dual_rows > 0) {
+    // Factor A + R, then restore A's own diagonal (kept exactly, for the refinement).
+    const int first_dual = s.n - s.dual_rows;
+    for (int j = 0; j < s.n; ++j) s.work(j) = v[s.diag_slot[static_cast<size_t>(j)]];
+    for (int j = 0; j < s.n; ++j) v[s.diag_slot[static_cast<size_t>(j)]] += j < first_dual ? kRegPrimal : -kRegDual;
+    s.ldlt.factorize(s.A);
+    for (int j = 0; j < s.n; ++j) v[s.diag_slot[static_cast<size_t>(j)]] = s.work(j);
+  } else {
+    s.ldlt.factorize(s.A);
+  }
   if (s.ldlt.info() != Eigen::Success) return kZeroPivot;  // Eigen stops at an exact zero pivot
   const auto& d = s.ldlt.vectorD();
   const auto& perm = s.ldlt.permutationP().indices();  // D(perm[j]) is the pivot of original row j
@@ -181,19 +234,63 @@ int factorise(State& s, const double* a, int* iparm) {
   return kOk;
 }
 
+// r = b - A x for the symmetric A stored as its lower triangle (CSC); returns |r|_inf.
+double residual(const State& s, const Eigen::Map<const Eigen::VectorXd>& b, const Eigen::VectorXd& x,
+                Eigen::VectorXd& r) {
+  r = b;
+  const int* outer = s.A.outerIndexPtr();
+  const int* inner = s.A.innerIndexPtr();
+  const double* v = s.A.valuePtr();
+  for (int c = 0; c < s.n; ++c) {
+    for (int k = outer[c]; k < outer[c + 1]; ++k) {
+      const int i = inner[k];
+      r(i) -= v[k] * x(c);
+      if (i != c) r(c) -= v[k] * x(i);
+    }
+  }
+  return r.lpNorm<Eigen::Infinity>();
+}
+
+// x = (A + R)^{-1} b refined against A (quasi-definite mode); returns the corrections made.
+int solve_refined(State& s, const Eigen::Map<const Eigen::VectorXd>& b) {
+  s.x = s.ldlt.solve(b);
+  const double b_norm = b.lpNorm<Eigen::Infinity>();
+  double r_norm = residual(s, b, s.x, s.r);
+  int steps = 0;
+  while (steps < kMaxRefinement && s.x.allFinite() &&
+         r_norm > kRefinementTol * (b_norm + s.a_max * s.x.lpNorm<Eigen::Infinity>())) {
+    s.work = s.x + s.ldlt.solve(s.r);
+    ++steps;
+    const double r_new = residual(s, b, s.work, s.r);
+    if (!(r_new < r_norm)) break;  // no progress: keep the better x
+    s.x.swap(s.work);
+    const bool slow = r_new > 0.5 * r_norm;
+    r_norm = r_new;
+    if (slow) break;
+  }
+  return steps;
+}
+
 // Phase 33: solves for every right-hand side (column-major, stride n).
 int solve(State& s, int nrhs, int* iparm, double* b, double* x) {
   if (!s.factorised || nrhs < 1 || b == nullptr) return kInconsistentInput;
   const bool overwrite_b = iparm[5] != 0;
   if (!overwrite_b && x == nullptr) return kInconsistentInput;
+  int refinement_steps = 0;
   for (int c = 0; c < nrhs; ++c) {
     double* bc = b + static_cast<size_t>(c) * static_cast<size_t>(s.n);
-    s.work = s.ldlt.solve(Eigen::Map<const Eigen::VectorXd>(bc, s.n));
+    const Eigen::Map<const Eigen::VectorXd> bmap(bc, s.n);
+    if (s.dual_rows > 0) {
+      refinement_steps = std::max(refinement_steps, solve_refined(s, bmap));
+      s.work.swap(s.x);
+    } else {
+      s.work = s.ldlt.solve(bmap);
+    }
     if (!s.work.allFinite()) return kZeroPivot;  // "numerical problem" in PARDISO's terms
     double* out = overwrite_b ? bc : x + static_cast<size_t>(c) * static_cast<size_t>(s.n);
     std::copy(s.work.data(), s.work.data() + s.n, out);
   }
-  iparm[6] = 0;  // iterative refinement steps performed
+  iparm[6] = refinement_steps;  // iterative refinement steps performed (the most of any column)
   return kOk;
 }
 
@@ -244,6 +341,12 @@ extern "C" {
 BFTSMPC_KKT_EXPORT int bftsmpc_kkt_ldlt_abi(void) { return kAbiVersion; }
 
 BFTSMPC_KKT_EXPORT void pardiso_ipopt_newinterface(void) {}
+
+BFTSMPC_KKT_EXPORT int bftsmpc_kkt_ldlt_set_dual_rows(int dual_rows) {
+  const int previous = t_dual_rows;
+  if (dual_rows >= 0) t_dual_rows = dual_rows;
+  return previous;
+}
 
 BFTSMPC_KKT_EXPORT void pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm, double* dparm,
                                     int* error) {

@@ -21,6 +21,15 @@ extern "C" {
  * PARDISO library lacks it); its reference to `pardiso` keeps the library in DT_NEEDED. */
 int bftsmpc_kkt_ldlt_abi(void);
 
+/** Layout of the matrices the calling thread analyses next (phase 1x): their last `dual_rows` rows
+ * are constraint (dual) rows, the others primal. Ipopt's augmented system is ordered
+ * [x, s, y_c, y_d], so its dual rows are the last m = n_c + n_d (the NLP's number of constraints,
+ * also in Ipopt's restoration phase). With dual_rows > 0 the factorisation is the regularised
+ * quasi-definite LDL^T (kkt_ldlt.cpp); 0 (the default) is the plain unpivoted LDL^T. The value
+ * is per thread and is read once per analysis (a handle keeps the layout it was analysed with).
+ * Returns the previous value; a negative value is ignored (only returns the current one). */
+int bftsmpc_kkt_ldlt_set_dual_rows(int dual_rows);
+
 /* The PARDISO >= 4.0 interface as Ipopt 3.11 calls it (ipfint = int). */
 void pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm, double* dparm, int* error);
 void pardiso(void** pt, const int* maxfct, const int* mnum, const int* mtype, const int* phase, const int* n,

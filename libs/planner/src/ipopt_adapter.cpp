@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "bftsmpc/common/check.hpp"
 #include "kkt_ldlt.h"
@@ -230,6 +231,18 @@ std::string check_own_pardiso_loaded() {
   return {};
 }
 
+// Sets the KKT solver's layout hint for the calling thread for one solve (kkt_ldlt.h).
+class DualRowsHint {
+ public:
+  explicit DualRowsHint(int dual_rows) : previous_(bftsmpc_kkt_ldlt_set_dual_rows(dual_rows)) {}
+  ~DualRowsHint() { bftsmpc_kkt_ldlt_set_dual_rows(previous_); }
+  DualRowsHint(const DualRowsHint&) = delete;
+  DualRowsHint& operator=(const DualRowsHint&) = delete;
+
+ private:
+  int previous_;
+};
+
 }  // namespace
 
 struct IpoptSolver::Impl {
@@ -318,6 +331,11 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   impl_->tnlp->set_start(&z0, warm);
   BFTSMPC_CHECK(deadline == nullptr || deadline->clock != nullptr, "deadline without a clock");
   impl_->tnlp->set_deadline(deadline, deadline != nullptr ? &impl_->iterate_log : nullptr);
+  // eigen_ldlt: the KKT solver learns which rows of Ipopt's augmented system are dual (the last
+  // n_cons(), kkt_ldlt.h) and factorises it as a regularised quasi-definite matrix.
+  const char* qd_env = std::getenv("BFTSMPC_KKT_QD");
+  const bool qd = impl_->solver == LinearSolver::eigen_ldlt && (qd_env == nullptr || qd_env[0] != '0');
+  const DualRowsHint hint(qd ? ocp.n_cons() : 0);
   Ipopt::ApplicationReturnStatus st;
   try {
     Ipopt::SmartPtr<Ipopt::TNLP> base(Ipopt::GetRawPtr(impl_->tnlp));

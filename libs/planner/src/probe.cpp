@@ -67,11 +67,15 @@ std::vector<Eigen::Vector2d> BasinProbe::run(const std::vector<Eigen::Vector2d>&
   }
   u = u.cwiseMax(lo).cwiseMin(hi);
   int its = 0;
+  // The gradients of the violated penalty terms, one row each: the Gauss-Newton Hessian adds
+  // w G^T G in one rank-k update (per-row outer products were a third of a step's time at N = 25).
+  Eigen::MatrixXd g_rows(static_cast<Eigen::Index>(d_.rows.size()) + 3 * n_, nu);
   for (double w : {1e2, 1e3, 1e4}) {
     for (int it = 0; it < 15; ++it, ++its) {
       const Eigen::VectorXd xi = free_ + gamma_ * u;
       Eigen::VectorXd grad = h_cost_ * u + c_cost_;
       Eigen::MatrixXd hess = h_cost_;
+      Eigen::Index violated = 0;
       for (const auto& row : d_.rows) {
         const int b = 4 * (row.k - 1);
         const RowEval e = eval_row(row, Eigen::Vector2d(xi(b), xi(b + 2)));
@@ -79,7 +83,7 @@ std::vector<Eigen::Vector2d> BasinProbe::run(const std::vector<Eigen::Vector2d>&
         // d h / d u = grad_x * Gamma(x row) + grad_y * Gamma(y row)
         const Eigen::VectorXd gh = e.grad(0) * gamma_.row(b).transpose() + e.grad(1) * gamma_.row(b + 2).transpose();
         grad += w * e.h * gh;
-        hess += w * gh * gh.transpose();
+        g_rows.row(violated++) = gh.transpose();
       }
       for (int k = 1; k <= n_; ++k)
         for (int c = 0; c < 3; ++c) {
@@ -89,8 +93,12 @@ std::vector<Eigen::Vector2d> BasinProbe::run(const std::vector<Eigen::Vector2d>&
           const double viol = v < l ? v - l : (v > h ? v - h : 0.0);
           if (viol == 0.0) continue;
           grad += w * viol * gamma_.row(r).transpose();
-          hess += w * gamma_.row(r).transpose() * gamma_.row(r);
+          g_rows.row(violated++) = gamma_.row(r);
         }
+      if (violated > 0) {
+        hess.selfadjointView<Eigen::Lower>().rankUpdate(g_rows.topRows(violated).transpose(), w);
+        hess.triangularView<Eigen::StrictlyUpper>() = hess.transpose();
+      }
       // Inputs at a bound with the gradient pushing outwards stay fixed (projected Newton).
       for (int i = 0; i < nu; ++i)
         if ((u(i) <= lo(i) && grad(i) > 0.0) || (u(i) >= hi(i) && grad(i) < 0.0)) {
