@@ -190,7 +190,7 @@ Formulation effective_formulation(const PlannerConfig& config) {
 
 LinearSolver effective_linear_solver(const PlannerConfig& config) {
   if (config.linear_solver != LinearSolver::automatic) return config.linear_solver;
-  return effective_formulation(config) == Formulation::single_shooting ? LinearSolver::eigen_ldlt : LinearSolver::mumps;
+  return LinearSolver::eigen_ldlt;  // both formulations (multiple shooting: quasi-definite mode)
 }
 
 PlanReference default_reference(const PlannerConfig& config) {

@@ -11,7 +11,6 @@
 #include <time.h>
 
 #include <cmath>
-#include <cstdlib>
 
 #include "bftsmpc/common/check.hpp"
 #include "kkt_ldlt.h"
@@ -331,11 +330,13 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   impl_->tnlp->set_start(&z0, warm);
   BFTSMPC_CHECK(deadline == nullptr || deadline->clock != nullptr, "deadline without a clock");
   impl_->tnlp->set_deadline(deadline, deadline != nullptr ? &impl_->iterate_log : nullptr);
-  // eigen_ldlt: the KKT solver learns which rows of Ipopt's augmented system are dual (the last
-  // n_cons(), kkt_ldlt.h) and factorises it as a regularised quasi-definite matrix.
-  const char* qd_env = std::getenv("BFTSMPC_KKT_QD");
-  const bool qd = impl_->solver == LinearSolver::eigen_ldlt && (qd_env == nullptr || qd_env[0] != '0');
-  const DualRowsHint hint(qd ? ocp.n_cons() : 0);
+  // eigen_ldlt with equality rows (multiple shooting's dynamics, zero diagonal): the KKT solver
+  // learns which rows of Ipopt's augmented system are dual (the last n_cons(), kkt_ldlt.h) and
+  // factorises it as a regularised quasi-definite matrix. Single shooting keeps the plain
+  // unpivoted factorisation (measured: the refinement's extra back-solve costs 5 % there and
+  // changes nothing; docs/planner.md, "Linear solver").
+  const bool quasi_definite = impl_->solver == LinearSolver::eigen_ldlt && ocp.has_equalities();
+  const DualRowsHint hint(quasi_definite ? ocp.n_cons() : 0);
   Ipopt::ApplicationReturnStatus st;
   try {
     Ipopt::SmartPtr<Ipopt::TNLP> base(Ipopt::GetRawPtr(impl_->tnlp));

@@ -39,8 +39,20 @@ BasinProbe::BasinProbe(const OcpData& d) : d_(d), n_(d.n) {
   f0_ = e0.dot(qbar.asDiagonal() * e0) + d0.dot(sbar.asDiagonal() * d0);
 }
 
+Eigen::VectorXd BasinProbe::states(const Eigen::VectorXd& u) const {
+  const double t = d_.t;
+  Eigen::VectorXd xi(4 * n_);
+  Eigen::Vector4d s = d_.xi0;
+  for (int k = 0; k < n_; ++k) {
+    const double ax = u(2 * k), ay = u(2 * k + 1);
+    s = Eigen::Vector4d(s(0) + t * s(1) + 0.5 * t * t * ax, s(1) + t * ax, s(2) + t * s(3) + 0.5 * t * t * ay, s(3) + t * ay);
+    xi.segment<4>(4 * k) = s;
+  }
+  return xi;
+}
+
 double BasinProbe::merit(const Eigen::VectorXd& u, double w) const {
-  const Eigen::VectorXd xi = free_ + gamma_ * u;
+  const Eigen::VectorXd xi = states(u);
   double f = 0.5 * u.dot(h_cost_ * u) + c_cost_.dot(u) + f0_;
   for (const auto& row : d_.rows) {
     const int b = 4 * (row.k - 1);
@@ -72,7 +84,7 @@ std::vector<Eigen::Vector2d> BasinProbe::run(const std::vector<Eigen::Vector2d>&
   Eigen::MatrixXd g_rows(static_cast<Eigen::Index>(d_.rows.size()) + 3 * n_, nu);
   for (double w : {1e2, 1e3, 1e4}) {
     for (int it = 0; it < 15; ++it, ++its) {
-      const Eigen::VectorXd xi = free_ + gamma_ * u;
+      const Eigen::VectorXd xi = states(u);
       Eigen::VectorXd grad = h_cost_ * u + c_cost_;
       Eigen::MatrixXd hess = h_cost_;
       Eigen::Index violated = 0;
@@ -107,7 +119,11 @@ std::vector<Eigen::Vector2d> BasinProbe::run(const std::vector<Eigen::Vector2d>&
           hess(i, i) = 1.0;
           grad(i) = 0.0;
         }
-      const Eigen::VectorXd step = -hess.ldlt().solve(grad);
+      // hess is positive definite (R > 0 in h_cost_, the penalty terms and the fixed rows add
+      // semidefinite ones): Cholesky, blocked, about twice as fast as the pivoted LDL^T.
+      const Eigen::LLT<Eigen::MatrixXd> chol(hess);
+      if (chol.info() != Eigen::Success) break;
+      const Eigen::VectorXd step = -chol.solve(grad);
       if (!step.allFinite()) break;
       const double f_old = merit(u, w);
       double alpha = 1.0;

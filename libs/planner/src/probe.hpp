@@ -20,6 +20,9 @@ class BasinProbe {
 
  private:
   double merit(const Eigen::VectorXd& u, double w) const;
+  /// The states at k = 1..N (= free_ + gamma_ u) by rolling the double integrator out: O(N)
+  /// instead of the dense O(N^2) product.
+  Eigen::VectorXd states(const Eigen::VectorXd& u) const;
   const OcpData& d_;
   int n_;
   Eigen::MatrixXd gamma_;     // 4N x 2N: states at k = 1..N

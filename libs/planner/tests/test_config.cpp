@@ -127,14 +127,14 @@ TEST(Config, RejectsUnknownLinearSolver) {
   EXPECT_EQ(parse_linear_solver("mumps").value(), LinearSolver::mumps);
 }
 
-TEST(Config, AutomaticLinearSolverFollowsTheFormulation) {
+TEST(Config, AutomaticLinearSolverIsEigenLdltWithBothFormulations) {
   PlannerConfig c;  // defaults: automatic formulation and linear solver, N = 8
   EXPECT_EQ(c.linear_solver, LinearSolver::automatic);
   EXPECT_EQ(effective_formulation(c), Formulation::single_shooting);
   EXPECT_EQ(effective_linear_solver(c), LinearSolver::eigen_ldlt);
-  c.horizon_steps = 20;
+  c.horizon_steps = 25;
   EXPECT_EQ(effective_formulation(c), Formulation::multiple_shooting);
-  EXPECT_EQ(effective_linear_solver(c), LinearSolver::mumps);
+  EXPECT_EQ(effective_linear_solver(c), LinearSolver::eigen_ldlt);
   c.formulation = Formulation::single_shooting;
   EXPECT_EQ(effective_linear_solver(c), LinearSolver::eigen_ldlt);
   c.linear_solver = LinearSolver::mumps;

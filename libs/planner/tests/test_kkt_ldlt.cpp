@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "kkt_ldlt.h"
@@ -221,6 +222,182 @@ TEST(KktLdlt, InconsistentCallsAreRejected) {
   EXPECT_EQ(h.call(-1, nullptr, nullptr), 0);
   EXPECT_EQ(h.state(), nullptr);
   EXPECT_EQ(bftsmpc_kkt_ldlt_abi(), 1);
+}
+
+// ---- Quasi-definite mode (bftsmpc_kkt_ldlt_set_dual_rows): multiple shooting's KKT matrices. ----
+
+// Sets the dual-row hint for the scope (as the planner's adapter does around an Ipopt solve).
+class DualRows {
+ public:
+  explicit DualRows(int m) : previous_(bftsmpc_kkt_ldlt_set_dual_rows(m)) {}
+  ~DualRows() { bftsmpc_kkt_ldlt_set_dual_rows(previous_); }
+
+ private:
+  int previous_;
+};
+
+// (positive, negative, zero) eigenvalue counts of a symmetric matrix; |lambda| <= tol counts as 0.
+struct Inertia {
+  int positive = 0, negative = 0, zero = 0;
+};
+Inertia dense_inertia(const Eigen::MatrixXd& k, double tol = 1e-9) {
+  Inertia in;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(k);
+  for (double l : eig.eigenvalues())
+    (l > tol ? in.positive : l < -tol ? in.negative : in.zero) += 1;
+  return in;
+}
+
+// Ipopt's augmented system of a multiple-shooting OCP with stages k = 0..n-1: primal rows
+// [u_0, xi_1, u_1, xi_2, ...] (u 2, xi 4: x, v_x, y, v_y), dual rows the 4n dynamics equalities
+// xi_{k+1} - A xi_k - B u_k = 0 (zero diagonal, as Ipopt's with delta_c = 0). H = blockdiag(R,
+// Q) with Q = diag(0, 1, 1, 1) (the x position has no weight: a zero primal diagonal) plus, if
+// `neg_x` != 0, that value on every x-position diagonal (an indefinite H, e.g. a collision row's
+// curvature times its multiplier).
+Eigen::MatrixXd ms_kkt(int n, double neg_x) {
+  const double t = 0.2;
+  const int np = 6 * n, m = 4 * n;
+  Eigen::MatrixXd k = Eigen::MatrixXd::Zero(np + m, np + m);
+  Eigen::Matrix4d a = Eigen::Matrix4d::Identity();
+  a(0, 1) = a(2, 3) = t;
+  Eigen::Matrix<double, 4, 2> b = Eigen::Matrix<double, 4, 2>::Zero();
+  b(0, 0) = b(2, 1) = 0.5 * t * t;
+  b(1, 0) = b(3, 1) = t;
+  for (int s = 0; s < n; ++s) {
+    const int u = 6 * s, xi = 6 * s + 2, row = np + 4 * s;
+    k(u, u) = k(u + 1, u + 1) = 0.2;                          // R
+    k(xi + 0, xi + 0) = neg_x;                                 // x position: Q = 0 (+ neg_x)
+    for (int c = 1; c < 4; ++c) k(xi + c, xi + c) = 2.0;       // Q for v_x, y, v_y
+    k.block<4, 4>(row, xi) = Eigen::Matrix4d::Identity();      // xi_{s+1}
+    k.block<4, 2>(row, u) = -b;                                // - B u_s
+    if (s > 0) k.block<4, 4>(row, xi - 6) = -a;                // - A xi_s
+  }
+  k.topRightCorner(np, m) = k.bottomLeftCorner(m, np).transpose();
+  return k;
+}
+
+TEST(KktLdltQuasiDefinite, ZeroDiagonalKktThatThePlainFactorisationCannotFactor) {
+  Eigen::MatrixXd swap(2, 2);  // a primal row with zero diagonal, a dual row with zero diagonal
+  swap << 0.0, 1.0, 1.0, 0.0;
+  const Csr c = upper_csr(swap);
+  {
+    Handle plain;
+    ASSERT_EQ(plain.call(11, &c, nullptr), 0);
+    EXPECT_EQ(plain.call(22, &c, nullptr), -4);
+  }
+  DualRows hint(1);
+  Handle h;
+  ASSERT_EQ(h.call(12, &c, nullptr), 0);
+  EXPECT_EQ(h.positive(), 1);
+  EXPECT_EQ(h.negative(), 1);
+  Eigen::Vector2d x(3.0, -5.0);
+  ASSERT_EQ(h.call(33, &c, x.data()), 0);
+  // Refined against the unregularised matrix: exact, although the factor is of K + diag(1e-8, -1e-8).
+  EXPECT_NEAR(x(0), -5.0, 1e-14);
+  EXPECT_NEAR(x(1), 3.0, 1e-14);
+  EXPECT_GE(h.iparm()[6], 1) << "refinement steps are reported";
+}
+
+TEST(KktLdltQuasiDefinite, MultipleShootingKktInertiaAndSolution) {
+  for (int n : {8, 25}) {
+    const Eigen::MatrixXd k = ms_kkt(n, 0.0);
+    const int m = 4 * n;
+    const Csr c = upper_csr(k);
+    const Inertia expected = dense_inertia(k);
+    ASSERT_EQ(expected.zero, 0);
+    ASSERT_EQ(expected.negative, m);  // H is positive definite on the null space of the dynamics
+    DualRows hint(m);
+    Handle h;
+    ASSERT_EQ(h.call(12, &c, nullptr), 0) << "N = " << n;
+    EXPECT_EQ(h.positive(), expected.positive) << "N = " << n;
+    EXPECT_EQ(h.negative(), expected.negative) << "N = " << n;
+    const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(k.rows(), -3.0, 4.0);
+    Eigen::VectorXd x = rhs;
+    ASSERT_EQ(h.call(33, &c, x.data()), 0);
+    const Eigen::VectorXd ref = k.lu().solve(rhs);
+    EXPECT_LT((k * x - rhs).lpNorm<Eigen::Infinity>(), 1e-12 * (rhs.lpNorm<Eigen::Infinity>() + k.lpNorm<Eigen::Infinity>() * x.lpNorm<Eigen::Infinity>()))
+        << "N = " << n;
+    EXPECT_LT((x - ref).norm(), 1e-9 * ref.norm()) << "N = " << n;
+  }
+}
+
+// An H that is negative on the null space of the constraints: one negative pivot more than
+// the m Ipopt requires, which makes Ipopt raise delta_w (its inertia correction).
+TEST(KktLdltQuasiDefinite, IndefiniteHessianOnTheNullSpaceShowsInInertia) {
+  for (double neg_x : {-5.0, -50.0}) {
+    const int n = 8, m = 4 * n;
+    const Eigen::MatrixXd k = ms_kkt(n, neg_x);
+    const Inertia expected = dense_inertia(k);
+    ASSERT_EQ(expected.zero, 0);
+    ASSERT_GT(expected.negative, m);
+    const Csr c = upper_csr(k);
+    DualRows hint(m);
+    Handle h;
+    ASSERT_EQ(h.call(12, &c, nullptr), 0) << neg_x;
+    EXPECT_EQ(h.negative(), expected.negative) << neg_x;
+    EXPECT_EQ(h.positive(), expected.positive) << neg_x;
+    // Ipopt's correction: H + delta_w I with delta_w large enough restores m negative pivots.
+    Eigen::MatrixXd corrected = k;
+    corrected.topLeftCorner(6 * n, 6 * n).diagonal().array() += 2.0 * std::abs(neg_x) + 1.0;
+    const Csr cc = upper_csr(corrected);
+    ASSERT_EQ(h.call(22, &cc, nullptr), 0);
+    EXPECT_EQ(h.negative(), m);
+    EXPECT_EQ(h.positive(), 6 * n);
+  }
+}
+
+// Random small KKT matrices [H, J^T; J, 0] (H symmetric indefinite, rows of J random and
+// sparse): the reported inertia is the matrix's, for every seed where the matrix is not nearly
+// singular.
+TEST(KktLdltQuasiDefinite, RandomKktInertiaMatchesEigenvalues) {
+  int checked = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> g;
+    std::bernoulli_distribution keep(0.4);
+    const int np = 4 + static_cast<int>(seed % 5), m = 1 + static_cast<int>(seed % 3);
+    Eigen::MatrixXd k = Eigen::MatrixXd::Zero(np + m, np + m);
+    for (int i = 0; i < np; ++i)
+      for (int j = 0; j <= i; ++j)
+        if (i == j || keep(rng)) k(i, j) = k(j, i) = g(rng);
+    for (int r = 0; r < m; ++r)
+      for (int c = 0; c < np; ++c)
+        if (keep(rng) || c == r) k(np + r, c) = k(c, np + r) = g(rng);
+    const Inertia expected = dense_inertia(k, 1e-3);
+    if (expected.zero != 0) continue;  // nearly singular: Ipopt would regularise anyway
+    const Csr c = upper_csr(k);
+    DualRows hint(m);
+    Handle h;
+    const int e = h.call(12, &c, nullptr);
+    ASSERT_EQ(e, 0) << "seed " << seed;
+    EXPECT_EQ(h.positive(), expected.positive) << "seed " << seed;
+    EXPECT_EQ(h.negative(), expected.negative) << "seed " << seed;
+    Eigen::VectorXd x = Eigen::VectorXd::Ones(np + m);
+    ASSERT_EQ(h.call(33, &c, x.data()), 0);
+    EXPECT_LT((k * x - Eigen::VectorXd::Ones(np + m)).norm(), 1e-9) << "seed " << seed;
+    ++checked;
+  }
+  EXPECT_GE(checked, 30);
+}
+
+TEST(KktLdltQuasiDefinite, HintIsPerThreadAndChecked) {
+  Eigen::MatrixXd swap(2, 2);
+  swap << 0.0, 1.0, 1.0, 0.0;
+  const Csr c = upper_csr(swap);
+  DualRows hint(1);
+  EXPECT_EQ(bftsmpc_kkt_ldlt_set_dual_rows(-1), 1) << "a negative value only reads";
+  int other_thread_error = 0;
+  std::thread([&] {  // another thread has its own (default) hint: the plain factorisation
+    Handle h;
+    h.call(11, &c, nullptr);
+    other_thread_error = h.call(22, &c, nullptr);
+  }).join();
+  EXPECT_EQ(other_thread_error, -4);
+  {
+    DualRows too_many(2);  // as many dual rows as the matrix has rows: not Ipopt's layout
+    Handle h;
+    EXPECT_EQ(h.call(11, &c, nullptr), -1);
+  }
 }
 
 }  // namespace

@@ -359,14 +359,18 @@ TEST(Planner, BetaCapKeepsCertainCandidateFeasible) {
   EXPECT_EQ(r.status, PlanStatus::optimal) << r.reason;
 }
 
-// Both linear solvers solve the same KKT systems: same optimum (single and multiple shooting, a
+// Both linear solvers solve the same KKT systems: same optimum (single and multiple shooting,
+// the latter factorised in the quasi-definite mode, at the paper's N = 8 and at N = 25 (5 s), a
 // binding ellipse so that the collision rows and their slacks are in the KKT matrix).
 TEST(Planner, LinearSolversReachTheSameOptimum) {
-  for (Formulation f : {Formulation::single_shooting, Formulation::multiple_shooting}) {
+  for (const auto& [f, n] : {std::pair{Formulation::single_shooting, 8}, std::pair{Formulation::multiple_shooting, 8},
+                             std::pair{Formulation::single_shooting, 25}, std::pair{Formulation::multiple_shooting, 25}}) {
+    SCOPED_TRACE(std::string(to_string(f)) + " N=" + std::to_string(n));
     PlannerConfig c = untimed_config();
     c.initial_guesses = {InitialGuess::lane_keeping};
     c.tolerance = 1e-9;
     c.formulation = f;
+    c.horizon_steps = n;
     const EgoState s{0.0, 27.0, 1.75, 0.0};
     const auto tp = lane_vehicle(1, Eigen::Vector4d(22.0, 20.0, 1.75, 0.0), {1.75}, 0.85, c.horizon_steps);
     c.linear_solver = LinearSolver::mumps;
@@ -381,6 +385,8 @@ TEST(Planner, LinearSolversReachTheSameOptimum) {
     ASSERT_EQ(b.status, PlanStatus::optimal) << to_string(f) << ": " << b.reason;
     EXPECT_NEAR(a.cost, b.cost, 1e-6 * a.cost) << to_string(f);
     EXPECT_NEAR((a.u0 - b.u0).norm(), 0.0, 1e-5) << to_string(f);
+    ASSERT_EQ(a.inputs.size(), b.inputs.size());
+    for (size_t k = 0; k < a.inputs.size(); ++k) EXPECT_LT((a.inputs[k] - b.inputs[k]).norm(), 1e-4) << "k = " << k;
     EXPECT_GT(a.constraint_rows, 0);
   }
 }

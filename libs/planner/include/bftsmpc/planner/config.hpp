@@ -58,10 +58,10 @@ const char* to_string(MultistartMode mode);
 ///  - mumps: MUMPS 5.5, Ipopt 3.11's only built-in solver here (pivoting LDL^T; its per-call
 ///    overhead dominates on these small systems).
 ///  - eigen_ldlt: this project's libpardiso.so (libs/planner/kkt/): Eigen's sparse LDL^T with
-///    AMD ordering and no pivoting, behind the PARDISO interface Ipopt 3.11 loads at run time.
-///  - automatic (default): eigen_ldlt with single shooting, mumps with multiple shooting (the
-///    dynamics equalities put zeros on the diagonal; without pivoting they cost regularisation and
-///    "acceptable" stops: 69 of 500 steps at 2 x 2, N = 20), and mumps if this project's
+///    AMD ordering and no pivoting, behind the PARDISO interface Ipopt 3.11 loads at run time;
+///    with multiple shooting (dynamics equalities with zero diagonal) as a regularised
+///    quasi-definite LDL^T refined against the unregularised matrix.
+///  - automatic (default): eigen_ldlt with both formulations, mumps if this project's
 ///    libpardiso.so is not the one loaded. Measured in docs/BENCHMARKS.md ("Linear solver").
 enum class LinearSolver { mumps, eigen_ldlt, automatic };
 const char* to_string(LinearSolver solver);
