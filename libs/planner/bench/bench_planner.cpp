@@ -113,6 +113,10 @@ struct CaseResult {
   double rows_median = 0;
   double cold_start_ms = 0;
   std::map<std::string, int> statuses;
+  // Degraded steps whose cause is not a constraint that cannot be met (a collision row left
+  // softened after Ipopt converged, or an initial state outside the state bounds): Ipopt's
+  // acceptable level or a limit, the step deadline, the brake fallback.
+  int degraded_other = 0;
   double ev_distance_m = 0;
   std::string linear_solver;  // in use (automatic resolved)
   // --ab-deadline: the second planner (deadline_in_solver flipped) on the same steps.
@@ -126,6 +130,12 @@ struct CaseResult {
   double over_budget_fraction = 0;  // steps with solve_ms > budget
   double budget_ms = 0;
 };
+
+bool degraded_for_another_reason(const PlanResult& r) {
+  if (r.status == PlanStatus::optimal) return false;
+  if (r.deadline_hit || r.status != PlanStatus::degraded_soft) return true;
+  return r.reason.rfind("collision constraint softened", 0) != 0 && r.reason.rfind("initial state cannot meet", 0) != 0;
+}
 
 void tp_step(SimTp& s, const EgoState& ev, double t) {
   // Track the lane/speed like the prediction model's nominal (K of docs/maths.md §5), no noise. A
@@ -259,6 +269,7 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
       guesses.push_back(r.guesses_solved);
       rows.push_back(r.constraint_rows);
       res.statuses[to_string(r.status)]++;
+      res.degraded_other += degraded_for_another_reason(r);
     }
     if (trace != nullptr)
       std::fprintf(trace, "%d,%d,%d,%d,%.4f,%.4f,%d,%d,%d,%d,%s,%s,\"%s\"\n", cs.tps, cs.candidates, cs.horizon, i, r.solve_ms,
@@ -381,6 +392,8 @@ int main(int argc, char** argv) {
       std::printf("  B deadline_in_solver=%-3s  | %9.3f %9.3f %9.3f | %8.3f %8.3f | commands differing: %d of %d steps; paired CPU A-B median %+.1f us\n",
                   base.deadline_in_solver ? "off" : "on", r.solve_ms_b.median, r.solve_ms_b.p99, r.solve_ms_b.max,
                   r.cpu_ms_b.median, r.cpu_ms_b.p99, r.ab_mismatches, r.steps, r.ab_paired_median_us);
+    std::printf("  degraded for another reason than a constraint that cannot be met: %d of %d steps (%.1f%%)\n",
+                r.degraded_other, r.steps, 100.0 * r.degraded_other / std::max(1, r.steps));
     std::printf("  budget %.3f ms: %d deadline hits, %.1f%% of steps over budget, overshoot of hit steps median %.3f p99 %.3f "
                 "max %.3f ms\n",
                 r.budget_ms, r.deadline_hits, 100.0 * r.over_budget_fraction, r.overshoot_hit_ms.median,
@@ -397,6 +410,7 @@ int main(int argc, char** argv) {
                           {"constraint_rows_median", r.rows_median},
                           {"cold_start_ms", r.cold_start_ms},
                           {"statuses", r.statuses},
+                          {"degraded_other_than_constraint", r.degraded_other},
                           {"ev_distance_m", r.ev_distance_m},
                           {"linear_solver", r.linear_solver},
                           {"budget_ms", r.budget_ms},

@@ -58,7 +58,7 @@
 
 namespace {
 
-constexpr int kAbiVersion = 1;
+constexpr int kAbiVersion = 2;  // 2: bftsmpc_kkt_ldlt_set_dual_rows
 constexpr int kHandleSize = 64;  // PARDISO's pt: 64 pointers
 constexpr int kIparmSize = 64;
 constexpr int kDparmSize = 64;

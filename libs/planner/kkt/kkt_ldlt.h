@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-/** Identifies this implementation (ABI version of the entry points below, currently 1). The
+/** Identifies this implementation (ABI version of the entry points below, currently 2). The
  * planner looks it up with dlsym in the object dlopen("libpardiso.so") returns (a foreign
  * PARDISO library lacks it); its reference to `pardiso` keeps the library in DT_NEEDED. */
 int bftsmpc_kkt_ldlt_abi(void);

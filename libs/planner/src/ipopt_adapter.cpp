@@ -226,19 +226,34 @@ std::string check_own_pardiso_loaded() {
     return "the libpardiso.so Ipopt would load is not the one this program was linked with";
   if (abi_sym == nullptr) return "the loaded libpardiso.so is not bftsmpc_kkt_ldlt (no bftsmpc_kkt_ldlt_abi symbol)";
   const int abi = reinterpret_cast<int (*)()>(abi_sym)();
-  if (abi != 1) return "bftsmpc_kkt_ldlt ABI version " + std::to_string(abi) + ", this planner expects 1";
+  if (abi != 2) return "bftsmpc_kkt_ldlt ABI version " + std::to_string(abi) + ", this planner expects 2";
   return {};
+}
+
+// bftsmpc_kkt_ldlt_set_dual_rows of the libpardiso.so Ipopt will load, looked up with dlsym
+// (not linked: a foreign libpardiso.so first on LD_LIBRARY_PATH lacks it, and the process must
+// still start and fall back to MUMPS). nullptr if that library is not ours.
+using SetDualRows = int (*)(int);
+SetDualRows own_set_dual_rows() {
+  void* handle = dlopen("libpardiso.so", RTLD_NOW | RTLD_NOLOAD);
+  if (handle == nullptr) return nullptr;
+  void* sym = dlsym(handle, "bftsmpc_kkt_ldlt_set_dual_rows");
+  dlclose(handle);  // NOLOAD handle: only drops the reference count taken above
+  return reinterpret_cast<SetDualRows>(sym);
 }
 
 // Sets the KKT solver's layout hint for the calling thread for one solve (kkt_ldlt.h).
 class DualRowsHint {
  public:
-  explicit DualRowsHint(int dual_rows) : previous_(bftsmpc_kkt_ldlt_set_dual_rows(dual_rows)) {}
-  ~DualRowsHint() { bftsmpc_kkt_ldlt_set_dual_rows(previous_); }
+  DualRowsHint(SetDualRows set, int dual_rows) : set_(set), previous_(set != nullptr ? set(dual_rows) : 0) {}
+  ~DualRowsHint() {
+    if (set_ != nullptr) set_(previous_);
+  }
   DualRowsHint(const DualRowsHint&) = delete;
   DualRowsHint& operator=(const DualRowsHint&) = delete;
 
  private:
+  SetDualRows set_;
   int previous_;
 };
 
@@ -250,6 +265,7 @@ struct IpoptSolver::Impl {
   bool initialized = false;
   std::string init_error;  // why initialized is false
   LinearSolver solver = LinearSolver::mumps;  // what the application actually uses
+  SetDualRows set_dual_rows = nullptr;        // eigen_ldlt: the KKT solver's layout hint
   double mu_init = 0.1;
   IterateLog iterate_log;
 };
@@ -271,6 +287,7 @@ IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<I
   }
   impl_->solver = solver;
   if (solver == LinearSolver::eigen_ldlt) {
+    impl_->set_dual_rows = own_set_dual_rows();  // ours is loaded (checked above): never nullptr
     // Ipopt's name for "the PARDISO entry points in libpardiso.so", which here is kkt/kkt_ldlt.cpp.
     opt->SetStringValue("linear_solver", "pardiso");
   } else {
@@ -336,7 +353,7 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   // unpivoted factorisation (measured: the refinement's extra back-solve costs 5 % there and
   // changes nothing; docs/planner.md, "Linear solver").
   const bool quasi_definite = impl_->solver == LinearSolver::eigen_ldlt && ocp.has_equalities();
-  const DualRowsHint hint(quasi_definite ? ocp.n_cons() : 0);
+  const DualRowsHint hint(impl_->set_dual_rows, quasi_definite ? ocp.n_cons() : 0);
   Ipopt::ApplicationReturnStatus st;
   try {
     Ipopt::SmartPtr<Ipopt::TNLP> base(Ipopt::GetRawPtr(impl_->tnlp));

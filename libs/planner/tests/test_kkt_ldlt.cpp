@@ -221,7 +221,7 @@ TEST(KktLdlt, InconsistentCallsAreRejected) {
   EXPECT_NE(h.state(), nullptr);
   EXPECT_EQ(h.call(-1, nullptr, nullptr), 0);
   EXPECT_EQ(h.state(), nullptr);
-  EXPECT_EQ(bftsmpc_kkt_ldlt_abi(), 1);
+  EXPECT_EQ(bftsmpc_kkt_ldlt_abi(), 2);
 }
 
 // ---- Quasi-definite mode (bftsmpc_kkt_ldlt_set_dual_rows): multiple shooting's KKT matrices. ----

@@ -59,6 +59,7 @@ struct Common {
   bool seed_given = false;
   std::string size_law;
   std::string linear_solver;  ///< empty: the scenario's planner.linear_solver
+  int horizon = 0;            ///< 0: the scenario's planner.horizon_steps
   std::string out;
   bool no_plots = false;
 };
@@ -153,6 +154,8 @@ int main(int argc, char** argv) {
   auto* seed_opt = app.add_option("--seed", c.seed, "random seed (default: the scenario's)");
   app.add_option("--size-law", c.size_law, "confidence_region | linearized_gaussian (default: the scenario's)");
   app.add_option("--linear-solver", c.linear_solver, "mumps | eigen_ldlt | automatic (default: the scenario's planner.linear_solver)");
+  app.add_option("--horizon", c.horizon, "planner horizon N in steps, 1..200 (default: the scenario's planner.horizon_steps)")
+      ->check(CLI::Range(1, 200));
   app.add_option("--out", c.out, "output directory (default: out/SCENARIO-METHOD)");
   app.add_flag("--no-plots", c.no_plots, "do not call plots/plot_run.py");
 
@@ -162,6 +165,8 @@ int main(int argc, char** argv) {
   auto* cseed = cmp->add_option("--seed", cc.seed, "random seed");
   cmp->add_option("--size-law", cc.size_law, "confidence_region | linearized_gaussian");
   cmp->add_option("--linear-solver", cc.linear_solver, "mumps | eigen_ldlt | automatic (default: the scenario's)");
+  cmp->add_option("--horizon", cc.horizon, "planner horizon N in steps, 1..200 (default: the scenario's)")
+      ->check(CLI::Range(1, 200));
   cmp->add_option("--out", cc.out, "output directory (default: out/SCENARIO-compare)");
   cmp->add_flag("--no-plots", cc.no_plots, "no plots");
 
@@ -211,6 +216,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (!apply_linear_solver(sc.value(), cc.linear_solver)) return 2;
+    if (cc.horizon > 0) sc.value().planner.horizon_steps = cc.horizon;  // --horizon
     auto law = law_of(sc.value(), cc.size_law);
     if (!law) {
       std::cerr << law.error().message << "\n";
@@ -229,6 +235,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!apply_linear_solver(sc.value(), c.linear_solver)) return 2;
+  if (c.horizon > 0) sc.value().planner.horizon_steps = c.horizon;  // --horizon
   auto law = law_of(sc.value(), c.size_law);
   if (!law) {
     std::cerr << law.error().message << "\n";
