@@ -35,6 +35,10 @@ TrafficParticipant slow_vehicle_ahead(const PlannerConfig& c) {
 
 TEST(LinkedKktSolver, AutomaticUsesOursOrFallsBackToMumps) {
   PlannerConfig c;  // automatic, N = 8: eigen_ldlt if ours is the libpardiso.so Ipopt loads
+  // Which solver runs is under test, not its speed: wall-clock limits that cannot bind on a
+  // loaded machine (with the 50 ms default, MUMPS' cold first solve ran out at load 15).
+  c.max_cpu_time_s = 10.0;
+  c.step_time_budget_s = 60.0;
   auto p = Planner::create(c);
   ASSERT_TRUE(p.ok()) << p.error().message;
   EXPECT_EQ(p->linear_solver(), foreign() ? LinearSolver::mumps : LinearSolver::eigen_ldlt);
