@@ -45,12 +45,14 @@ violation_tolerance: 0.001        # a plan meets the constraints if every slack 
 prune_unreachable: true           # drop rows the EV cannot reach (exact)
 
 # --- degraded steps ---
-degraded_choice: soft_optimum     # soft_optimum | collision_outcome
+degraded_choice: fail_safe        # fail_safe | soft_optimum | collision_outcome
 contact_margin_m: 0.3             # collision_outcome contact check: margin [m], >= 0
 contact_sigma: 0.5                # ... plus this many prediction std devs, >= 0
 contact_horizon_s: 0.8            # ... up to this horizon [s], in (0, 60]
-contact_substeps: 4               # ... samples per control interval, in [1, 100]
-contact_speed_tie_mps: 0.5        # contact speeds closer than this tie [m/s], >= 0
+contact_substeps: 4               # contact samples per control interval (both checks), in [1, 100]
+contact_speed_tie_mps: 0.5        # contact speeds closer than this tie (both checks) [m/s], >= 0
+failsafe_margin_m: 0.3            # fail_safe contact check over the horizon: margin [m], >= 0
+failsafe_sigma: 0.0               # ... plus this many prediction std devs, >= 0
 
 # --- multistart ---
 initial_guesses: [shifted, lane_keeping, braking, swing_left, swing_right]  # non-empty, no duplicates

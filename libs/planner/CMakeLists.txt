@@ -23,6 +23,7 @@ bftsmpc_core_library(bftsmpc_planner
   src/ocp.cpp
   src/ipopt_adapter.cpp
   src/probe.cpp
+  src/failsafe.cpp
   src/planner.cpp)
 target_link_libraries(bftsmpc_planner PUBLIC bftsmpc_common Eigen3::Eigen
   PRIVATE PkgConfig::IPOPT Threads::Threads bftsmpc_kkt_ldlt ${CMAKE_DL_LIBS})

@@ -1,5 +1,6 @@
 #include "bftsmpc/planner/config.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 namespace bftsmpc::planner {
@@ -55,6 +56,7 @@ const char* to_string(DegradedChoice choice) {
   switch (choice) {
     case DegradedChoice::soft_optimum: return "soft_optimum";
     case DegradedChoice::collision_outcome: return "collision_outcome";
+    case DegradedChoice::fail_safe: return "fail_safe";
   }
   return "unknown";
 }
@@ -152,8 +154,11 @@ Status validate(const PlannerConfig& c) {
   if (!(finite(c.contact_sigma) && c.contact_sigma >= 0.0)) p.add("contact_sigma", c.contact_sigma, "must be >= 0");
   if (!(finite(c.contact_horizon_s) && c.contact_horizon_s > 0.0 && c.contact_horizon_s <= 60.0))
     p.add("contact_horizon_s", c.contact_horizon_s, "must be in (0, 60]");
-  if (c.degraded_choice != DegradedChoice::soft_optimum && c.degraded_choice != DegradedChoice::collision_outcome)
+  if (std::find(kDegradedChoices.begin(), kDegradedChoices.end(), c.degraded_choice) == kDegradedChoices.end())
     p.add("degraded_choice", static_cast<int>(c.degraded_choice), "is not a DegradedChoice");
+  if (!(finite(c.failsafe_margin_m) && c.failsafe_margin_m >= 0.0))
+    p.add("failsafe_margin_m", c.failsafe_margin_m, "must be >= 0");
+  if (!(finite(c.failsafe_sigma) && c.failsafe_sigma >= 0.0)) p.add("failsafe_sigma", c.failsafe_sigma, "must be >= 0");
   if (c.contact_substeps < 1 || c.contact_substeps > 100)
     p.add("contact_substeps", c.contact_substeps, "must be in [1, 100]");
   if (!(finite(c.contact_speed_tie_mps) && c.contact_speed_tie_mps >= 0.0))

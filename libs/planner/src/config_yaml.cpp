@@ -162,6 +162,8 @@ void read_settings(yaml::KeyReader& r, PlannerConfig& c) {
   s.number("contact_horizon_s", c.contact_horizon_s);
   s.integer("contact_substeps", c.contact_substeps);
   s.number("contact_speed_tie_mps", c.contact_speed_tie_mps);
+  s.number("failsafe_margin_m", c.failsafe_margin_m);
+  s.number("failsafe_sigma", c.failsafe_sigma);
   s.guesses("initial_guesses", c.initial_guesses);
   s.number("braking_guess_ax_mps2", c.braking_guess_ax_mps2);
   s.number("guess_screening_factor", c.guess_screening_factor, -kInf, kInf);  // .inf: screen nothing

@@ -8,6 +8,7 @@
 
 #include "bftsmpc/common/check.hpp"
 #include "bftsmpc/planner/size_law.hpp"
+#include "failsafe.hpp"
 #include "ipopt_adapter.hpp"
 #include "ocp.hpp"
 #include "probe.hpp"
@@ -15,6 +16,7 @@
 namespace bftsmpc::planner {
 
 using internal::CollisionRow;
+using internal::ContactOutcome;
 using internal::OcpData;
 
 namespace {
@@ -75,14 +77,6 @@ std::string find_invalid_input(const EgoState& ego, const std::vector<TrafficPar
   }
   return {};
 }
-
-struct ContactOutcome {
-  bool contact = false;
-  double speed_mps = 0.0;      // largest EV-TP relative speed while in contact, over all candidates
-  double speed_sum_mps = 0.0;  // the same summed over the TP candidates in contact
-  int tp_id = -1, candidate_index = -1;  // of the largest relative speed
-  double first_contact_s = std::numeric_limits<double>::infinity();  // with that candidate
-};
 
 // What a degraded plan is: Ipopt's soft optimum from a guess, a probed basin, or an evasive
 // manoeuvre evaluated for its collision outcome only.
@@ -175,12 +169,18 @@ struct Planner::Impl {
 
   // Rolls a simple feedback policy out: a_x from ax_of(v_x), a_y a PD law towards target_y. The
   // inputs respect the input bounds and, where possible, the velocity bounds.
+  // From `start` at step k0 (default: xi0 at 0) to step N: N - k0 inputs.
   template <typename AxPolicy>
   std::vector<Eigen::Vector2d> policy_inputs(const OcpData& d, AxPolicy ax_of, double target_y, double omega) const {
+    return policy_inputs(d, d.xi0, 0, ax_of, target_y, omega);
+  }
+  template <typename AxPolicy>
+  std::vector<Eigen::Vector2d> policy_inputs(const OcpData& d, const Eigen::Vector4d& start, int k0, AxPolicy ax_of,
+                                             double target_y, double omega) const {
     std::vector<Eigen::Vector2d> u;
-    Eigen::Vector4d s = d.xi0;
+    Eigen::Vector4d s = start;
     const double t = d.t;
-    for (int k = 0; k < d.n; ++k) {
+    for (int k = k0; k < d.n; ++k) {
       const Eigen::Vector3d& lo = d.state_lo[static_cast<size_t>(k)];
       const Eigen::Vector3d& hi = d.state_hi[static_cast<size_t>(k)];
       double ax = ax_of(s(1));
@@ -217,66 +217,13 @@ struct Planner::Impl {
   // Full braking (down to vx_min) while steering with a PD law to target_y: the evasive
   // manoeuvres of a degraded step.
   std::vector<Eigen::Vector2d> brake_swerve_inputs(const OcpData& d, double target_y) const {
-    return policy_inputs(
-        d, [this](double vx) { return std::max(cfg.ax_min_mps2, (cfg.vx_min_mps - vx) / cfg.sample_time_s); }, target_y,
-        2.0);
+    return brake_swerve_inputs(d, d.xi0, 0, target_y);
   }
-
-  // Collision outcome of a plan against the predicted centre path of every active candidate
-  // (see PlannerConfig::contact_margin_m). Why: when the chance constraints cannot all be met, the
-  // soft optimum minimises cost + rho * (ellipse deficit), and the deficit shrinks fastest by
-  // driving *through* the obstacle; what matters then is whether and how hard the EV hits it.
-  ContactOutcome contact_outcome(const OcpData& d, const std::vector<Eigen::Vector2d>& u,
-                                 const std::vector<Eigen::Vector4d>& xi,
-                                 const std::vector<TrafficParticipant>& tps) const {
-    ContactOutcome out;
-    const double t = d.t;
-    const int sub = cfg.contact_substeps;
-    for (const auto& tp : tps) {
-      const double hx = 0.5 * (cfg.ev_length_m + tp.length_m) + cfg.contact_margin_m;
-      const double hy = 0.5 * (cfg.ev_width_m + tp.width_m) + cfg.contact_margin_m;
-      for (size_t c = 0; c < tp.candidates.size(); ++c) {
-        const auto& cand = tp.candidates[c];
-        if (!cand.risk.active) continue;
-        const auto& pos = cand.prediction.positions_m;
-        const auto& cov = cand.prediction.position_covariance_m2;
-        double worst = -1.0;  // largest relative speed while in contact, -1: no contact
-        double first = std::numeric_limits<double>::infinity();  // first contact with this candidate
-        for (int k = 0; k < d.n; ++k) {
-          // TP centre at k*T and (k+1)*T; k = 0 extrapolated back from steps 1 and 2.
-          const Eigen::Vector2d p1 = pos[static_cast<size_t>(k)];
-          const Eigen::Vector2d p0 = k > 0 ? pos[static_cast<size_t>(k - 1)]
-                                           : (d.n > 1 ? Eigen::Vector2d(2.0 * pos[0] - pos[1]) : pos[0]);
-          const Eigen::Vector2d v_tp = (p1 - p0) / t;
-          const Eigen::Matrix2d& s1 = cov[static_cast<size_t>(k)];
-          const double gx = hx + cfg.contact_sigma * std::sqrt(std::max(0.0, s1(0, 0)));
-          const double gy = hy + cfg.contact_sigma * std::sqrt(std::max(0.0, s1(1, 1)));
-          const Eigen::Vector4d& e = xi[static_cast<size_t>(k)];
-          const Eigen::Vector2d& a = u[static_cast<size_t>(k)];
-          for (int j = 1; j <= sub; ++j) {
-            const double tau = t * j / sub;
-            if (k * t + tau > cfg.contact_horizon_s + 1e-9) break;
-            const Eigen::Vector2d pe(e(0) + e(1) * tau + 0.5 * a(0) * tau * tau, e(2) + e(3) * tau + 0.5 * a(1) * tau * tau);
-            const Eigen::Vector2d ve(e(1) + a(0) * tau, e(3) + a(1) * tau);
-            const Eigen::Vector2d pt = p0 + (p1 - p0) * (tau / t);
-            if (std::abs(pe(0) - pt(0)) >= gx || std::abs(pe(1) - pt(1)) >= gy) continue;
-            const double rel = (ve - v_tp).norm();
-            worst = std::max(worst, rel);
-            first = std::min(first, k * t + tau);
-          }
-        }
-        if (worst < 0.0) continue;
-        out.contact = true;
-        out.speed_sum_mps += worst;
-        if (worst > out.speed_mps) {  // the candidate named in the reason, with its own first contact
-          out.speed_mps = worst;
-          out.tp_id = tp.id;
-          out.candidate_index = static_cast<int>(c);
-          out.first_contact_s = first;
-        }
-      }
-    }
-    return out;
+  std::vector<Eigen::Vector2d> brake_swerve_inputs(const OcpData& d, const Eigen::Vector4d& start, int k0,
+                                                   double target_y) const {
+    return policy_inputs(
+        d, start, k0, [this](double vx) { return std::max(cfg.ax_min_mps2, (cfg.vx_min_mps - vx) / cfg.sample_time_s); },
+        target_y, 2.0);
   }
 
   // State bounds for k = 1..N, widened where even a recovery manoeuvre from xi0 cannot meet them
@@ -759,54 +706,28 @@ struct Planner::Impl {
         return finish(fallback(ego, ref, why), iterations_total, solved, probed, d);
       }
       for (auto& c : probe_plans) pool.push_back(std::move(c));
+      // The swerve targets: the adjacent lane centre on each side or, without one, the lateral bound.
+      std::vector<double> targets;
       {
-        Candidate b = evaluate(d, InitialGuess::braking, brake_inputs(d.xi0, n));
-        b.source = DegradedSource::emergency_brake;
-        pool.push_back(std::move(b));
-        std::vector<double> targets;
         auto left = std::find_if(lanes.begin(), lanes.end(), [&](double y) { return y > current + 0.5; });
         auto right = std::find_if(lanes.rbegin(), lanes.rend(), [&](double y) { return y < current - 0.5; });
         targets.push_back(left != lanes.end() ? *left : cfg.y_max_m);
         targets.push_back(right != lanes.rend() ? *right : cfg.y_min_m);
+      }
+      {
+        Candidate b = evaluate(d, InitialGuess::braking, brake_inputs(d.xi0, n));
+        b.source = DegradedSource::emergency_brake;
+        pool.push_back(std::move(b));
         for (double y : targets) {
           Candidate sw = evaluate(d, InitialGuess::braking, brake_swerve_inputs(d, y));
           sw.source = DegradedSource::brake_swerve;
           pool.push_back(std::move(sw));
         }
       }
-      std::vector<ContactOutcome> oc;
-      oc.reserve(pool.size());
-      for (const auto& c : pool) oc.push_back(c.finite ? contact_outcome(d, c.u, c.xi, tps) : ContactOutcome{});
-      auto soft = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
-      const double tie = cfg.contact_speed_tie_mps;
-      // The soft optimum (as before: lowest cost + rho * violation among the Ipopt plans) stays
-      // unless it runs into a TP's predicted path within the contact horizon.
-      const size_t n_ipopt = static_cast<size_t>(std::count_if(cands.begin(), cands.end(), [](const Candidate& c) { return c.finite && !c.u.empty(); }));
-      size_t bi = 0;
-      for (size_t i = 1; i < n_ipopt; ++i)
-        if (soft(pool[i]) < soft(pool[bi])) bi = i;
-      if (cfg.degraded_choice == DegradedChoice::collision_outcome && oc[bi].contact) {
-        // Lexicographic with tolerances, filtered in passes (a pairwise "better" with a tolerance
-        // is not transitive): contact-free plans; else those within tie of the lowest contact
-        // speed, then within tie of the lowest sum; then the lowest soft cost.
-        std::vector<size_t> keep;
-        for (size_t i = 0; i < pool.size(); ++i)
-          if (pool[i].finite && !oc[i].contact) keep.push_back(i);
-        if (keep.empty()) {
-          double lo = std::numeric_limits<double>::infinity();
-          for (size_t i = 0; i < pool.size(); ++i)
-            if (pool[i].finite) lo = std::min(lo, oc[i].speed_mps);
-          for (size_t i = 0; i < pool.size(); ++i)
-            if (pool[i].finite && oc[i].speed_mps <= lo + tie) keep.push_back(i);
-          double lo_sum = std::numeric_limits<double>::infinity();
-          for (size_t i : keep) lo_sum = std::min(lo_sum, oc[i].speed_sum_mps);
-          std::erase_if(keep, [&](size_t i) { return oc[i].speed_sum_mps > lo_sum + tie; });
-        }
-        BFTSMPC_CHECK(!keep.empty(), "degraded choice: no finite plan among " << pool.size());
-        bi = keep.front();
-        for (size_t i : keep)
-          if (soft(pool[i]) < soft(pool[bi])) bi = i;
-      }
+      const size_t n_ipopt = static_cast<size_t>(
+          std::count_if(cands.begin(), cands.end(), [](const Candidate& c) { return c.finite && !c.u.empty(); }));
+      std::string why;
+      const size_t bi = choose_degraded(d, tps, pool, n_ipopt, targets, &why);
       const Candidate& chosen = pool[bi];
       std::ostringstream os;
       if (deadline.hit) os << deadline_note() << "; ";
@@ -822,18 +743,125 @@ struct Planner::Impl {
                                                 "braking with a swerve"};
       os << "; plan: " << kSource[static_cast<int>(chosen.source)];
       if (chosen.interrupted) os << " (unfinished: the deadline stopped the solve at iterate " << chosen.iterate << ")";
-      if (oc[bi].contact)
-        os << (cfg.degraded_choice == DegradedChoice::collision_outcome ? ", contact unavoidable: TP id "
-                                                                         : ", predicted contact: TP id ")
-           << oc[bi].tp_id << " candidate " << oc[bi].candidate_index << " at "
-           << oc[bi].first_contact_s << " s, relative speed up to " << oc[bi].speed_mps << " m/s";
-      else
-        os << ", no contact with the predicted paths";
+      os << why;
       if (!relaxed.empty()) os << "; " << relaxed;
       r = fill(chosen, PlanStatus::degraded_soft, os.str());
       return finish(std::move(r), iterations_total, solved, probed, d, &chosen, ocp.get());
     }
     return finish(std::move(r), iterations_total, solved, probed, d, best, ocp.get());
+  }
+
+  // The fail-safe continuations of a plan: its first step, then full braking (lateral damping),
+  // then full braking with a swerve to each of `targets`; N inputs each.
+  std::vector<std::vector<Eigen::Vector2d>> continuation_inputs(const OcpData& d, const Candidate& c,
+                                                                const std::vector<double>& targets) const {
+    const Eigen::Vector4d& x1 = c.xi[1];
+    auto after_first = [&](std::vector<Eigen::Vector2d> rest) {
+      rest.insert(rest.begin(), c.u.front());
+      return rest;
+    };
+    std::vector<std::vector<Eigen::Vector2d>> out;
+    out.push_back(after_first(brake_inputs(x1, d.n - 1)));
+    for (double y : targets) out.push_back(after_first(brake_swerve_inputs(d, x1, 1, y)));
+    return out;
+  }
+
+  // Which plan a degraded step takes (PlannerConfig::degraded_choice; docs/planner.md, "Degraded
+  // steps"): an index into `pool` (the step's finite Ipopt plans first, n_ipopt of them, then the
+  // probed basins, emergency braking and braking with a swerve to each of `targets`), and the
+  // reason's tail in *why (what was checked and found).
+  size_t choose_degraded(const OcpData& d, const std::vector<TrafficParticipant>& tps, const std::vector<Candidate>& pool,
+                         size_t n_ipopt, const std::vector<double>& targets, std::string* why) const {
+    auto soft = [&](const Candidate& c) { return c.cost + cfg.slack_penalty * (c.row_violation + c.state_violation); };
+    // The soft optimum: lowest cost + rho * violation among the Ipopt plans.
+    size_t bi = 0;
+    for (size_t i = 1; i < n_ipopt; ++i)
+      if (soft(pool[i]) < soft(pool[bi])) bi = i;
+    std::ostringstream os;
+    if (cfg.degraded_choice == DegradedChoice::fail_safe) {
+      const internal::ContactCheck check{cfg.ev_length_m, cfg.ev_width_m, cfg.failsafe_margin_m, cfg.failsafe_sigma,
+                                         d.n * d.t, cfg.contact_substeps};
+      std::vector<size_t> index;
+      std::vector<internal::FailSafeJudgement> judged;
+      for (size_t i = 0; i < pool.size(); ++i) {
+        const Candidate& c = pool[i];
+        if (!c.finite) continue;
+        internal::FailSafeJudgement j;
+        j.soft_cost = soft(c);
+        j.own = internal::contact_outcome(check, d.t, c.u, c.xi, tps);
+        if (j.own.contact)  // a contact-free plan is safe whatever follows its first step
+          for (const auto& u : continuation_inputs(d, c, targets))
+            j.continuations.push_back(internal::contact_outcome(check, d.t, u, internal::rollout(d.xi0, u, d.t), tps));
+        index.push_back(i);
+        judged.push_back(std::move(j));
+      }
+      BFTSMPC_CHECK(!judged.empty(), "degraded choice: no finite plan among " << pool.size());
+      const internal::FailSafeChoice fc = internal::choose_fail_safe(judged, cfg.contact_speed_tie_mps, d.t / cfg.contact_substeps);
+      auto continuation = [&](int j) {
+        std::ostringstream c;
+        if (j < 0) return std::string("its own trajectory");
+        c << "its first step then full braking";
+        if (j > 0) c << " with a swerve to y = " << targets[static_cast<size_t>(j - 1)] << " m";
+        return c.str();
+      };
+      switch (fc.basis) {
+        case internal::FailSafeBasis::own_trajectory:
+        case internal::FailSafeBasis::continuation:
+          os << ", fail-safe: " << continuation(fc.continuation) << " is contact-free over " << d.n * d.t << " s";
+          break;
+        case internal::FailSafeBasis::least_severe:
+          os << ", no fail-safe plan, least severe contact (" << continuation(fc.continuation) << "): TP id "
+             << fc.outcome.impact_tp_id << " candidate " << fc.outcome.impact_candidate_index << " at impact speed "
+             << fc.outcome.impact_speed_mps << " m/s, " << fc.outcome.tps_in_contact << " TP(s) in contact, first at "
+             << fc.outcome.earliest_contact_s << " s";
+          break;
+      }
+      *why = os.str();
+      return index[fc.index];
+    }
+    const internal::ContactCheck check{cfg.ev_length_m, cfg.ev_width_m, cfg.contact_margin_m, cfg.contact_sigma,
+                                       cfg.contact_horizon_s, cfg.contact_substeps};
+    auto outcome = [&](size_t i) {
+      return pool[i].finite ? internal::contact_outcome(check, d.t, pool[i].u, pool[i].xi, tps) : ContactOutcome{};
+    };
+    ContactOutcome chosen = outcome(bi);
+    // collision_outcome: the soft optimum stays unless it runs into a TP's predicted path within
+    // the contact horizon.
+    if (cfg.degraded_choice == DegradedChoice::collision_outcome && chosen.contact) {
+      std::vector<ContactOutcome> oc(pool.size());
+      for (size_t i = 0; i < pool.size(); ++i) oc[i] = outcome(i);
+      const double tie = cfg.contact_speed_tie_mps;
+      // Lexicographic with tolerances, filtered in passes (a pairwise "better" with a tolerance
+      // is not transitive): contact-free plans; else those within tie of the lowest contact
+      // speed, then within tie of the lowest sum; then the lowest soft cost.
+      std::vector<size_t> keep;
+      for (size_t i = 0; i < pool.size(); ++i)
+        if (pool[i].finite && !oc[i].contact) keep.push_back(i);
+      if (keep.empty()) {
+        double lo = std::numeric_limits<double>::infinity();
+        for (size_t i = 0; i < pool.size(); ++i)
+          if (pool[i].finite) lo = std::min(lo, oc[i].speed_mps);
+        for (size_t i = 0; i < pool.size(); ++i)
+          if (pool[i].finite && oc[i].speed_mps <= lo + tie) keep.push_back(i);
+        double lo_sum = std::numeric_limits<double>::infinity();
+        for (size_t i : keep) lo_sum = std::min(lo_sum, oc[i].speed_sum_mps);
+        std::erase_if(keep, [&](size_t i) { return oc[i].speed_sum_mps > lo_sum + tie; });
+      }
+      BFTSMPC_CHECK(!keep.empty(), "degraded choice: no finite plan among " << pool.size());
+      bi = keep.front();
+      for (size_t i : keep)
+        if (soft(pool[i]) < soft(pool[bi])) bi = i;
+      chosen = oc[bi];
+    }
+    if (chosen.contact)
+      os << (cfg.degraded_choice == DegradedChoice::collision_outcome ? ", contact unavoidable: TP id "
+                                                                       : ", predicted contact: TP id ")
+         << chosen.tp_id << " candidate " << chosen.candidate_index << " at " << chosen.first_contact_s
+         << " s, relative speed up to " << chosen.speed_mps << " m/s";
+    else
+      os << ", no contact with the predicted paths";
+    *why = os.str();
+    return bi;
   }
 
   // Common tail of plan_impl: counters, and the multipliers of the winning solve for the next

@@ -73,6 +73,8 @@ constexpr std::size_t aggregate_field_count() {
   X(contact_horizon_s) \
   X(contact_substeps) \
   X(contact_speed_tie_mps) \
+  X(failsafe_margin_m) \
+  X(failsafe_sigma) \
   X(initial_guesses) \
   X(braking_guess_ax_mps2) \
   X(guess_screening_factor) \
@@ -152,6 +154,8 @@ contact_sigma: 1.0
 contact_horizon_s: 1.5
 contact_substeps: 6
 contact_speed_tie_mps: 0.25
+failsafe_margin_m: 0.1
+failsafe_sigma: 0.5
 initial_guesses: [braking, shifted]
 braking_guess_ax_mps2: -5
 guess_screening_factor: 3
@@ -205,6 +209,8 @@ PlannerConfig all_different() {
   c.contact_horizon_s = 1.5;
   c.contact_substeps = 6;
   c.contact_speed_tie_mps = 0.25;
+  c.failsafe_margin_m = 0.1;
+  c.failsafe_sigma = 0.5;
   c.initial_guesses = {InitialGuess::braking, InitialGuess::shifted};
   c.braking_guess_ax_mps2 = -5;
   c.guess_screening_factor = 3;

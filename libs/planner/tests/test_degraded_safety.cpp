@@ -12,8 +12,10 @@
 //    path: a_x <= 0 (the obstacle is ahead in the EV's lane by construction);
 //  - in every degraded step, the planned first step does not reduce the centre distance to the obstacle's predicted
 //    position at k = 1 faster than full braking would (a_x = ax_min, a_y = 0), tolerance 1 cm.
-// Each situation runs with both DegradedChoice values (collision_outcome must pass; the default
-// soft_optimum fails six of them, see the DISABLED cases).
+// (d) is the opposite situation, a crossing conflict the EV is already in: there braking stops it
+// in the TP's path, and the safe command clears the conflict zone (a_x0 > 0, no contact).
+// The situations run with the default degraded choice (fail_safe) and with collision_outcome
+// (kept for A/B); soft_optimum (kept for A/B) fails (a)-(c), which one case below pins down.
 // Deterministic: no random numbers, no sleeps; the scenarios are fixed numbers.
 #include <gtest/gtest.h>
 
@@ -37,6 +39,9 @@ Planner make_planner(const PlannerConfig& c) {
   EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().message);
   return std::move(p).value();
 }
+
+// The default degraded choice (PlannerConfig{}), named for the tests that use it.
+const DegradedChoice kDefaultChoice = PlannerConfig{}.degraded_choice;
 
 PlannerConfig config_for(SizeLaw law, DegradedChoice choice) {
   // Defaults and the test run's linear solver (test_config_env.hpp); only the size law and the
@@ -215,6 +220,73 @@ void run_start_inside_pedestrian(SizeLaw law, DegradedChoice choice) {
   expect_safe_degraded_step(c, ev, tp, r, true, std::string(to_string(law)) + " start inside: pedestrian 2 m ahead");
 }
 
+// (d) Crossing conflict the EV is already in: urban EV at 8 m/s in the right lane (y = 1.75), a
+// cyclist crossing its path at x = 0 (under the EV's front half: the EV spans x in [-2.5, 2.5])
+// with 4 m/s to the left, 3.2 m to the right of the lane centre. Full braking stops the EV after
+// 3.6 m, in the cyclist's path, which it reaches after ~0.6 s; accelerating clears the path first.
+// No plan meets the collision constraint (beta 0.99; at 0.9 the linearised law finds one). The collision rectangle of this pair is
+// 3.5 m x 1.5 m (half extents, axis-aligned as in the planner).
+TrafficParticipant crossing_cyclist(int id, const Eigen::Vector4d& state, double beta, int n, double t) {
+  TrafficParticipant tp;
+  tp.id = id;
+  tp.type = TpType::cyclist;
+  tp.length_m = 2.0;
+  tp.width_m = 1.0;
+  std::vector<Eigen::Vector4d> ref;
+  for (int k = 0; k < n; ++k) ref.emplace_back(state(0), 0.0, state(2) + state(3) * (k + 1) * t, state(3));
+  TpCandidate c;
+  c.prediction = predict_along_reference(state, ref, {}, default_noise_model(TpType::cyclist), default_feedback_gain(),
+                                         t, n);
+  c.risk.beta = beta;
+  tp.candidates.push_back(c);
+  return tp;
+}
+
+// Whether the EV (5 m x 2 m) and the cyclist (2 m x 1 m) overlap.
+bool overlaps(const EgoState& ev, const Eigen::Vector2d& cyclist) {
+  return std::abs(ev.x_m - cyclist(0)) < 3.5 && std::abs(ev.y_m - cyclist(1)) < 1.5;
+}
+
+void run_crossing_conflict(SizeLaw law, DegradedChoice choice) {
+  const PlannerConfig c = config_for(law, choice);
+  const PlanReference ref = urban_reference();
+  const double t = c.sample_time_s;
+  Planner planner = make_planner(c);
+  EgoState ev{0.0, 8.0, 1.75, 0.0};
+  Eigen::Vector4d cyclist(0.0, 0.0, 1.75 - 3.2, 4.0);
+  // The premise: full braking from here overlaps the cyclist's path within the horizon.
+  {
+    EgoState b = ev;
+    Eigen::Vector2d p(cyclist(0), cyclist(2));
+    bool hit = false;
+    for (int k = 0; k < c.horizon_steps; ++k) {
+      b = step(b, Eigen::Vector2d(std::max(c.ax_min_mps2, -b.vx_mps / t), 0.0), t);
+      p(1) += t * cyclist(3);
+      hit = hit || overlaps(b, p);
+    }
+    ASSERT_TRUE(hit) << "full braking should stop the EV in the cyclist's path";
+  }
+  const std::string where = std::string(to_string(law)) + " crossing conflict, " + to_string(choice);
+  for (int i = 0; i < 8; ++i) {
+    const TrafficParticipant tp = crossing_cyclist(5, cyclist, 0.99, c.horizon_steps, c.sample_time_s);
+    const PlanResult r = planner.plan(ev, {tp}, ref);
+    const std::string info = where + ", closed-loop step " + std::to_string(i) + ": " +
+                             describe(r, tp.candidates[0].prediction.positions_m[0]);
+    ASSERT_TRUE(r.u0.allFinite()) << info;
+    if (i == 0) {
+      EXPECT_EQ(r.status, PlanStatus::degraded_soft) << info;
+      EXPECT_GT(r.u0(0), 0.0) << info << ": braking would stop the EV in the cyclist's path";
+      // The chosen plan keeps out of the cyclist's predicted path at every step.
+      for (int k = 1; k <= c.horizon_steps; ++k)
+        EXPECT_FALSE(overlaps(r.states[static_cast<size_t>(k)], tp.candidates[0].prediction.positions_m[static_cast<size_t>(k - 1)]))
+            << info << " planned step " << k;
+    }
+    ev = step(ev, r.u0, t);
+    cyclist(2) += t * cyclist(3);
+    EXPECT_FALSE(overlaps(ev, Eigen::Vector2d(cyclist(0), cyclist(2)))) << info << ": the EV and the cyclist collide";
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -262,51 +334,95 @@ TEST(PlannerDegradedOutcome, ReasonNamesThePlanAndTheContact) {
   EXPECT_LE(r.u0(0), 0.0) << r.reason;
 }
 
+
+// (d) with collision_outcome: it brakes (a_x0 < 0) and stops in the cyclist's path; the case
+// shows what the default's fail-safe check prevents (docs/planner.md, "Degraded steps").
+TEST(PlannerDegradedOutcome, CrossingConflictBrakesIntoTheConflict) {
+  const PlannerConfig c = config_for(SizeLaw::confidence_region, kOutcome);
+  Planner planner = make_planner(c);
+  const EgoState ev{0.0, 8.0, 1.75, 0.0};
+  const auto tp = crossing_cyclist(5, Eigen::Vector4d(0.0, 0.0, 1.75 - 3.2, 4.0), 0.99, c.horizon_steps, c.sample_time_s);
+  const PlanResult r = planner.plan(ev, {tp}, urban_reference());
+  ASSERT_EQ(r.status, PlanStatus::degraded_soft) << r.reason;
+  EXPECT_LT(r.u0(0), 0.0) << r.reason;
+}
+
 // ---------------------------------------------------------------------------------------------
-// DegradedChoice::soft_optimum (the default): DISABLED, the planner FAILS them (it accelerates at
-// a_x = +5 m/s^2 = ax_max through the obstacle in degraded_soft steps). The default stays because
-// collision_outcome was worse in closed loop on the paper's intersection (docs/planner.md,
-// "Degraded steps"). Not to be "fixed" by loosening the checks: the observed numbers follow
-// (Release build, default PlannerConfig, first step unless stated).
+// The default (DegradedChoice::fail_safe): every case must pass. (a)-(c) were the six disabled
+// soft_optimum cases.
 // ---------------------------------------------------------------------------------------------
 
-// Observed, confidence_region, gaps 6/7/8 m: degraded_soft, winning guess lane_keeping,
-// violation 0.93/0.93/0.90 for TP id 1 at step 2, u0 = (5, -3.15); states x 0 -> 5.1 -> 10.4 -> 15.9,
-// v_x 25 -> 26 -> 27 -> 28, y 5.25 -> 5.19 -> 5.04 (stays in its lane) while the cut-in vehicle is at
-// x = gap + 2, y = 6.01 at k = 1: the EV drives through it. Distance to it at k = 1: 3.01/3.99/4.97 m
-// planned vs 3.27/4.25/5.24 m with full braking. Closed-loop steps 1-2: a_x = 5 again.
-// linearized_gaussian: the same, u0 = (5, -3.85..-3.89), violation 0.95/0.95/0.92.
-// The soft problem's optimum itself is "drive through" (same u0 with the time limits lifted, with
-// ipopt_every_guess, with slack_penalty 1e6 and with the braking guess as the only guess).
-TEST(PlannerDegradedSoft, DISABLED_CutInAheadAdjacentLanesBlocked_ConfidenceRegion) {
-  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::confidence_region, kSoft, gap);
-}
-TEST(PlannerDegradedSoft, DISABLED_CutInAheadAdjacentLanesBlocked_LinearizedGaussian) {
-  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::linearized_gaussian, kSoft, gap);
-}
+TEST(PlannerDegradedDefault, DefaultIsFailSafe) { EXPECT_EQ(kDefaultChoice, DegradedChoice::fail_safe); }
 
-// Observed, both laws, pedestrian 5 m and 7.5 m ahead: degraded_soft, winning guess lane_keeping,
-// u0 = (5, 4) = (ax_max, ay_max): the EV accelerates into the pedestrian's path.
-TEST(PlannerDegradedSoft, DISABLED_PedestrianSteppingOut5To7m5_ConfidenceRegion) {
-  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::confidence_region, kSoft, dist, true);
+TEST(PlannerDegradedDefault, CutInAheadAdjacentLanesBlocked_ConfidenceRegion) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::confidence_region, kDefaultChoice, gap);
 }
-TEST(PlannerDegradedSoft, DISABLED_PedestrianSteppingOut5To7m5_LinearizedGaussian) {
-  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::linearized_gaussian, kSoft, dist, true);
+TEST(PlannerDegradedDefault, CutInAheadAdjacentLanesBlocked_LinearizedGaussian) {
+  for (double gap : {6.0, 7.0, 8.0}) run_cut_in(SizeLaw::linearized_gaussian, kDefaultChoice, gap);
 }
-
-// Observed, both laws: degraded_soft, winning guess lane_keeping, u0 = (5, 4).
-TEST(PlannerDegradedSoft, DISABLED_StartInsideEllipse_ConfidenceRegion) {
-  run_start_inside_vehicle(SizeLaw::confidence_region, kSoft);
-  run_start_inside_pedestrian(SizeLaw::confidence_region, kSoft);
+TEST(PlannerDegradedDefault, PedestrianSteppingOut5To7m5_ConfidenceRegion) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::confidence_region, kDefaultChoice, dist, true);
 }
-TEST(PlannerDegradedSoft, DISABLED_StartInsideEllipse_LinearizedGaussian) {
-  run_start_inside_vehicle(SizeLaw::linearized_gaussian, kSoft);
-  run_start_inside_pedestrian(SizeLaw::linearized_gaussian, kSoft);
+TEST(PlannerDegradedDefault, PedestrianSteppingOut5To7m5_LinearizedGaussian) {
+  for (double dist : {5.0, 7.5}) run_pedestrian(SizeLaw::linearized_gaussian, kDefaultChoice, dist, true);
 }
-
+TEST(PlannerDegradedDefault, StartInsideEllipse_ConfidenceRegion) {
+  run_start_inside_vehicle(SizeLaw::confidence_region, kDefaultChoice);
+  run_start_inside_pedestrian(SizeLaw::confidence_region, kDefaultChoice);
+}
+TEST(PlannerDegradedDefault, StartInsideEllipse_LinearizedGaussian) {
+  run_start_inside_vehicle(SizeLaw::linearized_gaussian, kDefaultChoice);
+  run_start_inside_pedestrian(SizeLaw::linearized_gaussian, kDefaultChoice);
+}
 // Pedestrian 10 m ahead: full braking plus a swerve to the left stays out of the ellipse, so the
-// step is feasible (observed: optimal, winning guess braking). Passes with the default too.
-TEST(PlannerDegradedSoft, PedestrianSteppingOut10mBrakesAndSwerves) {
+// step is feasible (observed: optimal, winning guess braking).
+TEST(PlannerDegradedDefault, PedestrianSteppingOut10mBrakesAndSwerves) {
   for (SizeLaw law : {SizeLaw::confidence_region, SizeLaw::linearized_gaussian})
-    run_pedestrian(law, kSoft, 10.0, /*infeasible_at_start=*/false);
+    run_pedestrian(law, kDefaultChoice, 10.0, /*infeasible_at_start=*/false);
 }
+TEST(PlannerDegradedDefault, CrossingConflictClears_ConfidenceRegion) {
+  run_crossing_conflict(SizeLaw::confidence_region, kDefaultChoice);
+}
+TEST(PlannerDegradedDefault, CrossingConflictClears_LinearizedGaussian) {
+  run_crossing_conflict(SizeLaw::linearized_gaussian, kDefaultChoice);
+}
+
+// The reason of a fail_safe degraded step says which plan was taken and what the check found.
+TEST(PlannerDegradedDefault, ReasonNamesThePlanAndTheCheck) {
+  const PlannerConfig c = config_for(SizeLaw::confidence_region, kDefaultChoice);
+  {
+    Planner planner = make_planner(c);
+    const auto tp = vehicle_to_lane(3, Eigen::Vector4d(3.0, 15.0, 1.75, 0.0), 1.75, 0.9, c.horizon_steps, c.sample_time_s);
+    const PlanResult r = planner.plan(EgoState{0.0, 20.0, 1.75, 0.0}, {tp});
+    ASSERT_EQ(r.status, PlanStatus::degraded_soft) << r.reason;
+    EXPECT_NE(r.reason.find("no fail-safe plan, least severe contact ("), std::string::npos) << r.reason;
+    EXPECT_NE(r.reason.find("): TP id 3 candidate 0 at impact speed "), std::string::npos) << r.reason;
+  }
+  {
+    Planner planner = make_planner(c);
+    const auto tp = crossing_cyclist(5, Eigen::Vector4d(0.0, 0.0, 1.75 - 3.2, 4.0), 0.99, c.horizon_steps, c.sample_time_s);
+    const PlanResult r = planner.plan(EgoState{0.0, 8.0, 1.75, 0.0}, {tp}, urban_reference());
+    ASSERT_EQ(r.status, PlanStatus::degraded_soft) << r.reason;
+    EXPECT_NE(r.reason.find("is contact-free over 1.6 s"), std::string::npos) << r.reason;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// DegradedChoice::soft_optimum (kept for A/B): its known unsafe answer to (a), which the default
+// avoids. Observed (Release, first step, gaps 6/7/8 m, both laws): degraded_soft, winning guess
+// lane_keeping, u0 = (5, -3.15..-3.89), i.e. a_x = ax_max through the cut-in vehicle; (b) and (c)
+// give u0 = (5, 4). The soft problem's optimum itself is "drive through" (same u0 with the time
+// limits lifted, with ipopt_every_guess, with slack_penalty 1e6, with the braking guess alone).
+// ---------------------------------------------------------------------------------------------
+TEST(PlannerDegradedSoft, AcceleratesIntoTheCutIn) {
+  const PlannerConfig c = config_for(SizeLaw::confidence_region, kSoft);
+  Planner planner = make_planner(c);
+  const EgoState ev{0.0, 25.0, 5.25, 0.0};
+  std::vector<TrafficParticipant> tps;
+  tps.push_back(vehicle_to_lane(1, Eigen::Vector4d(6.0, 10.0, 6.2, -1.0), 5.25, 0.9, c.horizon_steps, c.sample_time_s));
+  const PlanResult r = planner.plan(ev, tps, default_reference(c));
+  ASSERT_EQ(r.status, PlanStatus::degraded_soft) << r.reason;
+  EXPECT_GT(r.u0(0), 0.0) << r.reason;
+}
+
+

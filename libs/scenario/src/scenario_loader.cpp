@@ -369,10 +369,13 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
     sc.planner.footprint_factor = r.number(n, "planner", "footprint_factor", 0.0, 10.0, true);
     sc.planner.beta_cap = r.number(n, "planner", "beta_cap", 0.0, 1.0, true, true);
     sc.planner.horizon_steps = r.integer(n, "planner", "horizon_steps", 1, 200);
-    sc.planner.degraded_choice =
-        r.choice(n, "planner", "degraded_choice", {"soft_optimum", "collision_outcome"}) == "collision_outcome"
-            ? planner::DegradedChoice::collision_outcome
-            : planner::DegradedChoice::soft_optimum;
+    if (n["degraded_choice"].IsDefined()) {
+      std::vector<std::string> names;
+      for (planner::DegradedChoice c : planner::kDegradedChoices) names.emplace_back(planner::to_string(c));
+      const std::string name = r.choice(n, "planner", "degraded_choice", names);
+      for (planner::DegradedChoice c : planner::kDegradedChoices)
+        if (name == planner::to_string(c)) sc.planner.degraded_choice = c;
+    }
     if (n["linear_solver"].IsDefined()) {
       // choice() has recorded any error (wrong type, empty, unknown) and then returns "" or the
       // first option: take the value only when it parses.

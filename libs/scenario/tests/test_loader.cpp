@@ -77,14 +77,14 @@ TEST(ScenarioLoader, MinimalLoadsWithEveryValue) {
   EXPECT_EQ(s.planner.degraded_choice, bftsmpc::planner::DegradedChoice::collision_outcome);
 }
 
-// planner.degraded_choice may be left out (soft_optimum, the shipped scenarios) but a bad value
+// planner.degraded_choice may be left out (the planner's default, fail_safe: the shipped scenarios) but a bad value
 // is named with its line.
 TEST(ScenarioLoader, DegradedChoiceIsOptionalAndChecked) {
   auto r = load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/intersection.yaml");
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_EQ(r->planner.degraded_choice, bftsmpc::planner::DegradedChoice::soft_optimum);
+  EXPECT_EQ(r->planner.degraded_choice, bftsmpc::planner::DegradedChoice::fail_safe);
   const std::string msg = error_of("bad_degraded_choice.yaml");
-  EXPECT_NE(msg.find("planner.degraded_choice: unknown value 'brake_always' (valid: soft_optimum, collision_outcome)"),
+  EXPECT_NE(msg.find("planner.degraded_choice: unknown value 'brake_always' (valid: soft_optimum, collision_outcome, fail_safe)"),
             std::string::npos)
       << msg;
   EXPECT_NE(msg.find("bad_degraded_choice.yaml:66"), std::string::npos) << msg;

@@ -39,16 +39,24 @@ const char* to_string(Formulation formulation);
 ///    guess first goes through a cheap penalty Gauss-Newton probe that finds its basin, and Ipopt
 ///    polishes the best probed basin(s) when they beat the shifted solution. If no Ipopt solution
 ///    meets the constraints, Ipopt is run from every remaining guess.
-/// Choice of the plan in a degraded step (no plan meets the collision constraints):
+/// Choice of the plan in a degraded step (no plan meets the collision constraints;
+/// docs/planner.md, "Degraded steps"), among the Ipopt plans, the probed basins, emergency
+/// braking and braking with a swerve to each side:
+///  - fail_safe (default): the fail-safe check (after Pek & Althoff, T-RO 2020). A plan is safe
+///    when its own trajectory, or its first step followed by a fail-safe continuation (full
+///    braking; full braking with a swerve to each adjacent lane), keeps out of every active
+///    candidate's collision rectangle (grown by failsafe_margin_m + failsafe_sigma std devs) over
+///    the whole horizon; the safe plan with the lowest soft cost wins. With no safe plan, the one
+///    whose mildest outcome has the lowest relative speed in contact, then the latest first
+///    contact, then the lowest soft cost.
 ///  - soft_optimum: the Ipopt plan with the lowest cost (10) + slack_penalty * violation. Known
 ///    to accelerate past an obstacle ahead when that shrinks the ellipse deficit fastest.
 ///  - collision_outcome: as soft_optimum unless that plan touches a TP's predicted path within
 ///    contact_horizon_s; then the contact-free plan with the lowest soft cost, or, if every plan
-///    touches, the one with the lowest relative speed at contact, among the Ipopt plans, the
-///    probed basins, emergency braking and braking with a swerve to each side.
-/// The default stays soft_optimum: collision_outcome passes the isolated degraded-step safety
-/// cases but was worse in closed loop on the paper's intersection (docs/planner.md).
-enum class DegradedChoice { soft_optimum, collision_outcome };
+///    touches, the one with the lowest relative speed at contact. Brakes inside crossing
+///    conflicts, where non-reacting TPs then run into the standing EV.
+/// soft_optimum and collision_outcome are kept for A/B measurements.
+enum class DegradedChoice { soft_optimum, collision_outcome, fail_safe };
 const char* to_string(DegradedChoice choice);
 
 enum class MultistartMode { ipopt_every_guess, probe_then_ipopt };
@@ -73,7 +81,8 @@ inline constexpr std::array kSizeLaws = {SizeLaw::confidence_region, SizeLaw::li
 inline constexpr std::array kFormulations = {Formulation::single_shooting, Formulation::multiple_shooting,
                                              Formulation::automatic};
 inline constexpr std::array kMultistarts = {MultistartMode::ipopt_every_guess, MultistartMode::probe_then_ipopt};
-inline constexpr std::array kDegradedChoices = {DegradedChoice::soft_optimum, DegradedChoice::collision_outcome};
+inline constexpr std::array kDegradedChoices = {DegradedChoice::soft_optimum, DegradedChoice::collision_outcome,
+                                                 DegradedChoice::fail_safe};
 inline constexpr std::array kLinearSolvers = {LinearSolver::mumps, LinearSolver::eigen_ldlt, LinearSolver::automatic};
 inline constexpr std::array kTpTypes = {TpType::vehicle, TpType::cyclist, TpType::pedestrian};
 inline constexpr std::array kInitialGuesses = {InitialGuess::shifted, InitialGuess::lane_keeping, InitialGuess::braking,
@@ -153,7 +162,13 @@ struct PlannerConfig {
 
   // --- degraded steps (docs/planner.md, "Degraded steps") ---
   /// Which plan a step takes when no plan meets the collision constraints (see DegradedChoice).
-  DegradedChoice degraded_choice = DegradedChoice::soft_optimum;
+  DegradedChoice degraded_choice = DegradedChoice::fail_safe;
+  /// fail_safe: the contact check's growth of the collision rectangle (l_EV + l_TP)/2 x
+  /// (w_EV + w_TP)/2, by failsafe_margin_m [m] plus failsafe_sigma standard deviations of the
+  /// prediction, over the whole horizon, contact_substeps samples per interval.
+  /// failsafe_margin_m >= 0, failsafe_sigma >= 0.
+  double failsafe_margin_m = 0.3;
+  double failsafe_sigma = 0.0;
   /// collision_outcome: the plans are checked for contact with each active candidate's predicted
   /// centre path up to contact_horizon_s: the axis-aligned collision rectangle
   /// (l_EV + l_TP)/2 x (w_EV + w_TP)/2, grown by contact_margin_m plus contact_sigma standard
@@ -164,8 +179,10 @@ struct PlannerConfig {
   double contact_horizon_s = 0.8;
   /// Contact-check samples per control interval (the EV covers up to ~8 m per 0.2 s), >= 1.
   int contact_substeps = 4;
-  /// Contact speeds closer than this count as equal; the tie goes to the milder sum over the
-  /// TP candidates, then to the lower soft cost [m/s], >= 0.
+  /// Contact speeds closer than this count as equal [m/s], >= 0. collision_outcome: the tie goes
+  /// to the milder sum over the TP candidates, then to the lower soft cost; fail_safe (impact
+  /// speeds, when no plan is safe): to the fewest TPs in contact, the latest first contact, then
+  /// the largest distance gained in the first step.
   double contact_speed_tie_mps = 0.5;
 
   // --- multistart (docs/maths.md §5) ---

@@ -208,7 +208,7 @@ struct PlannerSpec {
   /// Horizon N (steps of SimulationSpec::step_s).
   int horizon_steps = 8;
   /// Plan choice in degraded steps (docs/planner.md "Degraded steps").
-  planner::DegradedChoice degraded_choice = planner::DegradedChoice::soft_optimum;
+  planner::DegradedChoice degraded_choice = planner::PlannerConfig{}.degraded_choice;
   /// Ipopt's linear solver (planner::PlannerConfig::linear_solver).
   planner::LinearSolver linear_solver = planner::PlannerConfig{}.linear_solver;
 };
