@@ -57,6 +57,7 @@ ContactOutcome contact_outcome(const ContactCheck& check, double t, const std::v
       out.speed_sum_mps += worst;
       out.earliest_contact_s = std::min(out.earliest_contact_s, first);
       tp_in_contact = true;
+      out.expected_impact_mps += std::clamp(cand.risk.beta, 0.0, 1.0) * impact;
       if (impact > out.impact_speed_mps || out.impact_tp_id < 0) {
         out.impact_speed_mps = impact;
         out.impact_tp_id = tp.id;
@@ -103,8 +104,8 @@ FailSafeChoice choose_fail_safe(const std::vector<FailSafeJudgement>& plans, dou
   // what the EV can still do after the first step, not what it intends to do: a swerve whose
   // braking continuation would stay clear of the neighbour lane's traffic is still a plan into
   // that traffic). Lexicographic with tolerances, filtered in passes (a pairwise "milder" with a
-  // tolerance is not transitive): impact speed within tie_mps of the lowest; the fewest TPs in
-  // contact; the latest first contact within one sample; then the largest distance to the
+  // tolerance is not transitive): contact risk (sum of beta x impact speed) within tie_mps of the
+  // lowest; the fewest TPs in contact; the latest first contact within one sample; then the largest distance to the
   // impact's candidate after the first step. Not the soft cost: its violation term is what drives
   // the soft optimum through the obstacle, and with a contact predicted comfort does not count.
   std::vector<size_t> keep(plans.size());
@@ -117,7 +118,7 @@ FailSafeChoice choose_fail_safe(const std::vector<FailSafeJudgement>& plans, dou
       return lowest ? v > ext + tol + 1e-9 : v < ext - tol - 1e-9;
     });
   };
-  filter([](const ContactOutcome& o) { return o.impact_speed_mps; }, tie_mps, true);
+  filter([](const ContactOutcome& o) { return o.expected_impact_mps; }, tie_mps, true);
   filter([](const ContactOutcome& o) { return static_cast<double>(o.tps_in_contact); }, 0.0, true);
   filter([](const ContactOutcome& o) { return o.earliest_contact_s; }, sample_s, false);
   BFTSMPC_CHECK(!keep.empty(), "fail-safe choice: nothing kept of " << plans.size() << " plans");

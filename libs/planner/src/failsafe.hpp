@@ -13,10 +13,13 @@
 // T-RO 2020): a plan is *safe* when its own trajectory is contact-free over the horizon, or when
 // its first step followed by one of the fail-safe continuations (full braking; full braking with
 // a swerve to each adjacent lane) is. Among safe plans the lowest soft cost wins. When no plan is
-// safe, the plan whose own trajectory has the lowest relative speed at impact (ties within
-// tie_mps), then the fewest TPs in contact, then the latest first contact (within one sample),
-// then the largest distance to the impact's candidate after the first step (the command that
-// gains the most room now).
+// safe, the plan whose own trajectory has the lowest contact risk, sum over the candidates in
+// contact of beta x impact speed (ties within tie_mps), then the fewest TPs in contact, then the
+// latest first contact (within one sample), then the largest distance to the impact's candidate
+// after the first step (the command that gains the most room now). Weighting by beta is what
+// tells a crossing conflict from an obstacle ahead: a standing EV is struck more gently than a
+// moving one, so unweighted impact speeds always favour stopping, also in the path of a likely
+// crossing TP to avoid an unlikely candidate (docs/planner.md, "Degraded steps").
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -45,6 +48,9 @@ struct ContactOutcome {
   /// Largest over the candidates in contact of the relative speed at their first contact sample
   /// (the impact speed; with a TP already overlapping, at the first sample).
   double impact_speed_mps = 0.0;
+  /// Sum over the candidates in contact of beta (the risk method's level for the candidate,
+  /// clamped to [0, 1]) x its impact speed: the contact risk the fail-safe choice minimises.
+  double expected_impact_mps = 0.0;
   int tps_in_contact = 0;  ///< TPs with at least one candidate in contact
   int impact_tp_id = -1, impact_candidate_index = -1;  ///< of the largest impact speed
   /// Centre distance to that candidate's predicted position at the end of the first interval [m].

@@ -47,8 +47,8 @@ const char* to_string(Formulation formulation);
 ///    braking; full braking with a swerve to each adjacent lane), keeps out of every active
 ///    candidate's collision rectangle (grown by failsafe_margin_m + failsafe_sigma std devs) over
 ///    the whole horizon; the safe plan with the lowest soft cost wins. With no safe plan, the one
-///    whose mildest outcome has the lowest relative speed in contact, then the latest first
-///    contact, then the lowest soft cost.
+///    with the lowest contact risk (sum over the candidates it touches of beta x impact speed),
+///    then the fewest TPs touched, the latest first contact, the most distance gained in step 1.
 ///  - soft_optimum: the Ipopt plan with the lowest cost (10) + slack_penalty * violation. Known
 ///    to accelerate past an obstacle ahead when that shrinks the ellipse deficit fastest.
 ///  - collision_outcome: as soft_optimum unless that plan touches a TP's predicted path within
@@ -181,8 +181,8 @@ struct PlannerConfig {
   int contact_substeps = 4;
   /// Contact speeds closer than this count as equal [m/s], >= 0. collision_outcome: the tie goes
   /// to the milder sum over the TP candidates, then to the lower soft cost; fail_safe (impact
-  /// speeds, when no plan is safe): to the fewest TPs in contact, the latest first contact, then
-  /// the largest distance gained in the first step.
+  /// risks, sum of beta x impact speed, when no plan is safe): to the fewest TPs in contact, the
+  /// latest first contact, then the largest distance gained in the first step.
   double contact_speed_tie_mps = 0.5;
 
   // --- multistart (docs/maths.md §5) ---
