@@ -224,8 +224,8 @@ void run_start_inside_pedestrian(SizeLaw law, DegradedChoice choice) {
 // cyclist crossing its path at x = 0 (under the EV's front half: the EV spans x in [-2.5, 2.5])
 // with 4 m/s to the left, 3.2 m to the right of the lane centre. Full braking stops the EV after
 // 3.6 m, in the cyclist's path, which it reaches after ~0.6 s; accelerating clears the path first.
-// No plan meets the collision constraint (beta 0.99; at 0.9 the linearised law finds one). The collision rectangle of this pair is
-// 3.5 m x 1.5 m (half extents, axis-aligned as in the planner).
+// No plan meets the collision constraint (beta 0.99; at 0.9 the linearised law finds one). The
+// collision rectangle of this pair is 3.5 m x 1.5 m (half extents, axis-aligned as in the planner).
 TrafficParticipant crossing_cyclist(int id, const Eigen::Vector4d& state, double beta, int n, double t) {
   TrafficParticipant tp;
   tp.id = id;
