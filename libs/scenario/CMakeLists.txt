@@ -9,11 +9,17 @@ bftsmpc_core_library(bftsmpc_scenario
   src/geometry.cpp
   src/scenario_loader.cpp
   src/metrics.cpp
+  src/criticality.cpp
+  src/risk_audit.cpp
   src/world.cpp
   src/pipeline.cpp
   src/run_spec.cpp
   src/runner.cpp
-  src/claims.cpp)
+  src/claims.cpp
+  src/campaign_stats.cpp
+  src/campaign_vary.cpp
+  src/campaign_workers.cpp
+  src/campaign.cpp)
 target_link_libraries(bftsmpc_scenario
   PUBLIC bftsmpc_common bftsmpc_belief bftsmpc_planner Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)

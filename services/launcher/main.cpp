@@ -7,6 +7,11 @@
 //                        [--no-plots] [--log-level L] [--step-timeout S]
 //   bftsmpc compare SCENARIO [same options but --method]
 //   bftsmpc domains [--range LO..HI] [--transport T]      which domains carry a live bftsmpc run
+//   bftsmpc campaign SCENARIO... --seeds N [--first-seed S] [--methods M,...] [--size-law L|both]
+//                    [--vary FILE]... [--jobs J] [--out DIR]
+//                    every (scenario, size law, seed, method) run in-process in J worker processes
+//                    (bftsmpc-sim worker), no DDS; resumable; statistics in DIR/campaign.json
+//                    (docs/campaign.md; exit codes 0 done, 1 a run failed, 2 refused, 130 interrupted)
 //
 // SCENARIO is a built-in name (highway, intersection) or a path. SVC is scenario, fusion, belief
 // or planner. Exit codes (docs/services.md, "Bad input"): 0 every run completed; 1 a run failed
@@ -38,6 +43,7 @@
 #include <thread>
 
 #include "bftsmpc/belief/risk.hpp"
+#include "bftsmpc/scenario/campaign.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/paths.hpp"
@@ -917,6 +923,51 @@ int do_domains(const DomainsOptions& o, const service::ShutdownWatcher& shutdown
   return kExitOk;
 }
 
+/// `bftsmpc campaign` as typed.
+struct CampaignCli {
+  std::vector<std::string> scenarios;
+  scenario::CampaignArgs args;
+  std::string methods;  // comma-separated; empty: all five
+  std::string jobs = "2";
+  std::string out;      // empty: out/campaign-NAME-NAME...
+};
+
+/// `bftsmpc campaign`: runs in-process in worker processes (no DDS, no services).
+int do_campaign(CampaignCli c, const service::ShutdownWatcher& shutdown) {
+  std::vector<std::string> errors;
+  for (const auto& name : c.scenarios) {
+    if (auto p = service::resolve_scenario(name))
+      c.args.scenario_files.push_back(p.value());
+    else
+      errors.push_back(p.error().message);
+  }
+  std::stringstream ms(c.methods);
+  for (std::string m; std::getline(ms, m, ',');) c.args.methods.push_back(m);
+  if (!c.methods.empty() && c.methods.back() == ',') c.args.methods.push_back("");
+  const auto jobs = parse_integer(c.jobs, 1, 64);
+  if (!jobs) errors.push_back("--jobs '" + c.jobs + "': expected a whole number of worker processes in 1..64");
+  auto spec = scenario::make_campaign_spec(c.args);
+  if (!spec) errors.push_back(spec.error().message);
+  const std::string worker = service::executable_dir() + "/bftsmpc-sim";
+  if (::access(worker.c_str(), X_OK) != 0) errors.push_back(worker + ": the worker program is missing (build bftsmpc-sim)");
+  if (!errors.empty()) {
+    for (const auto& e : errors) std::cerr << "bftsmpc campaign: " << e << "\n";
+    return kExitUsage;
+  }
+  std::string out = c.out;
+  if (out.empty()) {
+    out = "out/campaign";
+    for (const auto& s : spec->scenarios) out += "-" + s.name;
+  }
+  scenario::CampaignOptions o;
+  o.jobs = static_cast<int>(*jobs);
+  o.worker_argv = {worker, "worker"};
+  o.stop_requested = [&shutdown] { return shutdown.requested(); };
+  o.progress = &std::cerr;
+  o.progress_bar = ::isatty(2) != 0;
+  return scenario::campaign_command("bftsmpc campaign", spec.value(), out, o, std::cout, std::cerr);
+}
+
 void add_common(CLI::App* cmd, Options& o) {
   cmd->add_option("scenario", o.scenario, "built-in scenario name (highway, intersection) or a file")->required();
   cmd->add_option("--transport", o.transport, "fastdds | cyclonedds for every service (default: $BFTSMPC_TRANSPORT, "
@@ -958,6 +1009,21 @@ int launcher_main(int argc, char** argv) {
   auto* dom = app.add_subcommand("domains", "list the DDS domains that carry a live bftsmpc run");
   dom->add_option("--range", dom_o.range, "LO..HI: the domains to look at")->capture_default_str();
   dom->add_option("--transport", dom_o.transport, "fastdds | cyclonedds (default: $BFTSMPC_TRANSPORT, then fastdds)");
+  CampaignCli camp_o;
+  auto* camp = app.add_subcommand("campaign", "every (scenario, size law, seed, method) run in-process in parallel "
+                                              "worker processes, resumable, with confidence intervals "
+                                              "(docs/campaign.md)");
+  camp->add_option("scenario", camp_o.scenarios, "built-in scenario names or files")->required();
+  camp->add_option("--seeds", camp_o.args.seeds, "number of seeds, 1..100000")->required();
+  camp->add_option("--first-seed", camp_o.args.first_seed, "first seed")->capture_default_str();
+  camp->add_option("--methods", camp_o.methods, "comma-separated methods (default: all five)");
+  camp->add_option("--size-law", camp_o.args.size_law,
+                   "confidence_region | linearized_gaussian | both (default: each scenario's)");
+  camp->add_option("--vary", camp_o.args.vary_files, "vary file (scenarios/NAME.vary.yaml), one per scenario; "
+                                                     "repeatable");
+  camp->add_option("--jobs", camp_o.jobs, "worker processes, 1..64")->capture_default_str();
+  camp->add_option("--out", camp_o.out, "campaign directory (default: out/campaign-NAME...); re-running the same "
+                                        "command continues it, a different campaign there is refused");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -968,6 +1034,7 @@ int launcher_main(int argc, char** argv) {
     return kExitUsage;
   }
   if (*dom) return do_domains(dom_o, shutdown);
+  if (*camp) return do_campaign(camp_o, shutdown);
   if (*run) return do_run(run_o, {run_o.method}, false, shutdown);
   std::vector<std::string> methods;
   for (auto m : belief::all_risk_methods()) methods.emplace_back(belief::to_string(m));

@@ -3,11 +3,17 @@
 //   bftsmpc-sim SCENARIO --method M [--seed N] [--size-law L] [--out DIR] [--no-plots]
 //   bftsmpc-sim SCENARIO --method all-methods ...      (same as `compare`)
 //   bftsmpc-sim compare SCENARIO [--seed N] [--size-law L] [--out DIR] [--no-plots]
-//   bftsmpc-sim robustness SCENARIO --seeds 1,2,3,4 [--out DIR]   (both size laws, all methods)
+//   bftsmpc-sim robustness SCENARIO [--seeds N] [--first-seed S] [--vary FILE] [--jobs J] [--out DIR]
+//                                  (a campaign: both size laws, all methods; docs/campaign.md)
+//   bftsmpc-sim worker              (campaign worker: request lines on stdin, summary lines on stdout)
 //
 // SCENARIO is a file path or the name of a built-in scenario (scenarios/NAME.yaml).
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +21,7 @@
 #include <map>
 #include <sstream>
 
+#include "bftsmpc/scenario/campaign.hpp"
 #include "bftsmpc/scenario/claims.hpp"
 #include "bftsmpc/scenario/runner.hpp"
 
@@ -94,51 +101,25 @@ int compare(const Scenario& sc, const Common& c, SizeLaw law) {
   return 0;
 }
 
-int robustness(const Scenario& sc, const std::vector<std::uint64_t>& seeds, const std::string& out_arg) {
-  std::string out = out_arg.empty() ? "out/" + sc.name + "-robustness" : out_arg;
-  fs::create_directories(out);
-  std::map<std::string, std::pair<int, int>> tally;  // claim -> (holds, runs)
-  std::vector<std::string> order;
-  std::map<std::string, bool> asserted;
-  nlohmann::json rows = nlohmann::json::array();
-  std::ostringstream md;
-  for (SizeLaw law : {SizeLaw::confidence_region, SizeLaw::linearized_gaussian}) {
-    for (std::uint64_t seed : seeds) {
-      std::map<std::string, RunSummary> by_method;
-      std::vector<RunSummary> runs;
-      for (belief::RiskMethod m : belief::all_risk_methods()) {
-        auto r = run_in_process(sc, RunOptions{m, seed, law}, nullptr);
-        if (!r) {
-          std::cerr << "error: " << r.error().message << "\n";
-          return 1;
-        }
-        by_method[r->method] = r.value();
-        runs.push_back(r.value());
-        rows.push_back(to_json(r.value()));
-      }
-      std::cout << "--- seed " << seed << ", " << to_string(law) << "\n" << comparison_table(runs);
-      md << "\nseed " << seed << ", " << to_string(law) << ":\n\n```\n" << comparison_table(runs);
-      for (const auto& cl : evaluate_claims(sc.name, by_method)) {
-        if (!tally.count(cl.name)) order.push_back(cl.name);
-        auto& t = tally[cl.name];
-        t.first += cl.holds ? 1 : 0;
-        t.second += 1;
-        asserted[cl.name] = cl.asserted_by_issue;
-        std::cout << (cl.holds ? "  holds  " : "  FAILS  ") << cl.name << "  (" << cl.detail << ")\n";
-        md << (cl.holds ? "  holds  " : "  FAILS  ") << cl.name << "  (" << cl.detail << ")\n";
-      }
-      md << "```\n";
-    }
+/// `robustness`: a campaign over both size laws and every method (docs/campaign.md); the claims
+/// come out as "holds in k of n (95 % CI)" with the differences that decide them.
+int robustness(const CampaignArgs& args, int jobs, const std::string& out_arg) {
+  auto spec = make_campaign_spec(args);
+  if (!spec) {
+    std::cerr << "bftsmpc-sim robustness: " << spec.error().message << "\n";
+    return kCampaignExitRefused;
   }
-  std::ostringstream table;
-  table << "| claim | asserted by the issue | holds in |\n|---|---|---|\n";
-  for (const auto& n : order)
-    table << "| " << n << " | " << (asserted[n] ? "yes" : "no") << " | " << tally[n].first << "/" << tally[n].second
-          << " |\n";
-  std::cout << "\n" << table.str();
-  std::ofstream(out + "/robustness.md") << "# " << sc.name << " robustness\n\n" << table.str() << md.str();
-  std::ofstream(out + "/robustness.json") << rows.dump(2) << "\n";
-  return 0;
+  const std::string out = out_arg.empty() ? "out/" + spec->scenarios.front().name + "-robustness" : out_arg;
+  static std::atomic<bool> stop{false};
+  std::signal(SIGINT, [](int) { stop = true; });
+  std::signal(SIGTERM, [](int) { stop = true; });
+  CampaignOptions o;
+  o.jobs = jobs;
+  o.worker_argv = {fs::read_symlink("/proc/self/exe").string(), "worker"};
+  o.stop_requested = [] { return stop.load(); };
+  o.progress = &std::cerr;
+  o.progress_bar = ::isatty(2) != 0;
+  return campaign_command("bftsmpc-sim robustness", spec.value(), out, o, std::cout, std::cerr);
 }
 
 }  // namespace
@@ -165,12 +146,21 @@ int main(int argc, char** argv) {
   cmp->add_option("--out", cc.out, "output directory (default: out/SCENARIO-compare)");
   cmp->add_flag("--no-plots", cc.no_plots, "no plots");
 
-  auto* rob = app.add_subcommand("robustness", "all methods x seeds x both size laws; tallies the paper's claims");
-  std::string rscenario, rout;
-  std::vector<std::uint64_t> seeds{1, 2, 3, 4};
+  auto* rob = app.add_subcommand("robustness", "a campaign: all methods x seeds x both size laws; the paper's claims "
+                                               "as 'holds in k of n (95 % CI)' (docs/campaign.md)");
+  std::string rscenario, rout, rvary;
+  CampaignArgs rargs;
+  rargs.seeds = "20";
+  rargs.size_law = "both";
+  int rjobs = 2;
   rob->add_option("scenario", rscenario, "scenario file or built-in name")->required();
-  rob->add_option("--seeds", seeds, "seeds")->delimiter(',');
-  rob->add_option("--out", rout, "output directory (default: out/SCENARIO-robustness)");
+  rob->add_option("--seeds", rargs.seeds, "number of seeds")->capture_default_str();
+  rob->add_option("--first-seed", rargs.first_seed, "first seed")->capture_default_str();
+  rob->add_option("--vary", rvary, "vary file of the scenario (scenarios/NAME.vary.yaml)");
+  rob->add_option("--jobs", rjobs, "worker processes")->check(CLI::Range(1, 64))->capture_default_str();
+  rob->add_option("--out", rout, "campaign directory (default: out/SCENARIO-robustness); a re-run continues it");
+
+  auto* wrk = app.add_subcommand("worker", "campaign worker: run requests from stdin, one summary line each on stdout");
 
   try {
     app.parse(argc, argv);
@@ -195,13 +185,11 @@ int main(int argc, char** argv) {
     return parse_size_law(s);
   };
 
+  if (*wrk) return serve_worker_requests(std::cin, std::cout);
   if (*rob) {
-    auto sc = load(rscenario);
-    if (!sc) {
-      std::cerr << sc.error().message << "\n";
-      return 2;
-    }
-    return robustness(sc.value(), seeds, rout);
+    rargs.scenario_files = {resolve_scenario(rscenario)};
+    if (!rvary.empty()) rargs.vary_files = {rvary};
+    return robustness(rargs, rjobs, rout);
   }
   if (*cmp) {
     cc.seed_given = cseed->count() > 0;

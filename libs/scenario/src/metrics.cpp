@@ -5,15 +5,31 @@
 
 namespace bftsmpc::scenario {
 
-double stage_cost(const CostWeights& w, const EgoState& next, const Command& u, const Command& u_prev) {
-  // Paper eq. (11): ||Δξ||²_Q + ||u||²_R + ||u − u_prev||²_S with diagonal weights.
-  const double dxi[4] = {0.0 /* x has no reference; Q(0,0) = 0 in the paper */, next.vx_mps - w.v_ref_mps,
-                         next.y_m - w.y_lane_m, next.vy_mps};
-  double c = w.q[0] * 0.0 + w.q[1] * dxi[1] * dxi[1] + w.q[2] * dxi[2] * dxi[2] + w.q[3] * dxi[3] * dxi[3];
-  c += w.r[0] * u.ax_mps2 * u.ax_mps2 + w.r[1] * u.ay_mps2 * u.ay_mps2;
-  double dax = u.ax_mps2 - u_prev.ax_mps2, day = u.ay_mps2 - u_prev.ay_mps2;
-  c += w.s[0] * dax * dax + w.s[1] * day * day;
+CostTerms& CostTerms::operator+=(const CostTerms& o) {
+  speed += o.speed;
+  lateral += o.lateral;
+  lateral_speed += o.lateral_speed;
+  input += o.input;
+  input_rate += o.input_rate;
+  return *this;
+}
+
+CostTerms stage_cost_terms(const CostWeights& w, const EgoState& next, const Command& u, const Command& u_prev) {
+  // Paper eq. (11): ||Δξ||²_Q + ||u||²_R + ||u − u_prev||²_S with diagonal weights; x has no
+  // reference (Q(0,0) = 0 in the paper).
+  const double dv = next.vx_mps - w.v_ref_mps, dy = next.y_m - w.y_lane_m;
+  CostTerms c;
+  c.speed = w.q[1] * dv * dv;
+  c.lateral = w.q[2] * dy * dy;
+  c.lateral_speed = w.q[3] * next.vy_mps * next.vy_mps;
+  c.input = w.r[0] * u.ax_mps2 * u.ax_mps2 + w.r[1] * u.ay_mps2 * u.ay_mps2;
+  const double dax = u.ax_mps2 - u_prev.ax_mps2, day = u.ay_mps2 - u_prev.ay_mps2;
+  c.input_rate = w.s[0] * dax * dax + w.s[1] * day * day;
   return c;
+}
+
+double stage_cost(const CostWeights& w, const EgoState& next, const Command& u, const Command& u_prev) {
+  return stage_cost_terms(w, next, u, u_prev).total();
 }
 
 double safety_value(Vec2 ego, Vec2 tp, double a0_m, double b0_m) {

@@ -151,6 +151,22 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
   s.size_law = to_string(opt.size_law);
   s.seed = opt.seed;
   s.overtake_time_s.assign(sc.tps.size(), -1.0);
+  CriticalityAccumulator crit(sc);
+  RiskAuditAccumulator audit(planner_config(sc, opt.size_law).beta_cap);
+  const CostWeights weights = cost_weights(sc);
+  Command last_u;
+  auto add_truth = [&](int k) {
+    std::vector<Vec2> pos, vel;
+    std::vector<double> heading;
+    for (const auto& tp : world.tps()) {
+      pos.push_back(tp.position_m);
+      vel.push_back(tp.velocity_mps);
+      heading.push_back(tp.heading_rad);
+    }
+    crit.add(k * sc.simulation.step_s, world.ego(), pos, vel, heading);
+    audit.add_truth(k, pos);
+  };
+  add_truth(0);
   std::vector<bool> behind(sc.tps.size());
   for (std::size_t t = 0; t < sc.tps.size(); ++t) behind[t] = world.ego().x_m < world.tps()[t].position_m.x;
   if (record) write_record_header(*record, sc, opt);
@@ -167,7 +183,17 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
       }
       return make_error("step " + std::to_string(obs.step) + ": " + d.error().message);
     }
+    std::vector<std::vector<planner::CandidatePrediction>> predictions;
+    std::vector<std::vector<belief::CandidateRisk>> risk;
+    for (std::size_t i = 0; i < obs.tps.size() && i < d->tps.size(); ++i) {
+      predictions.push_back(obs.tps[i].candidates);
+      risk.push_back(d->tps[i].risk);
+    }
+    audit.add_step(obs.step, predictions, risk);
     StepMetrics m = world.step(d->command);
+    s.j_terms += stage_cost_terms(weights, world.ego(), d->command, last_u);
+    last_u = d->command;
+    add_truth(obs.step + 1);
     solve.push_back(d->solve_ms);
     s.status_counts[planner::to_string(d->status)] += 1;
     if (d->status == planner::PlanStatus::degraded_soft || d->status == planner::PlanStatus::fallback_brake)
@@ -180,6 +206,8 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
   }
   s.metrics = world.metrics().summary();
   s.solve_ms = summarize(solve);
+  s.criticality = crit.result();
+  s.risk_audit = audit.result();
   s.wall_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
   if (record) *record << nlohmann::json{{"type", "summary"}, {"summary", to_json(s)}}.dump() << "\n";
   return s;
@@ -217,6 +245,24 @@ nlohmann::json to_json(const RunSummary& s) {
   nlohmann::json ot = nlohmann::json::array();
   for (double t : s.overtake_time_s) ot.push_back(t < 0 ? nlohmann::json(nullptr) : nlohmann::json(t));
   j["overtake_time_s"] = ot;
+  const CostTerms& c = s.j_terms;
+  j["j_terms"] = {{"speed", c.speed}, {"lateral", c.lateral}, {"lateral_speed", c.lateral_speed}, {"input", c.input},
+                  {"input_rate", c.input_rate}};
+  nlohmann::json ctps = nlohmann::json::array();
+  for (std::size_t t = 0; t < s.criticality.tps.size(); ++t) {
+    const auto& x = s.criticality.tps[t];
+    ctps.push_back({{"min_ttc_s", num(x.min_ttc_s)}, {"max_drac_mps2", num(x.max_drac_mps2)}, {"pet_s", num(x.pet_s)}});
+  }
+  j["criticality"] = {{"min_ttc_s", num(s.criticality.min_ttc_s)},
+                      {"max_drac_mps2", num(s.criticality.max_drac_mps2)},
+                      {"min_pet_s", num(s.criticality.min_pet_s)},
+                      {"tps", ctps}};
+  nlohmann::json audit = nlohmann::json::array();
+  for (const auto& b : s.risk_audit)
+    audit.push_back({{"beta_lo", b.beta_lo}, {"beta_hi", b.beta_hi}, {"constraints", b.constraints},
+                     {"outside", b.outside}, {"sum_allotted_outside", b.sum_allotted_outside},
+                     {"sum_scale", b.sum_scale}});
+  j["risk_audit"] = audit;
   return j;
 }
 
@@ -252,6 +298,29 @@ Result<RunSummary> summary_from_json(const nlohmann::json& j) {
     s.wall_s = j.at("wall_s").get<double>();
     s.status_counts = j.at("status_counts").get<std::map<std::string, int>>();
     for (const auto& t : j.at("overtake_time_s")) s.overtake_time_s.push_back(t.is_null() ? -1.0 : t.get<double>());
+    const auto& jt = j.at("j_terms");
+    s.j_terms = {jt.at("speed").get<double>(), jt.at("lateral").get<double>(), jt.at("lateral_speed").get<double>(),
+                 jt.at("input").get<double>(), jt.at("input_rate").get<double>()};
+    auto inf_or = [&](const nlohmann::json& v) { return v.is_null() ? inf : v.get<double>(); };
+    const auto& jc = j.at("criticality");
+    s.criticality.min_ttc_s = inf_or(jc.at("min_ttc_s"));
+    s.criticality.max_drac_mps2 = inf_or(jc.at("max_drac_mps2"));
+    s.criticality.min_pet_s = inf_or(jc.at("min_pet_s"));
+    for (const auto& t : jc.at("tps"))
+      s.criticality.tps.push_back({inf_or(t.at("min_ttc_s")), inf_or(t.at("max_drac_mps2")), inf_or(t.at("pet_s"))});
+    const auto& ja = j.at("risk_audit");
+    if (ja.size() != s.risk_audit.size())
+      return make_error("run summary: risk_audit has " + std::to_string(ja.size()) + " bins, expected " +
+                        std::to_string(s.risk_audit.size()));
+    for (std::size_t b = 0; b < ja.size(); ++b) {
+      auto& x = s.risk_audit[b];
+      x.beta_lo = ja[b].at("beta_lo").get<double>();
+      x.beta_hi = ja[b].at("beta_hi").get<double>();
+      x.constraints = ja[b].at("constraints").get<long>();
+      x.outside = ja[b].at("outside").get<long>();
+      x.sum_allotted_outside = ja[b].at("sum_allotted_outside").get<double>();
+      x.sum_scale = ja[b].at("sum_scale").get<double>();
+    }
     return s;
   } catch (const nlohmann::json::exception& e) {
     return make_error(std::string("run summary: ") + e.what());

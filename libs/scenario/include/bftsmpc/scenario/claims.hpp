@@ -14,6 +14,7 @@
 //   (reported) all_never_passes_tp1, most_likely_stops (min speed < 0.5 m/s), new_methods_safe
 // Thread-safety: pure functions.
 
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@ struct ClaimResult {
   bool asserted_by_issue = false;  ///< part of the issue's "Done when"
   bool holds = false;
   std::string detail;              ///< the numbers behind the verdict
+  /// The signed difference that decides a claim about costs or speeds (holds iff margin > 0),
+  /// e.g. J_ct − J_ip for ip_cheaper_than_ct; NaN for claims about counts (safety, overtaking).
+  double margin = std::numeric_limits<double>::quiet_NaN();
+  std::string margin_text;         ///< what margin is, e.g. "J_ct − J_ip"; empty with a NaN margin
 };
 
 /// Claims for the scenario `scenario_name` from one run per method (keyed by method name).

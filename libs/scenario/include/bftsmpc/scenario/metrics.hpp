@@ -52,6 +52,20 @@ struct CostWeights {
   double y_lane_m = 0.0;
 };
 
+/// The terms of c_k: ||v_x − v_ref||² q1, (y − y_lane)² q2, v_y² q3, ||u||²_R, ||u − u_prev||²_S.
+struct CostTerms {
+  double speed = 0.0;
+  double lateral = 0.0;
+  double lateral_speed = 0.0;
+  double input = 0.0;
+  double input_rate = 0.0;
+  double total() const { return speed + lateral + lateral_speed + input + input_rate; }
+  CostTerms& operator+=(const CostTerms& o);
+};
+
+/// The terms of c_k; stage_cost is their sum.
+CostTerms stage_cost_terms(const CostWeights& w, const EgoState& next, const Command& u, const Command& u_prev);
+
 /// c_k of the header comment.
 double stage_cost(const CostWeights& w, const EgoState& next, const Command& u, const Command& u_prev);
 

@@ -15,7 +15,9 @@
 #include "bftsmpc/common/clock.hpp"
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/common/stats.hpp"
+#include "bftsmpc/scenario/criticality.hpp"
 #include "bftsmpc/scenario/pipeline.hpp"
+#include "bftsmpc/scenario/risk_audit.hpp"
 #include "bftsmpc/scenario/world.hpp"
 
 namespace bftsmpc::scenario {
@@ -41,6 +43,12 @@ struct RunSummary {
   double wall_s = 0.0;
   /// Step (time) at which the EV's x first exceeds each TP's x (overtaken), −1 if never.
   std::vector<double> overtake_time_s;
+  /// J_sim split into its terms (metrics.hpp CostTerms); they sum to metrics.j_sim up to rounding.
+  CostTerms j_terms;
+  /// TTC, DRAC, PET per TP and over the run (criticality.hpp).
+  RunCriticality criticality;
+  /// The risk audit of the run's constraints (risk_audit.hpp).
+  RiskAudit risk_audit = empty_risk_audit();
 };
 
 /// The cost weights of a scenario's J_sim: the planner config's Q, R, S and reference.
@@ -65,10 +73,13 @@ Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& op
 
 /// summary.json: scenario, method, seed, size_law, steps, j_sim, collisions, collisions_ev_moving,
 /// collisions_ev_standing (metrics.hpp), safety_violations, min_safety_value, min_distance_m,
-/// mean_speed_mps, progress_m, degraded_steps, solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s. Non-finite numbers → null.
+/// mean_speed_mps, progress_m, degraded_steps, solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s,
+/// j_terms{speed,lateral,lateral_speed,input,input_rate}, criticality{min_ttc_s, max_drac_mps2, min_pet_s,
+/// tps[{min_ttc_s, max_drac_mps2, pet_s}] in TP order}, risk_audit[{beta_lo, beta_hi, constraints, outside,
+/// sum_allotted_outside, sum_scale}] (docs/scenarios.md "summary.json"). Non-finite numbers → null.
 nlohmann::json to_json(const RunSummary& summary);
 
-/// Inverse of to_json (null numbers read back as +inf for minima, −1 for overtake times).
+/// Inverse of to_json (null numbers read back as +inf for minima and TTC/PET, −1 for overtake times).
 /// Errors: a missing or mistyped field (names it).
 Result<RunSummary> summary_from_json(const nlohmann::json& j);
 
