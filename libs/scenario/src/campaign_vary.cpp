@@ -48,7 +48,7 @@ Result<YAML::Node> resolve(const YAML::Node& root, const std::string& key) {
   for (std::string seg; std::getline(ss, seg, '.');) {
     auto next = step_into(n, seg);
     if (!next) return next;
-    n = next.value();
+    n.reset(next.value());  // rebinds; operator= would overwrite the node's content
   }
   return n;
 }
@@ -102,27 +102,27 @@ Result<VarySpec> load_vary_file(const std::string& path) {
   spec.file = path;
   const YAML::Node& root = doc.value();
   if (r.map(root, "", {"scenario", "vary"})) {
-    spec.scenario = r.string(root, "scenario", "scenario");
-    r.sequence(root, "vary", "vary", 1, SIZE_MAX, [&](const YAML::Node& item, const std::string& p, std::size_t) {
+    spec.scenario = r.string(root, "", "scenario");
+    r.sequence(root, "", "vary", 1, SIZE_MAX, [&](const YAML::Node& item, const std::string& p, std::size_t) {
       VaryEntry e;
       e.line = item.Mark().line + 1;
       const bool has_offset = item.IsMap() && item["offset"], has_masses = item.IsMap() && item["masses_offset"];
       if (!r.map(item, p, {"key"}, {"offset", "masses_offset"})) return;
-      e.key = r.string(item, yaml::join_path(p, "key"), "key");
+      e.key = r.string(item, p, "key");
       if (has_offset == has_masses) {
         r.error(item, p, "give exactly one of offset: [lo, hi] and masses_offset: w");
         return;
       }
       if (has_offset) {
         std::vector<double> lh;
-        r.sequence(item, yaml::join_path(p, "offset"), "offset", 2, 2, [&](const YAML::Node& x, const std::string& q, std::size_t) {
+        r.sequence(item, p, "offset", 2, 2, [&](const YAML::Node& x, const std::string& q, std::size_t) {
           lh.push_back(r.number_node(x, q, -1e6, 1e6));
         });
         if (lh.size() == 2 && lh[0] > lh[1]) r.error(item["offset"], yaml::join_path(p, "offset"), "lo > hi");
         if (lh.size() == 2) e.lo = lh[0], e.hi = lh[1];
       } else {
         e.op = VaryEntry::Op::masses_offset;
-        const double w = r.number(item, yaml::join_path(p, "masses_offset"), "masses_offset", 0.0, 0.5);
+        const double w = r.number(item, p, "masses_offset", 0.0, 0.5);
         e.lo = -w;
         e.hi = w;
       }

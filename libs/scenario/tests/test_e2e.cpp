@@ -1,5 +1,9 @@
-// End-to-end: both scenarios, all five methods, in-process, with the scenario's seed and size law;
-// the paper's qualitative outcomes (section IV) as the issue states them.
+// End-to-end: both scenarios, all five methods, in-process, with the scenario's size law, over a
+// small campaign of kSeeds seeds: the paper's qualitative outcomes (section IV) that hold with
+// confidence over the 200-seed campaign (docs/BENCHMARKS.md, "Campaigns"), asserted as statistics
+// over this campaign — a claim about rates must hold in a majority with 95 % confidence (Wilson
+// lower bound > 0.5), a claim about costs or speeds must have its deciding per-seed difference
+// positive with 95 % confidence (bootstrap interval above 0) — never on one seed.
 //
 // Each run takes seconds (75-80 planner steps with five initial guesses each), and CTest runs every
 // test case in its own process, so the summaries are cached on disk (keyed by the scenario file's
@@ -17,6 +21,8 @@
 #include <map>
 #include <sstream>
 
+#include "bftsmpc/scenario/campaign.hpp"
+#include "bftsmpc/scenario/campaign_stats.hpp"
 #include "bftsmpc/scenario/claims.hpp"
 #include "bftsmpc/scenario/runner.hpp"
 
@@ -50,11 +56,15 @@ const Scenario& shipped(const std::string& name) {
   return it->second;
 }
 
-RunSummary run_cached(const std::string& name, belief::RiskMethod method) {
+/// Seeds 1..kSeeds: 12 is the smallest count at which every asserted statistic below is decided
+/// (at 10, most_likely_violates_tp2 holds in 8 of 10, Wilson [0.49, 0.94]).
+constexpr int kSeeds = 12;
+
+RunSummary run_cached(const std::string& name, belief::RiskMethod method, std::uint64_t seed) {
   const Scenario& sc = shipped(name);
   std::string text = read(std::string(BFTSMPC_SCENARIOS_DIR) + "/" + name + ".yaml");
   std::ostringstream key;
-  key << name << "-" << belief::to_string(method) << "-" << sc.seed << "-" << to_string(sc.planner.size_law) << "-"
+  key << name << "-" << belief::to_string(method) << "-" << seed << "-" << to_string(sc.planner.size_law) << "-"
       << planner::to_string(sc.planner.linear_solver) << "-"
       << std::hex << std::hash<std::string>{}(text) << "-"
       // The test binary is relinked whenever the scenario, belief or planner code changes.
@@ -66,7 +76,7 @@ RunSummary run_cached(const std::string& name, belief::RiskMethod method) {
     auto s = summary_from_json(nlohmann::json::parse(read(file.string())));
     if (s) return s.value();
   }
-  auto r = run_in_process(sc, RunOptions{method, sc.seed, sc.planner.size_law}, nullptr);
+  auto r = run_in_process(sc, RunOptions{method, seed, sc.planner.size_law}, nullptr);
   if (!r) throw std::runtime_error(r.error().message);
   fs::path tmp = file;
   tmp += ".tmp" + std::to_string(::getpid());
@@ -77,15 +87,50 @@ RunSummary run_cached(const std::string& name, belief::RiskMethod method) {
 
 std::map<std::string, RunSummary> all_methods(const std::string& name) {
   std::map<std::string, RunSummary> out;
-  for (auto m : belief::all_risk_methods()) out[std::string(belief::to_string(m))] = run_cached(name, m);
+  for (auto m : belief::all_risk_methods())
+    out[std::string(belief::to_string(m))] = run_cached(name, m, shipped(name).seed);
   return out;
 }
 
-ClaimResult claim(const std::string& scenario_name, const std::string& claim_name) {
-  for (const auto& c : evaluate_claims(scenario_name, all_methods(scenario_name)))
-    if (c.name == claim_name) return c;
+/// campaign.json's entry of the scenario over seeds 1..kSeeds (the campaign's own aggregation).
+nlohmann::json campaign(const std::string& name) {
+  const Scenario& sc = shipped(name);
+  CampaignSpec spec;
+  spec.seeds = kSeeds;
+  spec.first_seed = 1;
+  for (auto m : belief::all_risk_methods()) spec.methods.push_back(m);
+  CampaignScenario cs;
+  cs.name = sc.name;
+  cs.size_laws = {sc.planner.size_law};
+  spec.scenarios = {cs};
+  std::vector<RunSummary> runs;
+  for (int s = 1; s <= kSeeds; ++s)
+    for (auto m : spec.methods) runs.push_back(run_cached(name, m, static_cast<std::uint64_t>(s)));
+  return aggregate_campaign(spec, runs).at("scenarios").at(0);
+}
+
+nlohmann::json claim_stats(const std::string& name, const std::string& claim_name) {
+  for (const auto& c : campaign(name).at("claims"))
+    if (c.at("claim") == claim_name) return c;
   ADD_FAILURE() << "no claim " << claim_name;
+  return {{"ci95", {0, 0}}, {"margin", {{"ci95", {0, 0}}}}};
+}
+
+nlohmann::json method_stats(const std::string& name, const std::string& method) {
+  for (const auto& m : campaign(name).at("methods"))
+    if (m.at("method") == method) return m;
+  ADD_FAILURE() << "no method " << method;
   return {};
+}
+
+/// A claim about rates: holds in a majority of the seeds with 95 % confidence.
+void expect_holds_with_confidence(const nlohmann::json& c) {
+  EXPECT_GT(c.at("ci95")[0].get<double>(), 0.5) << c.dump();
+}
+
+/// A claim about costs or speeds: its deciding difference is positive with 95 % confidence.
+void expect_margin_positive(const nlohmann::json& c) {
+  EXPECT_GT(c.at("margin").at("ci95")[0].get<double>(), 0.0) << c.dump();
 }
 
 }  // namespace
@@ -100,28 +145,26 @@ TEST(ScenarioHighwayE2E, EveryMethodRunsToTheEndWithFiniteResults) {
 }
 
 TEST(ScenarioHighwayE2E, InversePlausibilityNoCollisionNoSafetyViolation) {
-  auto c = claim("highway", "ip_safe");
-  EXPECT_TRUE(c.holds) << c.detail;
+  expect_holds_with_confidence(claim_stats("highway", "ip_safe"));  // 200 seeds: 182 of 200, [0.86, 0.94]
 }
 
 TEST(ScenarioHighwayE2E, TighteningNoCollisionNoSafetyViolation) {
-  auto c = claim("highway", "ct_safe");
-  EXPECT_TRUE(c.holds) << c.detail;
+  expect_holds_with_confidence(claim_stats("highway", "ct_safe"));  // 200 of 200, [0.98, 1.00]
 }
 
+// Per seed "all is markedly slower" holds in 126 of 200 only, [0.56, 0.69]; on average it holds:
+// 0.95 min(v_ip, v_ct) − v_all = 1.48 m/s [0.96, 1.97] over 200 seeds.
 TEST(ScenarioHighwayE2E, AllIsMarkedlySlowerThanBothNewMethods) {
-  auto c = claim("highway", "all_slower");
-  EXPECT_TRUE(c.holds) << c.detail;
+  expect_margin_positive(claim_stats("highway", "all_slower"));
 }
 
+// 138 of 200 [0.62, 0.75]; J_all − max(J_ip, J_ct) = 1810 [1428, 2176] over 200 seeds.
 TEST(ScenarioHighwayE2E, AllCostsMoreThanBothNewMethods) {
-  auto c = claim("highway", "all_costlier");
-  EXPECT_TRUE(c.holds) << c.detail;
+  expect_margin_positive(claim_stats("highway", "all_costlier"));
 }
 
 TEST(ScenarioHighwayE2E, MostLikelyViolatesTheSafetyDistanceOfTp2) {
-  auto c = claim("highway", "most_likely_violates_tp2");
-  EXPECT_TRUE(c.holds) << c.detail;
+  expect_holds_with_confidence(claim_stats("highway", "most_likely_violates_tp2"));  // 177 of 200, [0.83, 0.92]
 }
 
 TEST(ScenarioIntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
@@ -133,20 +176,29 @@ TEST(ScenarioIntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
   }
 }
 
-// Reproduced since the linearised law keeps every candidate's footprint clear
-// (planner::PlannerConfig::linearized_keep_footprint): seed 1, linearized_gaussian, J_ip = 973.8
-// below most_likely (1604.6), all (1326.6) and probability (1240.1); it holds in 3 of 4 linearised
-// runs, 0 of 4 confidence-region runs (docs/BENCHMARKS.md, "Scenario runs"). Before the floor
-// probability ran at 584.5 by planning through its unlikely candidates' footprints, and this test
-// was disabled.
-TEST(ScenarioIntersectionE2E, InversePlausibilityCheaperThanEachComparisonMethod) {
-  auto c = claim("intersection", "ip_cheapest");
-  EXPECT_TRUE(c.holds) << c.detail;
+// The paper's "IP is cheaper than each comparison method" (ip_cheapest) does not hold over a
+// campaign: 63 of 200 seeds [0.25, 0.38], min(J_ml, J_all, J_prob) − J_ip = −295 [−351, −237]
+// (docs/campaign.md, "Why inverse plausibility is not the cheapest in the intersection"); nor does
+// ct_cheapest with confidence (117 of 200, margin 25 [−47, 99]). Neither is asserted. What holds
+// with confidence is the mechanism of the analysis: IP keeps more speed than most_likely (a lower
+// speed term) and pays for it with its commands' changes (a higher input-rate term), and
+// tightening is cheaper than IP.
+TEST(ScenarioIntersectionE2E, InversePlausibilityTradesSpeedForCommandChangesAgainstMostLikely) {
+  std::vector<double> speed, input_rate;  // per seed, IP − most_likely
+  for (int s = 1; s <= kSeeds; ++s) {
+    const auto ip = run_cached("intersection", belief::RiskMethod::inverse_plausibility, s);
+    const auto ml = run_cached("intersection", belief::RiskMethod::most_likely, s);
+    speed.push_back(ip.j_terms.speed - ml.j_terms.speed);
+    input_rate.push_back(ip.j_terms.input_rate - ml.j_terms.input_rate);
+  }
+  const Interval ds = bootstrap_mean_ci95(speed), dr = bootstrap_mean_ci95(input_rate);
+  EXPECT_LT(ds.hi, 0.0) << "speed term IP − ML: [" << ds.lo << ", " << ds.hi << "]";
+  EXPECT_GT(dr.lo, 0.0) << "input-rate term IP − ML: [" << dr.lo << ", " << dr.hi << "]";
 }
 
-TEST(ScenarioIntersectionE2E, TighteningCheaperThanEachComparisonMethod) {
-  auto c = claim("intersection", "ct_cheapest");
-  EXPECT_TRUE(c.holds) << c.detail;
+TEST(ScenarioIntersectionE2E, TighteningCheaperThanInversePlausibility) {
+  const auto ct = method_stats("intersection", "tightening");
+  EXPECT_LT(ct["paired_vs"]["inverse_plausibility"]["ci95"][1].get<double>(), 0.0) << ct["paired_vs"].dump();
 }
 
 TEST(ScenarioRecording, RecordAndPlotsExistAfterARunOfEachScenario) {
