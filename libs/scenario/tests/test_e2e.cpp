@@ -110,14 +110,16 @@ nlohmann::json campaign(const std::string& name) {
 }
 
 nlohmann::json claim_stats(const std::string& name, const std::string& claim_name) {
-  for (const auto& c : campaign(name).at("claims"))
+  const auto claims = campaign(name).at("claims");  // a local: a range over a temporary's member dangles
+  for (const auto& c : claims)
     if (c.at("claim") == claim_name) return c;
-  ADD_FAILURE() << "no claim " << claim_name;
+  ADD_FAILURE() << "no claim " << claim_name << " in " << claims.dump();
   return {{"ci95", {0, 0}}, {"margin", {{"ci95", {0, 0}}}}};
 }
 
 nlohmann::json method_stats(const std::string& name, const std::string& method) {
-  for (const auto& m : campaign(name).at("methods"))
+  const auto methods = campaign(name).at("methods");  // a local: a range over a temporary's member dangles
+  for (const auto& m : methods)
     if (m.at("method") == method) return m;
   ADD_FAILURE() << "no method " << method;
   return {};
