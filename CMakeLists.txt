@@ -36,7 +36,7 @@ include(GoogleTest)
 
 # DDS-free core libraries first, then the wire contract and transport, then services and tools.
 foreach(dir
-    libs/common libs/belief libs/planner libs/scenario
+    libs/common libs/belief libs/planner libs/commonroad libs/scenario
     idl libs/transport libs/service
     services/scenario services/perception_fusion services/belief services/planner services/launcher
     tools tools/monitor tests)

@@ -8,7 +8,7 @@ PKGS=(
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev coinor-libipopt-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev
-  nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
+  nlohmann-json3-dev libcli11-dev libyaml-cpp-dev libpugixml-dev
   python3 python3-matplotlib python3-yaml
   docker-compose iproute2 util-linux mount strace
 )
