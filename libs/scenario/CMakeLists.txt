@@ -13,10 +13,13 @@ bftsmpc_core_library(bftsmpc_scenario
   src/pipeline.cpp
   src/run_spec.cpp
   src/runner.cpp
-  src/claims.cpp)
+  src/claims.cpp
+  src/replay.cpp
+  src/goal.cpp
+  src/commonroad_import.cpp)
 target_link_libraries(bftsmpc_scenario
   PUBLIC bftsmpc_common bftsmpc_belief bftsmpc_planner Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp bftsmpc_commonroad)
 
 add_executable(bftsmpc-sim app/main.cpp)
 target_compile_options(bftsmpc-sim PRIVATE ${BFTSMPC_WARNINGS})

@@ -47,6 +47,28 @@ void write_record_header(std::ostream& out, const Scenario& sc, const RunOptions
   nlohmann::json markings = nlohmann::json::array();
   for (const auto& m : sc.road.markings) markings.push_back({{"style", m.style}, {"points", points(m.points)}});
   h["road"] = {{"lanes", lanes}, {"markings", markings}};
+  if (!sc.road.lanelets.empty()) {
+    nlohmann::json lanelets = nlohmann::json::array();
+    for (const auto& l : sc.road.lanelets)
+      lanelets.push_back({{"id", l.id}, {"left", points(l.left)}, {"right", points(l.right)}});
+    h["road"]["lanelets"] = lanelets;
+  }
+  if (sc.road.map_frame)
+    h["road"]["map_frame"] = {{"origin_m", {sc.road.map_frame->origin_m.x, sc.road.map_frame->origin_m.y}},
+                              {"heading_rad", sc.road.map_frame->heading_rad}};
+  if (!sc.goals.empty()) {
+    nlohmann::json goals = nlohmann::json::array();
+    for (const auto& g : sc.goals) {
+      nlohmann::json polys = nlohmann::json::array(), circles = nlohmann::json::array();
+      for (const auto& p : g.polygons) polys.push_back(points(p));
+      for (const auto& c : g.circles) circles.push_back({{"centre_m", {c.centre_m.x, c.centre_m.y}}, {"radius_m", c.radius_m}});
+      nlohmann::json j = {{"time_s", {g.time_s.lo, g.time_s.hi}}, {"polygons", polys}, {"circles", circles}};
+      if (g.speed_mps) j["speed_mps"] = {g.speed_mps->lo, g.speed_mps->hi};
+      if (g.heading_rad) j["heading_rad"] = {g.heading_rad->lo, g.heading_rad->hi};
+      goals.push_back(j);
+    }
+    h["goals"] = goals;
+  }
   h["ego"] = {{"length_m", sc.ego.length_m},
               {"width_m", sc.ego.width_m},
               {"v_ref_mps", sc.ego.v_ref_mps},
@@ -154,6 +176,8 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
   std::vector<bool> behind(sc.tps.size());
   for (std::size_t t = 0; t < sc.tps.size(); ++t) behind[t] = world.ego().x_m < world.tps()[t].position_m.x;
   if (record) write_record_header(*record, sc, opt);
+  GoalMonitor goal(sc.goals);
+  goal.observe(world.time_s(), world.ego());
   std::vector<double> solve;
   while (!world.done()) {
     Observation obs = world.observe();
@@ -168,6 +192,8 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
       return make_error("step " + std::to_string(obs.step) + ": " + d.error().message);
     }
     StepMetrics m = world.step(d->command);
+    goal.observe(world.time_s(), world.ego());
+    s.goal = goal.outcome();
     solve.push_back(d->solve_ms);
     s.status_counts[planner::to_string(d->status)] += 1;
     if (d->status == planner::PlanStatus::degraded_soft || d->status == planner::PlanStatus::fallback_brake)
@@ -181,6 +207,7 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
   s.metrics = world.metrics().summary();
   s.solve_ms = summarize(solve);
   s.wall_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+  s.goal = goal.outcome();
   if (record) *record << nlohmann::json{{"type", "summary"}, {"summary", to_json(s)}}.dump() << "\n";
   return s;
 }
@@ -217,6 +244,12 @@ nlohmann::json to_json(const RunSummary& s) {
   nlohmann::json ot = nlohmann::json::array();
   for (double t : s.overtake_time_s) ot.push_back(t < 0 ? nlohmann::json(nullptr) : nlohmann::json(t));
   j["overtake_time_s"] = ot;
+  if (s.goal)
+    j["goal"] = {{"reached", s.goal->reached},
+                 {"time_s", s.goal->reached ? nlohmann::json(s.goal->time_s) : nlohmann::json(nullptr)},
+                 {"x_m", s.goal->position_m.x},
+                 {"y_m", s.goal->position_m.y},
+                 {"speed_mps", s.goal->speed_mps}};
   return j;
 }
 
@@ -252,6 +285,15 @@ Result<RunSummary> summary_from_json(const nlohmann::json& j) {
     s.wall_s = j.at("wall_s").get<double>();
     s.status_counts = j.at("status_counts").get<std::map<std::string, int>>();
     for (const auto& t : j.at("overtake_time_s")) s.overtake_time_s.push_back(t.is_null() ? -1.0 : t.get<double>());
+    if (j.contains("goal")) {
+      const auto& g = j.at("goal");
+      GoalOutcome o;
+      o.reached = g.at("reached").get<bool>();
+      o.time_s = g.at("time_s").is_null() ? -1.0 : g.at("time_s").get<double>();
+      o.position_m = {g.at("x_m").get<double>(), g.at("y_m").get<double>()};
+      o.speed_mps = g.at("speed_mps").get<double>();
+      s.goal = o;
+    }
     return s;
   } catch (const nlohmann::json::exception& e) {
     return make_error(std::string("run summary: ") + e.what());
@@ -272,7 +314,20 @@ std::string comparison_table(const std::vector<RunSummary>& runs) {
                   m.progress_m, r.degraded_steps, r.solve_ms.median, r.solve_ms.max);
     os << line;
   }
+  for (const auto& r : runs)
+    if (r.goal) os << "goal " << r.method << ": " << describe_goal(*r.goal) << "\n";
   return os.str();
+}
+
+std::string describe_goal(const GoalOutcome& g) {
+  char line[256];
+  if (g.reached)
+    std::snprintf(line, sizeof line, "reached at t = %.1f s, (%.1f, %.1f) m, %.2f m/s", g.time_s, g.position_m.x,
+                  g.position_m.y, g.speed_mps);
+  else
+    std::snprintf(line, sizeof line, "not reached (at the end: (%.1f, %.1f) m, %.2f m/s)", g.position_m.x, g.position_m.y,
+                  g.speed_mps);
+  return line;
 }
 
 }  // namespace bftsmpc::scenario

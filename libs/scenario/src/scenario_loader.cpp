@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "bftsmpc/common/yaml_reader.hpp"
+#include "bftsmpc/scenario/commonroad_import.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
 
 namespace bftsmpc::scenario {
@@ -394,6 +395,7 @@ Result<Scenario> parse_scenario(const std::string& yaml_text, const std::string&
 }
 
 Result<Scenario> load_scenario(const std::string& path) {
+  if (is_commonroad_file(path)) return load_commonroad_scenario(path);
   auto root = yaml::load_file(path, "scenario file");
   if (!root) return root.error();
   return read_scenario(root.value(), path);

@@ -6,6 +6,7 @@
 
 #include "bftsmpc/common/check.hpp"
 #include "bftsmpc/planner/prediction.hpp"
+#include "bftsmpc/scenario/replay.hpp"
 
 namespace bftsmpc::scenario {
 
@@ -141,7 +142,8 @@ World::World(const Scenario& scenario, std::uint64_t seed, const CostWeights& we
     std::size_t c0 = spec.behaviour.front().candidate;
     FrenetPoint f = paths_[t][c0].project(spec.initial_position);
     motion_[t] = {c0, f.s_m, spec.initial_speed_mps, 0.0, 0.0};
-    update_truth(t);
+    if (spec.recorded.empty()) update_truth(t);
+    else replay_truth(t, 0.0);
   }
   metrics_.start(ego_);
 }
@@ -158,6 +160,11 @@ void World::update_truth(std::size_t t) {
   // Heading from the velocity; a (nearly) standing TP keeps the path's direction.
   tr.heading_rad = norm(tr.velocity_mps) > 0.1 ? std::atan2(tr.velocity_mps.y, tr.velocity_mps.x)
                                                : std::atan2(tan.y, tan.x);
+}
+
+void World::replay_truth(std::size_t t, double time_s) {
+  RecordedState r = replay_at(scenario_.tps[t].recorded, time_s);
+  tps_[t] = {r.position_m, r.velocity_mps, r.heading_rad, nearest_candidate(paths_[t], r.position_m)};
 }
 
 void World::switch_to(std::size_t t, std::size_t candidate) {
@@ -255,6 +262,10 @@ StepMetrics World::step(const Command& u) {
     const TpSpec& spec = scenario_.tps[t];
     // Motion noise is drawn for every TP every step, whatever happens, to keep the stream aligned.
     double ws = gauss(motion_rng_, spec.noise_along_mps2), wd = gauss(motion_rng_, spec.noise_across_mps2);
+    if (!spec.recorded.empty()) {
+      replay_truth(t, t_next);
+      continue;
+    }
     TpMotion& m = motion_[t];
     frenet_step(m.s, m.vs, m.d, m.vd, spec.candidates[m.candidate].speed_mps, scenario_.tp_model, T, ws, wd);
     m.vs = std::max(0.0, m.vs);  // TPs do not reverse

@@ -15,6 +15,7 @@
 #include "bftsmpc/common/clock.hpp"
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/common/stats.hpp"
+#include "bftsmpc/scenario/goal.hpp"
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/scenario/world.hpp"
 
@@ -41,6 +42,8 @@ struct RunSummary {
   double wall_s = 0.0;
   /// Step (time) at which the EV's x first exceeds each TP's x (overtaken), −1 if never.
   std::vector<double> overtake_time_s;
+  /// Whether (when, where, how fast) the EV reached the scenario's goal; nullopt without a goal.
+  std::optional<GoalOutcome> goal;
 };
 
 /// The cost weights of a scenario's J_sim: the planner config's Q, R, S and reference.
@@ -65,14 +68,18 @@ Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& op
 
 /// summary.json: scenario, method, seed, size_law, steps, j_sim, collisions, collisions_ev_moving,
 /// collisions_ev_standing (metrics.hpp), safety_violations, min_safety_value, min_distance_m,
-/// mean_speed_mps, progress_m, degraded_steps, solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s. Non-finite numbers → null.
+/// mean_speed_mps, progress_m, degraded_steps, solve_ms{median,p99,max}, wall_s, status_counts, overtake_time_s,
+/// and with a goal goal{reached, time_s (null if not reached), x_m, y_m, speed_mps}. Non-finite numbers → null.
 nlohmann::json to_json(const RunSummary& summary);
 
 /// Inverse of to_json (null numbers read back as +inf for minima, −1 for overtake times).
 /// Errors: a missing or mistyped field (names it).
 Result<RunSummary> summary_from_json(const nlohmann::json& j);
 
-/// The paper-style comparison table (one row per summary).
+/// "reached at t = 3.0 s, (31.2, -0.4) m, 8.12 m/s" or "not reached (at the end: …)".
+std::string describe_goal(const GoalOutcome& goal);
+
+/// The paper-style comparison table (one row per summary), then a goal line per run that has a goal.
 std::string comparison_table(const std::vector<RunSummary>& runs);
 
 }  // namespace bftsmpc::scenario

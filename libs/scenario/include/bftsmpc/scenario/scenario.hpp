@@ -38,9 +38,27 @@ struct Marking {
   std::vector<Vec2> points;
 };
 
+/// A lanelet of an imported road network (plots and recordings only): its id and both bounds, in
+/// the scenario frame.
+struct LaneletOutline {
+  std::string id;
+  std::vector<Vec2> left;
+  std::vector<Vec2> right;
+};
+
+/// Where the scenario frame sits in an imported file's map: scenario point p is the map point
+/// origin + R(heading) p.
+struct MapFrame {
+  Vec2 origin_m;
+  double heading_rad = 0.0;
+};
+
 struct RoadSpec {
   std::vector<Lane> lanes;
   std::vector<Marking> markings;
+  /// Imported road networks (CommonRoad): every lanelet, and the map frame; empty / nullopt for YAML.
+  std::vector<LaneletOutline> lanelets;
+  std::optional<MapFrame> map_frame;
   /// Index into `lanes`, or an error naming the lane.
   std::optional<std::size_t> lane_index(const std::string& name) const;
 };
@@ -124,6 +142,14 @@ struct TpModelSpec {
   double lateral_damping_per_s = 1.15;
 };
 
+/// A recorded state of a TP (an imported trajectory), in the scenario frame.
+struct RecordedState {
+  double t_s = 0.0;
+  Vec2 position_m;
+  Vec2 velocity_mps;
+  double heading_rad = 0.0;
+};
+
 struct TpSpec {
   std::string id;
   TpType type = TpType::vehicle;
@@ -138,6 +164,10 @@ struct TpSpec {
   /// Std of the white acceleration noise (m/s²) along / across the followed path, per step.
   double noise_along_mps2 = 0.0;
   double noise_across_mps2 = 0.0;
+  /// Replayed behaviour (imported recordings), by increasing t_s from 0: when not empty the TP
+  /// moves through these states (linear interpolation, constant velocity after the last one) and
+  /// `behaviour` and the motion noise are not used.
+  std::vector<RecordedState> recorded;
 };
 
 /// Noise of the observation of a TP's state that the planner sees (the truth is kept for metrics).
@@ -213,6 +243,21 @@ struct PlannerSpec {
   planner::LinearSolver linear_solver = planner::PlannerConfig{}.linear_solver;
 };
 
+/// A goal region of the EV (an imported planning problem): reached at a step whose time lies in
+/// `time_s` with the EV's centre inside one of the polygons or circles (anywhere if there are
+/// none) and its speed and heading in the optional intervals. Scenario frame.
+struct GoalRegion {
+  struct Circle {
+    Vec2 centre_m;
+    double radius_m = 0.0;
+  };
+  Bounds time_s;
+  std::vector<std::vector<Vec2>> polygons;
+  std::vector<Circle> circles;
+  std::optional<Bounds> speed_mps;
+  std::optional<Bounds> heading_rad;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -228,9 +273,12 @@ struct Scenario {
   FusionSpec fusion;
   MethodSpec method;
   PlannerSpec planner;
+  /// The EV's goal (imported planning problems): reached when any one region is; empty = no goal.
+  std::vector<GoalRegion> goals;
 };
 
-/// Reads and validates a scenario file. Errors (all collected, one per line, each
+/// Reads and validates a scenario file: a CommonRoad XML file when the name ends in ".xml"
+/// (commonroad_import.hpp, docs/commonroad.md), else the YAML format. Errors (all collected, one per line, each
 /// "FILE:LINE: key.path: message"): file unreadable; malformed YAML (with the parser's line);
 /// a missing key; an unknown key; a duplicate key; a wrong type (e.g. a string where a number
 /// is expected); an out-of-range value (names the value and the range); cross-references

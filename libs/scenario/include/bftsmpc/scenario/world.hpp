@@ -112,6 +112,7 @@ class World {
   };
   void switch_to(std::size_t tp, std::size_t candidate);
   void update_truth(std::size_t tp);
+  void replay_truth(std::size_t tp, double time_s);  // TPs with recorded behaviour (replay.hpp)
 
   Scenario scenario_;
   std::vector<std::vector<Path>> paths_;  // [tp][candidate]
