@@ -48,3 +48,11 @@ target_compile_definitions(test_scenario_e2e PRIVATE
 # The claims again with the planner's other linear solver (test_e2e.cpp reads the variable).
 gtest_discover_tests(test_scenario_e2e TEST_PREFIX "mumps." DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 900 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=mumps")
+
+bftsmpc_gtest(test_commonroad_import
+  SOURCES tests/test_commonroad_import.cpp
+  LIBS bftsmpc_scenario bftsmpc_commonroad
+  TIMEOUT 300)
+target_compile_definitions(test_commonroad_import PRIVATE
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+  BFTSMPC_COMMONROAD_TEST_DATA="${CMAKE_SOURCE_DIR}/libs/commonroad/tests/data")

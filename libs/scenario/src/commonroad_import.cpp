@@ -253,8 +253,7 @@ Result<Scenario> import_commonroad(const cr::Document& doc, const std::string& n
     return make_error("import options: step_s=" + fmt(opt.step_s) + " must be > 0, horizon_steps=" +
                       std::to_string(opt.horizon_steps) + " >= 1, and at least one evidence source (got " +
                       std::to_string(opt.sources.size()) + ")");
-  if (doc.dynamic_obstacles.empty() && doc.static_obstacles.empty())
-    return make_error("no dynamic or static obstacle: nothing for the planner to meet (a run needs at least one TP)");
+
   ImportReport rep;
   rep.ignored = doc.ignored_summary();
   const cr::PlanningProblem& pp = doc.planning_problems.front();
@@ -372,6 +371,12 @@ Result<Scenario> import_commonroad(const cr::Document& doc, const std::string& n
   // TPs: dynamic obstacles replay their recordings; static ones stand.
   const double run_s = duration_s + opt.horizon_steps * opt.step_s;
   for (const auto& o : doc.dynamic_obstacles) {
+    if (o.id == pp.id) {
+      // The ego's own recording (OSC_PedestrianCollision gives it the planning problem's id).
+      rep.ignored.push_back("dynamicObstacle[" + std::to_string(o.id) +
+                            "]: has the planning problem's id, so it is the ego's own recording, not a TP");
+      continue;
+    }
     TpSpec tp;
     tp.id = o.type + "_" + std::to_string(o.id);
     tp.type = tp_type(o.type);
@@ -411,6 +416,8 @@ Result<Scenario> import_commonroad(const cr::Document& doc, const std::string& n
     sc.tps.push_back(std::move(tp));
     rep.static_tps += 1;
   }
+  if (sc.tps.empty())
+    return make_error("no dynamic or static obstacle besides the ego: nothing for the planner to meet (a run needs at least one TP)");
   for (EvidenceSource src : opt.sources) {
     src.tps.clear();
     for (std::size_t t = 0; t < sc.tps.size(); ++t) src.tps.push_back(t);

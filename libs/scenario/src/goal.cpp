@@ -20,8 +20,8 @@ bool within(const Bounds& b, double v) { return v >= b.lo - 1e-9 && v <= b.hi + 
 
 }  // namespace
 
-bool goal_met(const GoalRegion& g, double t, const EgoState& ego) {
-  if (!within(g.time_s, t)) return false;
+bool goal_met(const GoalRegion& g, double t, const EgoState& ego, double time_tolerance_s) {
+  if (t < g.time_s.lo - time_tolerance_s - 1e-9 || t > g.time_s.hi + time_tolerance_s + 1e-9) return false;
   const Vec2 p{ego.x_m, ego.y_m};
   const double speed = std::hypot(ego.vx_mps, ego.vy_mps);
   if (g.speed_mps && !within(*g.speed_mps, speed)) return false;
@@ -45,7 +45,7 @@ void GoalMonitor::observe(double t, const EgoState& ego) {
   outcome_.position_m = {ego.x_m, ego.y_m};
   outcome_.speed_mps = std::hypot(ego.vx_mps, ego.vy_mps);
   for (std::size_t i = 0; i < goals_.size(); ++i) {
-    if (goal_met(goals_[i], t, ego)) {
+    if (goal_met(goals_[i], t, ego, time_tolerance_s_)) {
       outcome_.reached = true;
       outcome_.time_s = t;
       outcome_.region = i;

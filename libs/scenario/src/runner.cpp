@@ -176,7 +176,7 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
   std::vector<bool> behind(sc.tps.size());
   for (std::size_t t = 0; t < sc.tps.size(); ++t) behind[t] = world.ego().x_m < world.tps()[t].position_m.x;
   if (record) write_record_header(*record, sc, opt);
-  GoalMonitor goal(sc.goals);
+  GoalMonitor goal(sc.goals, 0.5 * sc.simulation.step_s);
   goal.observe(world.time_s(), world.ego());
   std::vector<double> solve;
   while (!world.done()) {

@@ -11,9 +11,11 @@
 
 namespace bftsmpc::scenario {
 
-/// True if the EV state at time t meets the region (GoalRegion's rule). The EV's heading is that
-/// of its velocity (0 when it stands, |v| < 0.1 m/s), in the scenario frame.
-bool goal_met(const GoalRegion& goal, double t_s, const EgoState& ego);
+/// True if the EV state at time t meets the region (GoalRegion's rule), t counting as inside the
+/// time interval when within `time_tolerance_s` of it (half the control period: a goal at one
+/// CommonRoad step of 0.1 s falls between two steps of 0.2 s). The EV's heading is that of its
+/// velocity (0 when it stands, |v| < 0.1 m/s), in the scenario frame.
+bool goal_met(const GoalRegion& goal, double t_s, const EgoState& ego, double time_tolerance_s = 0.0);
 
 /// The first time the goal was met, or the state at the end when it never was.
 struct GoalOutcome {
@@ -26,7 +28,8 @@ struct GoalOutcome {
 
 class GoalMonitor {
  public:
-  explicit GoalMonitor(std::vector<GoalRegion> goals) : goals_(std::move(goals)) {}
+  GoalMonitor(std::vector<GoalRegion> goals, double time_tolerance_s)
+      : goals_(std::move(goals)), time_tolerance_s_(time_tolerance_s) {}
   /// The EV state at time t (call for every state of the run, the initial one included).
   void observe(double t_s, const EgoState& ego);
   /// nullopt when the scenario has no goal.
@@ -34,6 +37,7 @@ class GoalMonitor {
 
  private:
   std::vector<GoalRegion> goals_;
+  double time_tolerance_s_ = 0.0;
   GoalOutcome outcome_;
 };
 
