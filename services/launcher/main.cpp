@@ -38,6 +38,7 @@
 #include <thread>
 
 #include "bftsmpc/belief/risk.hpp"
+#include "bftsmpc/scenario/runner.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/paths.hpp"
@@ -718,6 +719,8 @@ void print_summary(const json& s, const Plan& p) {
             << "  step latency       median " << sub(s, "step_latency_ms", "median", 2) << " ms, p99 "
             << sub(s, "step_latency_ms", "p99", 2) << " ms   (DDS overhead median "
             << sub(s, "dds_overhead_ms", "median", 2) << " ms)\n";
+  if (auto r = scenario::summary_from_json(s); r.ok() && r->goal)
+    std::cout << "  goal               " << scenario::describe_goal(*r->goal) << "\n";
   if (p.realtime) std::cout << "  reused commands    " << s.value("reused_commands", 0) << "   (planner late)\n";
   std::cout << "  output             " << dir << "/summary.json, record.jsonl"
             << (p.no_plots ? "" : ", *.png") << "; logs in " << dir << "/logs/\n";
@@ -868,6 +871,8 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
                   num(s, "mean_speed_mps", 2).c_str(), s.value("degraded_steps", 0),
                   sub(s, "solve_ms", "median", 2).c_str(), sub(s, "step_latency_ms", "median", 2).c_str());
     std::cout << line;
+    if (auto r = scenario::summary_from_json(s); r.ok() && r->goal)
+      std::cout << "  goal: " << scenario::describe_goal(*r->goal) << "\n";
   }
   std::cout << "  (J_sim: closed-loop cost, eq. 11; coll/viol: steps with a collision / inside the nominal safety "
                "ellipse; ms medians)\n  "
