@@ -25,6 +25,9 @@ def main(dirs):
         with open(d + "/comparison.json") as f:
             c = json.load(f)
         for r in c["runs"]:
+            if r.get("status", "completed") != "completed":
+                print("| %s | %s | | %s: %s | | | | |" % (c["scenario"], r.get("method", "?"), r.get("status"), r.get("reason", "")))
+                continue
             print("| %s | %s | %d | %s | %.1f | %d | %d | %d |" % (
                 c["scenario"], r["method"], r["steps"], goal_text(r.get("goal")), r["j_sim"] if r["j_sim"] is not None else float("nan"),
                 r["collisions"], r["safety_violations"], r["degraded_steps"]))

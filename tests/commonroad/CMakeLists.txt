@@ -1,4 +1,4 @@
-# CommonRoad files through the DDS services: `bftsmpc run FILE.xml` and `bftsmpc compare FILE.xml`
+# CommonRoad files through the DDS services: `bftsmpc run FILE.xml --method M` for every method
 # with the real launcher and services. DDS domain 47 (the one id of the launcher tests' block
 # 40..49 that no test uses; docs/commonroad.md "Tests").
 if(NOT TARGET bftsmpc_service)
