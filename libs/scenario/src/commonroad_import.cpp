@@ -183,7 +183,7 @@ std::vector<int> cross_section(const cr::Document& doc, int id) {
 }
 
 /// True if a goal lanelet is `from` or reachable from it along successors (breadth-first, bounded).
-bool leads_to(const cr::Document& doc, int from, const std::set<int>& goals) {
+bool reaches_goal(const cr::Document& doc, int from, const std::set<int>& goals) {
   std::vector<int> frontier{from};
   std::set<int> seen{from};
   for (int depth = 0; depth < 50 && !frontier.empty(); ++depth) {
@@ -299,12 +299,12 @@ Result<Scenario> import_commonroad(const cr::Document& doc, const std::string& n
     }
     y_right = f.point(nearest_on(doc.lanelet(section.front())->right, pp.initial.position).point).y;
     y_left = f.point(nearest_on(doc.lanelet(section.back())->left, pp.initial.position).point).y;
-    // The reference lane: the EV's own if its route leads to a goal lanelet, else the nearest that does.
+    // The reference lane: the EV's own if its route reaches a goal lanelet, else the nearest whose route does.
     ref_lane = own;
-    if (!goal_lanelets.empty() && !leads_to(doc, section[own], goal_lanelets)) {
+    if (!goal_lanelets.empty() && !reaches_goal(doc, section[own], goal_lanelets)) {
       std::size_t best = section.size();
       for (std::size_t i = 0; i < section.size(); ++i)
-        if (leads_to(doc, section[i], goal_lanelets) &&
+        if (reaches_goal(doc, section[i], goal_lanelets) &&
             (best == section.size() || std::abs(static_cast<long>(i) - static_cast<long>(own)) <
                                            std::abs(static_cast<long>(best) - static_cast<long>(own))))
           best = i;

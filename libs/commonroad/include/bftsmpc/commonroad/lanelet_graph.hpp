@@ -1,5 +1,5 @@
 #pragma once
-// The lanelet network as a graph: which lanelet holds a point, the routes that lead on from a
+// The lanelet network as a graph: which lanelet holds a point, the routes that go on from a
 // lanelet (one per successor branch at every fork), and the lane candidates of a traffic
 // participant (follow its lane, change to the adjacent same-direction lanelet on the left / right),
 // each as the centre line of its route.

@@ -8,7 +8,7 @@
 //    candidates from the lanelet graph (follow, change left/right, one per branch at forks) at the
 //    TP's initial speed, and measurement evidence sources reporting on every TP;
 //  - the EV from the planning problem's initial state, its reference lane the one whose lanelet
-//    route leads to a goal lanelet, its reference speed from the goal; the goal regions.
+//    route reaches a goal lanelet, its reference speed from the goal; the goal regions.
 // The planner's lanes and lateral bounds are straight lines (y = const) in that frame: they hold
 // on straight and gently curved roads; the import measures how far the reference lane bends
 // away over the run (ImportReport::reference_lane_deviation_m) and says so in the description.
