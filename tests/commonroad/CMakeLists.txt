@@ -5,7 +5,7 @@ if(NOT TARGET bftsmpc_service)
   return()
 endif()
 bftsmpc_gtest(test_commonroad_dds SOURCES test_commonroad_dds.cpp
-  LIBS bftsmpc_service bftsmpc_scenario nlohmann_json::nlohmann_json TIMEOUT 300)
+  LIBS bftsmpc_service bftsmpc_scenario nlohmann_json::nlohmann_json TIMEOUT 600)
 target_compile_definitions(test_commonroad_dds PRIVATE
   BFTSMPC_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")

@@ -28,6 +28,19 @@ json read_json(const std::string& path) {
   return j;
 }
 
+/// Waits (deadline 90 s) until `bftsmpc domains` sees no bftsmpc service on kDomain: the services
+/// of the previous run go on announcing themselves for a moment after their launcher returned, and
+/// the launcher refuses a busy domain. Each probe is a discovery window of its own, not a sleep.
+bool wait_domain_free(const std::string& log) {
+  const auto deadline = std::chrono::steady_clock::now() + 90s;
+  const std::string range = std::to_string(kDomain) + ".." + std::to_string(kDomain);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto r = test::run_launcher({"domains", "--range", range}, log, 30s);
+    if (r.exit_code == 0 && r.output.find("1 of 1 domains in " + range + " free") != std::string::npos) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 TEST(CommonRoadDds, AllFiveMethodsAsInProcess) {
@@ -40,6 +53,8 @@ TEST(CommonRoadDds, AllFiveMethodsAsInProcess) {
   ASSERT_TRUE(sc.ok()) << sc.error().message;
   for (belief::RiskMethod m : belief::all_risk_methods()) {
     const std::string name(belief::to_string(m));
+    ASSERT_TRUE(wait_domain_free(dir + "/domains.log")) << "DDS domain " << kDomain << " stayed busy for 90 s: "
+                                                        << test::read_text(dir + "/domains.log");
     const auto r = test::run_launcher({"run", kFile, "--method", name, "--domain", std::to_string(kDomain), "--no-plots",
                                        "--out", dir + "/" + name},
                                       dir + "/" + name + ".log", 120s);
