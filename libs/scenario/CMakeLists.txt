@@ -19,10 +19,13 @@ bftsmpc_core_library(bftsmpc_scenario
   src/campaign_stats.cpp
   src/campaign_vary.cpp
   src/campaign_workers.cpp
-  src/campaign.cpp)
+  src/campaign.cpp
+  src/replay.cpp
+  src/goal.cpp
+  src/commonroad_import.cpp)
 target_link_libraries(bftsmpc_scenario
   PUBLIC bftsmpc_common bftsmpc_belief bftsmpc_planner Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp bftsmpc_commonroad)
 
 add_executable(bftsmpc-sim app/main.cpp)
 target_compile_options(bftsmpc-sim PRIVATE ${BFTSMPC_WARNINGS})
@@ -52,3 +55,11 @@ target_compile_definitions(test_scenario_e2e PRIVATE
 # The claims again with the planner's other linear solver (test_e2e.cpp reads the variable).
 gtest_discover_tests(test_scenario_e2e TEST_PREFIX "mumps." DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 900 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=mumps")
+
+bftsmpc_gtest(test_commonroad_import
+  SOURCES tests/test_commonroad_import.cpp
+  LIBS bftsmpc_scenario bftsmpc_commonroad
+  TIMEOUT 300)
+target_compile_definitions(test_commonroad_import PRIVATE
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+  BFTSMPC_COMMONROAD_TEST_DATA="${CMAKE_SOURCE_DIR}/libs/commonroad/tests/data")

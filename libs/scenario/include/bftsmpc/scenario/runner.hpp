@@ -16,6 +16,7 @@
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/common/stats.hpp"
 #include "bftsmpc/scenario/criticality.hpp"
+#include "bftsmpc/scenario/goal.hpp"
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/scenario/risk_audit.hpp"
 #include "bftsmpc/scenario/world.hpp"
@@ -49,6 +50,8 @@ struct RunSummary {
   RunCriticality criticality;
   /// The risk audit of the run's constraints (risk_audit.hpp).
   RiskAudit risk_audit = empty_risk_audit();
+  /// Whether (when, where, how fast) the EV reached the scenario's goal; nullopt without a goal.
+  std::optional<GoalOutcome> goal;
 };
 
 /// The cost weights of a scenario's J_sim: the planner config's Q, R, S and reference.
@@ -77,13 +80,17 @@ Result<RunSummary> run_in_process(const Scenario& scenario, const RunOptions& op
 /// j_terms{speed,lateral,lateral_speed,input,input_rate}, criticality{min_ttc_s, max_drac_mps2, min_pet_s,
 /// tps[{min_ttc_s, max_drac_mps2, pet_s}] in TP order}, risk_audit[{beta_lo, beta_hi, constraints, outside,
 /// sum_allotted_outside, sum_scale}] (docs/scenarios.md "summary.json"). Non-finite numbers → null.
+/// and with a goal goal{reached, time_s (null if not reached), x_m, y_m, speed_mps}. Non-finite numbers → null.
 nlohmann::json to_json(const RunSummary& summary);
 
 /// Inverse of to_json (null numbers read back as +inf for minima and TTC/PET, −1 for overtake times).
 /// Errors: a missing or mistyped field (names it).
 Result<RunSummary> summary_from_json(const nlohmann::json& j);
 
-/// The paper-style comparison table (one row per summary).
+/// "reached at t = 3.0 s, (31.2, -0.4) m, 8.12 m/s" or "not reached (at the end: …)".
+std::string describe_goal(const GoalOutcome& goal);
+
+/// The paper-style comparison table (one row per summary), then a goal line per run that has a goal.
 std::string comparison_table(const std::vector<RunSummary>& runs);
 
 }  // namespace bftsmpc::scenario
