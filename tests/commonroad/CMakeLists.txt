@@ -1,6 +1,6 @@
 # CommonRoad files through the DDS services: `bftsmpc run FILE.xml --method M` for every method
-# with the real launcher and services. DDS domain 47 (the one id of the launcher tests' block
-# 40..49 that no test uses; docs/commonroad.md "Tests").
+# with the real launcher and services. DDS domain 38 (the one id of the transport tests' block
+# 10..39 that no test uses; 47 belongs to the e2e ConcurrentRuns test).
 if(NOT TARGET bftsmpc_service)
   return()
 endif()

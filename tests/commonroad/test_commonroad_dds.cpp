@@ -1,7 +1,7 @@
 // A CommonRoad file through the four DDS services with the real launcher (`bftsmpc run FILE.xml`):
 // all five methods complete, the goal is printed and in summary.json, and every method's metrics
 // equal the in-process run's (lockstep runs are deterministic, so the DDS path must not change a
-// number). Domain 47.
+// number). Domain 38.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -18,7 +18,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kDomain = 47;
+constexpr int kDomain = 38;
 const std::string kFile = std::string(BFTSMPC_SCENARIOS_DIR) + "/commonroad/DEU_Test-1_1_T-1.xml";
 
 json read_json(const std::string& path) {
