@@ -413,6 +413,20 @@ def fig_beliefs(run):
     return fig
 
 
+def active_spans(run, i, c):
+    """(start, length) of the stretches of steps in which TP i's candidate c is active."""
+    dt = run["header"]["step_s"]
+    spans = []
+    for s in run["steps"]:
+        if not s["tps"][i]["risk"][c]["active"]:
+            continue
+        if spans and abs(spans[-1][0] + spans[-1][1] - s["t_s"]) < 1e-6 * dt:
+            spans[-1] = (spans[-1][0], spans[-1][1] + dt)
+        else:
+            spans.append((s["t_s"], dt))
+    return spans
+
+
 def fig_risk(run):
     """Per TP: β (solid) and ellipse scale (dashed) per candidate over time; below, its active flag."""
     h = run["header"]
@@ -436,8 +450,7 @@ def fig_risk(run):
             col = f"C{c}"
             ax.plot(t, [s["tps"][i]["risk"][c]["beta"] for s in run["steps"]], color=col, lw=1.3)
             ax.plot(t, [s["tps"][i]["risk"][c]["scale"] for s in run["steps"]], color=col, lw=1.0, ls="--")
-            on = [(s["t_s"], dt) for s in run["steps"] if s["tps"][i]["risk"][c]["active"]]
-            bx.broken_barh(on, (m - 1 - c + 0.15, 0.7), color=col)
+            bx.broken_barh(active_spans(run, i, c), (m - 1 - c + 0.15, 0.7), color=col)
             handles.append(Line2D([], [], color=col, lw=4, label=f"  {cand['name']}"))
         ax.set_ylim(-0.02, 1.05)
         ax.set_ylabel(f"{tp['id']}\nβ, scale", fontsize=8)

@@ -151,13 +151,15 @@ def read_method(c, known_methods):
 
 
 def flatten(d, prefix=""):
-    """Numeric leaves of nested objects as {"a.b": value}; lists of numbers kept as lists."""
+    """Leaves of nested objects as {"a.b": value}: numbers, null (a non-finite number), strings and
+    lists of numbers (e.g. one value per TP); anything else is left out."""
     out = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
         if isinstance(v, dict):
             out.update(flatten(v, key + "."))
-        elif _is_number(v) or v is None or isinstance(v, str) or (isinstance(v, list) and all(_is_number(x) for x in v)):
+        elif _is_number(v) or v is None or isinstance(v, str) or \
+                (isinstance(v, list) and all(_is_number(x) or x is None for x in v)):
             out[key] = v
     return out
 

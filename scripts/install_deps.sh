@@ -9,7 +9,7 @@ PKGS=(
   libeigen3-dev coinor-libipopt-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
-  python3 python3-matplotlib python3-yaml
+  python3 python3-matplotlib python3-yaml chromium
   docker-compose iproute2 util-linux mount strace
 )
 missing=()

@@ -1,7 +1,7 @@
 # Project-level tests: build-system guards, deployment files. Service, end-to-end and launcher
 # tests live in tests/services/, tests/e2e/ and tests/launcher/; the standalone-stage checks in
 # tests/standalone/ and the services on four network namespaces in tests/multihost/ (root needed,
-# docs/services.md).
+# docs/services.md). Plot and report tests: tests/plots/.
 
 foreach(kind bad good)
   add_test(NAME cmake_guard.${kind}
@@ -22,7 +22,7 @@ if(DOCKER_COMPOSE)
   set_tests_properties(deploy.compose_config_valid PROPERTIES TIMEOUT 60)
 endif()
 
-foreach(sub services e2e launcher standalone multihost)
+foreach(sub services e2e launcher standalone multihost plots)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

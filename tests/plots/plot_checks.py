@@ -30,7 +30,7 @@ def pixel_spread(png_path):
 
 
 def axes_area_fraction(fig):
-    fig.canvas.draw()
+    """Of a drawn figure (the constrained layout places the axes when drawing)."""
     total = 0.0
     for ax in fig.axes:
         if not ax.axison:
@@ -42,8 +42,8 @@ def axes_area_fraction(fig):
 
 def readability_problems(fig, png_path):
     """Saves fig to png_path and returns the list of failed criteria (empty: readable)."""
-    area = axes_area_fraction(fig)
     fig.savefig(png_path, dpi=100)
+    area = axes_area_fraction(fig)
     rows, cols = pixel_spread(png_path)
     problems = []
     if rows < MIN_SPREAD:
