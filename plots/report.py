@@ -92,9 +92,12 @@ class Checker:
         return v
 
     def interval(self, key, required=True):
+        """[lo, hi]; [null, null] (no estimate: no runs, no pairs) is kept as [None, None]."""
         v = self.obj(key, required)
         if v is None and not required:
             return None
+        if v == [None, None]:
+            return [None, None]
         if not (isinstance(v, list) and len(v) == 2 and all(_is_number(x) for x in v)):
             self.fail(key, f"expected [lo, hi], got {json.dumps(v)}")
         if v[0] > v[1]:
@@ -113,17 +116,17 @@ class Checker:
         return Checker(sub, f"{self.where}{suffix}")
 
 
-def read_estimate(c, key, value_key, lo=-math.inf, hi=math.inf):
+def read_estimate(c, key, value_key, lo=-math.inf, hi=math.inf, nullable=False):
     e = c.at(c.child(key, dict), f".{key}")
-    out = {value_key: e.number(value_key, lo, hi), "ci95": e.interval("ci95")}
+    out = {value_key: e.number(value_key, lo, hi, nullable=nullable), "ci95": e.interval("ci95")}
     if key == "j_sim":
-        out["median"] = e.number("median")
+        out["median"] = e.number("median", nullable=True)
     return out
 
 
 def read_method(c, known_methods):
     m = {"method": c.string("method"), "runs": c.integer("runs")}
-    m["j_sim"] = read_estimate(c, "j_sim", "mean")
+    m["j_sim"] = read_estimate(c, "j_sim", "mean", nullable=True)  # null: no runs
     for rate in ("collision_rate", "violation_rate"):
         m[rate] = read_estimate(c, rate, "value", 0.0, 1.0)
     paired = c.child("paired_vs", dict, required=False)
@@ -133,19 +136,26 @@ def read_method(c, known_methods):
             pc = c.at(d, f".paired_vs.{other}")
             if other not in known_methods:
                 c.fail(f"paired_vs.{other}", f"no such method in this scenario (methods: {', '.join(known_methods)})")
-            m["paired_vs"][other] = {"mean_diff": pc.number("mean_diff"), "ci95": pc.interval("ci95")}
+            m["paired_vs"][other] = {"mean_diff": pc.number("mean_diff", nullable=True), "ci95": pc.interval("ci95"),
+                                     "pairs": pc.integer("pairs", required=False)}
     audit = c.child("risk_audit", list, required=False)
     if audit is not None:
         m["risk_audit"] = []
         for i, b in enumerate(audit):
             bc = c.at(b, f".risk_audit[{i}]")
-            m["risk_audit"].append({"beta_bin": bc.interval("beta_bin"), "allocated": bc.number("allocated", 0.0, 1.0),
-                                    "observed": bc.number("observed", 0.0, 1.0), "n": bc.integer("n"),
+            m["risk_audit"].append({"beta_lo": bc.number("beta_lo", 0.0, 1.0), "beta_hi": bc.number("beta_hi", 0.0, 1.0),
+                                    "constraints": bc.integer("constraints"), "outside": bc.integer("outside"),
+                                    "allotted": bc.number("allotted_outside", 0.0, 1.0, nullable=True),
+                                    "observed": bc.number("observed_outside", 0.0, 1.0, nullable=True),
                                     "ci95": bc.interval("ci95")})
+            b = m["risk_audit"][-1]
+            if b["outside"] > b["constraints"]:
+                bc.fail("outside", f"{b['outside']} outside of {b['constraints']} constraints")
     crit = c.child("criticality", dict, required=False)
     if crit is not None:
         m["criticality"] = flatten(crit)
     used = {"method", "runs", "j_sim", "collision_rate", "violation_rate", "paired_vs", "risk_audit", "criticality"}
+    # further figures (solve times, degraded steps, EV-moving / standing collisions, cost terms, ...)
     m["other"] = {k: v for k, v in flatten({k: v for k, v in c.value.items() if k not in used}).items()}
     return m
 
@@ -184,8 +194,28 @@ def read_campaign(path):
         if not methods:
             sc.fail("methods", "empty list")
         names = [sc.at(m, f".methods[{j}]").string("method") for j, m in enumerate(methods)]
-        out.append({"scenario": sc.string("scenario"), "seeds": sc.integer("seeds", 1),
-                    "methods": [read_method(sc.at(m, f".methods[{j}]"), names) for j, m in enumerate(methods)]})
+        entry = {"scenario": sc.string("scenario"), "seeds": sc.integer("seeds", 1),
+                 "size_law": sc.string("size_law") if "size_law" in s else None,
+                 "first_seed": sc.integer("first_seed", required=False),
+                 "vary_file": s.get("vary_file"),
+                 "methods": [read_method(sc.at(m, f".methods[{j}]"), names) for j, m in enumerate(methods)],
+                 "claims": None}
+        claims = sc.child("claims", list, required=False)
+        if claims is not None:
+            entry["claims"] = []
+            for j, cl in enumerate(claims):
+                cc = sc.at(cl, f".claims[{j}]")
+                c = {"claim": cc.string("claim"), "asserted": cc.obj("asserted") is True, "holds": cc.integer("holds"),
+                     "of": cc.integer("of"), "ci95": cc.interval("ci95"), "margin": None}
+                if c["holds"] > c["of"]:
+                    cc.fail("holds", f"{c['holds']} > of = {c['of']}")
+                mg = cc.child("margin", dict, required=False)
+                if mg is not None:
+                    mc = cc.at(mg, ".margin")
+                    c["margin"] = {"what": mc.string("what"), "mean": mc.number("mean", nullable=True),
+                                   "ci95": mc.interval("ci95")}
+                entry["claims"].append(c)
+        out.append(entry)
     return out
 
 
@@ -207,7 +237,6 @@ def read_runs(path):
             runs.append({"scenario": c.string("scenario"), "method": c.string("method"), "seed": c.integer("seed"),
                          "size_law": c.string("size_law"), "j_sim": c.number("j_sim", nullable=True),
                          "collisions": c.integer("collisions"), "safety_violations": c.integer("safety_violations"),
-                         "scenario_file": r.get("scenario_file"),
                          "criticality": flatten(c.child("criticality", dict, required=False) or {}),
                          "line": n})
     return runs
@@ -229,17 +258,18 @@ def colour(method):
 
 
 def fig_j_box(scenario, methods, runs):
+    """runs: this section's runs (one scenario and size law)."""
     fig, ax = plt.subplots(figsize=(7.5, 3.4), layout="constrained")
     names = [m["method"] for m in methods]
-    data = [[r["j_sim"] for r in runs if r["scenario"] == scenario and r["method"] == n and r["j_sim"] is not None]
-            for n in names]
+    data = [[r["j_sim"] for r in runs if r["method"] == n and r["j_sim"] is not None] for n in names]
     bp = ax.boxplot(data, labels=names, showmeans=True, patch_artist=True)
     for patch, n in zip(bp["boxes"], names):
         patch.set_facecolor(colour(n))
         patch.set_alpha(0.35)
     for k, m in enumerate(methods, 1):
         lo, hi = m["j_sim"]["ci95"]
-        ax.plot([k + 0.3, k + 0.3], [lo, hi], color="k", lw=2)
+        if lo is not None:
+            ax.plot([k + 0.3, k + 0.3], [lo, hi], color="k", lw=2)
     ax.set_ylabel("J_sim (lower is better)")
     ax.set_title(f"{scenario}: J_sim per method over the runs (box: quartiles, ▲ mean; bar right: 95 % CI of the mean)",
                  fontsize=8)
@@ -252,10 +282,13 @@ def fig_j_intervals(scenario, methods):
     """Without runs.jsonl: the campaign's mean and interval only."""
     fig, ax = plt.subplots(figsize=(7.5, 3.0), layout="constrained")
     for k, m in enumerate(methods):
-        lo, hi = m["j_sim"]["ci95"]
-        ax.errorbar([k], [m["j_sim"]["mean"]], yerr=[[m["j_sim"]["mean"] - lo], [hi - m["j_sim"]["mean"]]], fmt="o",
-                    color=colour(m["method"]), capsize=4)
-        ax.plot([k], [m["j_sim"]["median"]], marker="_", ms=14, color="k")
+        (lo, hi), mean, med = m["j_sim"]["ci95"], m["j_sim"]["mean"], m["j_sim"]["median"]
+        if mean is None:
+            continue  # no runs
+        err = [[mean - lo], [hi - mean]] if lo is not None else None
+        ax.errorbar([k], [mean], yerr=err, fmt="o", color=colour(m["method"]), capsize=4)
+        if med is not None:
+            ax.plot([k], [med], marker="_", ms=14, color="k")
     ax.set_xticks(range(len(methods)), [m["method"] for m in methods], fontsize=7)
     ax.set_ylabel("J_sim")
     ax.set_title(f"{scenario}: J_sim mean (●) with 95 % CI, median (–)", fontsize=8)
@@ -268,17 +301,20 @@ def fig_rates(scenario, methods):
     for ax, rate, title in ((axes[0], "collision_rate", "collision rate"), (axes[1], "violation_rate", "violation rate")):
         for k, m in enumerate(methods):
             v, (lo, hi) = m[rate]["value"], m[rate]["ci95"]
-            ax.errorbar([k], [v], yerr=[[max(v - lo, 0)], [max(hi - v, 0)]], fmt="o", color=colour(m["method"]), capsize=4)
+            err = [[max(v - lo, 0)], [max(hi - v, 0)]] if lo is not None else None
+            ax.errorbar([k], [v], yerr=err, fmt="o", color=colour(m["method"]), capsize=4)
         ax.set_xticks(range(len(methods)), [m["method"] for m in methods], rotation=30, ha="right", fontsize=7)
         ax.set_title(f"{title} (runs with ≥ 1), 95 % Wilson CI", fontsize=8)
         ax.set_ylim(-0.02, 1.02)
         ax.grid(axis="y", alpha=0.3)
-    axes[0].set_ylabel(f"{scenario}: fraction of runs")
+    axes[0].set_ylabel("fraction of runs")
+    fig.suptitle(scenario, fontsize=8)
     return fig
 
 
 def fig_paired(scenario, methods):
-    rows = [(m["method"], other, d) for m in methods for other, d in m.get("paired_vs", {}).items()]
+    rows = [(m["method"], other, d) for m in methods for other, d in m.get("paired_vs", {}).items()
+            if d["mean_diff"] is not None and d["ci95"][0] is not None]
     fig, ax = plt.subplots(figsize=(7.5, 0.35 * len(rows) + 1.2), layout="constrained")
     for k, (a, b, d) in enumerate(rows):
         lo, hi = d["ci95"]
@@ -287,8 +323,8 @@ def fig_paired(scenario, methods):
     ax.axvline(0, color="k", lw=0.8)
     ax.set_yticks(range(len(rows)), [f"{a} − {b}" for a, b, _ in rows], fontsize=7)
     ax.invert_yaxis()
-    ax.set_xlabel("paired difference of J_sim on the same seeds (mean, 95 % bootstrap CI); < 0: first is cheaper")
-    ax.set_title(scenario, fontsize=8)
+    ax.set_xlabel("ΔJ_sim on the same seeds (mean, 95 % bootstrap CI)")
+    ax.set_title(f"{scenario}: paired differences; < 0: the first method is cheaper", fontsize=8)
     ax.grid(axis="x", alpha=0.3)
     return fig
 
@@ -296,10 +332,11 @@ def fig_paired(scenario, methods):
 def fig_calibration(scenario, methods):
     fig, ax = plt.subplots(figsize=(5.0, 4.6), layout="constrained")
     for m in methods:
-        bins = m.get("risk_audit")
+        bins = [b for b in m.get("risk_audit", []) if b["constraints"] > 0 and b["allotted"] is not None
+                and b["observed"] is not None and b["ci95"][0] is not None]
         if not bins:
             continue
-        xs = [b["allocated"] for b in bins]
+        xs = [b["allotted"] for b in bins]
         ys = [b["observed"] for b in bins]
         err = [[max(b["observed"] - b["ci95"][0], 0) for b in bins], [max(b["ci95"][1] - b["observed"], 0) for b in bins]]
         ax.errorbar(xs, ys, yerr=err, fmt="o-", color=colour(m["method"]), capsize=3, ms=4, lw=1, label=m["method"])
@@ -307,7 +344,7 @@ def fig_calibration(scenario, methods):
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1)
     ax.set_aspect("equal")
-    ax.set_xlabel("allocated 1 − β (per β bin)")
+    ax.set_xlabel("allotted 1 − β (mean per β bin)")
     ax.set_ylabel("observed frequency outside the β-region")
     ax.set_title(f"{scenario}: risk audit (95 % Wilson CI)\nabove the diagonal: over-confident", fontsize=8)
     ax.legend(fontsize=7, loc="upper left")
@@ -315,10 +352,11 @@ def fig_calibration(scenario, methods):
     return fig
 
 
-def crit_values(runs, scenario, method, key):
+def crit_values(runs, method, key):
+    """Finite values of criticality key over the runs of a method (runs: one section's)."""
     vals = []
     for r in runs:
-        if r["scenario"] == scenario and r["method"] == method:
+        if r["method"] == method:
             v = r["criticality"].get(key)
             vals += [x for x in (v if isinstance(v, list) else [v]) if _is_number(x) and math.isfinite(x)]
     return vals
@@ -327,7 +365,7 @@ def crit_values(runs, scenario, method, key):
 def fig_criticality(scenario, names, runs, keys):
     fig, axes = plt.subplots(len(keys), 1, figsize=(7.5, 2.2 * len(keys) + 0.4), layout="constrained", squeeze=False)
     for ax, key in zip((a for row in axes for a in row), keys):
-        data = [crit_values(runs, scenario, n, key) for n in names]
+        data = [crit_values(runs, n, key) for n in names]
         shown = [(n, d) for n, d in zip(names, data) if d]
         if shown:
             bp = ax.boxplot([d for _, d in shown], labels=[f"{n} (n={len(d)})" for n, d in shown], vert=False,
@@ -335,7 +373,7 @@ def fig_criticality(scenario, names, runs, keys):
             for patch, (n, _) in zip(bp["boxes"], shown):
                 patch.set_facecolor(colour(n))
                 patch.set_alpha(0.35)
-        ax.set_title(f"{scenario}: {key} (pooled over TPs; runs without a value left out)", fontsize=8)
+        ax.set_title(f"{scenario}: {key} per run (a list: its values pooled; null, i.e. none, left out)", fontsize=8)
         ax.tick_params(axis="y", labelsize=7)
         ax.grid(axis="x", alpha=0.3)
     return fig
@@ -355,11 +393,23 @@ def worst_run(runs, scenario, method):
 
 
 def scenario_file(run, overrides, campaign_dir):
-    if run["scenario"] in overrides:
-        return overrides[run["scenario"]]
-    if run["scenario_file"]:
-        p = run["scenario_file"]
-        return p if os.path.isabs(p) else os.path.join(campaign_dir, p)
+    """The scenario file of a run: --scenario NAME=FILE; else the file a --vary campaign wrote for
+    the seed (DIR/scenarios/NAME-seedS.yaml); else the file DIR/manifest.json names; else the
+    checkout's scenarios/NAME.yaml; else the name (bftsmpc-sim resolves built-in names)."""
+    name = run["scenario"]
+    if name in overrides:
+        return overrides[name]
+    varied = os.path.join(campaign_dir, "scenarios", f"{name}-seed{run['seed']}.yaml")
+    if os.path.exists(varied):
+        return varied
+    try:
+        with open(os.path.join(campaign_dir, "manifest.json")) as f:
+            for s in json.load(f).get("scenarios", []):
+                if isinstance(s, dict) and s.get("scenario") == name and isinstance(s.get("file"), str) \
+                        and os.path.exists(s["file"]):
+                    return s["file"]
+    except (OSError, json.JSONDecodeError, AttributeError):
+        pass  # no manifest: the campaign was made otherwise
     builtin = os.path.join(REPO, "scenarios", run["scenario"] + ".yaml")
     return builtin if os.path.exists(builtin) else run["scenario"]  # else bftsmpc-sim resolves the name
 
@@ -418,6 +468,8 @@ def esc(s):
 def fmt(v, digits=1):
     if v is None:
         return "n/a"
+    if isinstance(v, bool):
+        return str(v).lower()
     if isinstance(v, float):
         if not math.isfinite(v):
             return "n/a"
@@ -436,42 +488,62 @@ def na(what):
 
 
 def methods_table(methods):
-    extra = sorted({k for m in methods for k in m["other"]})
     head = ("<tr><th>method</th><th>runs</th><th>J_sim mean</th><th>median</th><th>95 % CI</th>"
-            "<th>collision rate [CI]</th><th>violation rate [CI]</th>"
-            + "".join(f"<th>{esc(k)}</th>" for k in extra) + "</tr>")
+            "<th>collision rate [CI]</th><th>violation rate [CI]</th></tr>")
     rows = []
     for m in methods:
         cr, vr = m["collision_rate"], m["violation_rate"]
         rows.append(f"<tr><td>{esc(m['method'])}</td><td>{m['runs']}</td><td>{fmt(m['j_sim']['mean'])}</td>"
                     f"<td>{fmt(m['j_sim']['median'])}</td><td>{fmt(m['j_sim']['ci95'])}</td>"
                     f"<td>{fmt(cr['value'], 3)} {fmt(cr['ci95'], 3)}</td><td>{fmt(vr['value'], 3)} {fmt(vr['ci95'], 3)}</td>"
-                    + "".join(f"<td>{esc(fmt(m['other'].get(k), 2))}</td>" for k in extra) + "</tr>")
+                    "</tr>")
+    return "<table>" + head + "".join(rows) + "</table>"
+
+
+def by_key_table(methods, field):
+    """Rows: the flattened keys of m[field] (e.g. solve_ms.p99); columns: the methods."""
+    keys = sorted({k for m in methods for k in m.get(field, {})})
+    head = "<tr><th></th>" + "".join(f"<th>{esc(m['method'])}</th>" for m in methods) + "</tr>"
+    rows = [f"<tr><td>{esc(k)}</td>" + "".join(f"<td>{esc(fmt(m.get(field, {}).get(k), 2))}</td>" for m in methods)
+            + "</tr>" for k in keys]
     return "<div class='wide'><table>" + head + "".join(rows) + "</table></div>"
 
 
+def claims_table(claims):
+    rows = []
+    for c in claims:
+        mg = c["margin"]
+        rows.append(f"<tr><td>{esc(c['claim'])}</td><td>{'yes' if c['asserted'] else 'no'}</td>"
+                    f"<td>{c['holds']} of {c['of']}</td><td>{fmt(c['ci95'], 2)}</td>"
+                    f"<td>{esc(mg['what']) if mg else '–'}</td>"
+                    f"<td>{(fmt(mg['mean'], 2) + ' ' + fmt(mg['ci95'], 2)) if mg else '–'}</td></tr>")
+    return ("<div class='wide'><table><tr><th>claim</th><th>asserted by a test</th><th>holds in</th>"
+            "<th>95 % Wilson CI of the rate</th><th>deciding difference</th><th>mean [95 % CI]</th></tr>"
+            + "".join(rows) + "</table></div>")
+
+
 def paired_table(methods):
-    rows = [f"<tr><td>{esc(m['method'])} − {esc(o)}</td><td>{fmt(d['mean_diff'])}</td><td>{fmt(d['ci95'])}</td>"
-            f"<td>{'yes' if d['ci95'][1] < 0 or d['ci95'][0] > 0 else 'no'}</td></tr>"
+    rows = [f"<tr><td>{esc(m['method'])} − {esc(o)}</td><td>{fmt(d['pairs'])}</td><td>{fmt(d['mean_diff'])}</td>"
+            f"<td>{fmt(d['ci95'])}</td><td>{excludes_zero(d['ci95'])}</td></tr>"
             for m in methods for o, d in m.get("paired_vs", {}).items()]
-    return ("<table><tr><th>pair</th><th>mean ΔJ_sim</th><th>95 % CI</th><th>CI excludes 0</th></tr>"
+    return ("<table><tr><th>pair</th><th>seeds paired</th><th>mean ΔJ_sim</th><th>95 % CI</th><th>CI excludes 0</th></tr>"
             + "".join(rows) + "</table>")
+
+
+def excludes_zero(ci):
+    if ci[0] is None:
+        return "n/a"
+    return "yes" if ci[1] < 0 or ci[0] > 0 else "no"
 
 
 def audit_table(methods):
-    rows = [f"<tr><td>{esc(m['method'])}</td><td>{fmt(b['beta_bin'], 2)}</td><td>{b['n']}</td>"
-            f"<td>{fmt(b['allocated'], 3)}</td><td>{fmt(b['observed'], 3)}</td><td>{fmt(b['ci95'], 3)}</td></tr>"
-            for m in methods for b in m.get("risk_audit", [])]
-    return ("<table><tr><th>method</th><th>β bin</th><th>constraints</th><th>allocated 1 − β</th>"
-            "<th>observed outside</th><th>95 % Wilson CI</th></tr>" + "".join(rows) + "</table>")
-
-
-def criticality_table(methods):
-    keys = sorted({k for m in methods for k in m.get("criticality", {})})
-    rows = [f"<tr><td>{esc(m['method'])}</td>" + "".join(f"<td>{esc(fmt(m.get('criticality', {}).get(k), 2))}</td>"
-                                                          for k in keys) + "</tr>" for m in methods]
-    return ("<table><tr><th>method</th>" + "".join(f"<th>{esc(k)}</th>" for k in keys) + "</tr>"
-            + "".join(rows) + "</table>")
+    rows = [f"<tr><td>{esc(m['method'])}</td><td>[{b['beta_lo']:.2f}, {b['beta_hi']:.2f})</td><td>{b['constraints']}</td>"
+            f"<td>{b['outside']}</td><td>{fmt(b['allotted'], 3)}</td><td>{fmt(b['observed'], 3)}</td>"
+            f"<td>{fmt(b['ci95'], 3)}</td></tr>"
+            for m in methods for b in m.get("risk_audit", []) if b["constraints"] > 0]
+    return ("<table><tr><th>method</th><th>β bin</th><th>constraints</th><th>outside</th><th>allotted 1 − β</th>"
+            "<th>observed outside</th><th>95 % Wilson CI</th></tr>" + "".join(rows) + "</table>"
+            "<p>Bins without constraints are left out.</p>")
 
 
 CSS = """
@@ -487,41 +559,51 @@ h2 { border-bottom: 2px solid #ccc; padding-bottom: 0.2em; margin-top: 2em; }
 
 
 def scenario_section(s, runs, args, campaign_dir):
-    name, methods = s["scenario"], s["methods"]
+    name, law, methods = s["scenario"], s["size_law"], s["methods"]
+    label = name + (f" ({law})" if law else "")
     names = [m["method"] for m in methods]
-    mine = [r for r in runs if r["scenario"] == name] if runs is not None else None
-    out = [f"<h2>{esc(name)}</h2><p>{s['seeds']} seeds; methods: {esc(', '.join(names))}.</p>",
-           "<h3>Methods</h3>", methods_table(methods), "<h3>J_sim per method</h3>"]
+    mine = None if runs is None else [r for r in runs if r["scenario"] == name and (law is None or r["size_law"] == law)]
+    seeds = f"{s['seeds']} seeds" + (f" from {s['first_seed']}" if s["first_seed"] is not None else "")
+    varied = f", scenario varied per seed ({esc(s['vary_file'])})" if s["vary_file"] else ""
+    out = [f"<h2>{esc(label)}</h2><p>{seeds}{varied}; methods: {esc(', '.join(names))}.</p>",
+           "<h3>Methods</h3>", methods_table(methods)]
+    if any(m["other"] for m in methods):
+        out += ["<h4>Further figures</h4>", by_key_table(methods, "other")]
+    out.append("<h3>J_sim per method</h3>")
     if mine:
-        out.append(img(png(fig_j_box(name, methods, mine)), f"{name} J_sim box plot"))
+        out.append(img(png(fig_j_box(label, methods, mine)), f"{label} J_sim box plot"))
     else:
         out.append(na("per-run J_sim (runs.jsonl)"))
-        out.append(img(png(fig_j_intervals(name, methods)), f"{name} J_sim intervals"))
-    out += ["<h3>Rates</h3>", img(png(fig_rates(name, methods)), f"{name} rates")]
+        out.append(img(png(fig_j_intervals(label, methods)), f"{label} J_sim intervals"))
+    out += ["<h3>Rates</h3>", img(png(fig_rates(label, methods)), f"{label} rates")]
     out.append("<h3>Paired differences</h3>")
     if any(m.get("paired_vs") for m in methods):
-        out += [paired_table(methods), img(png(fig_paired(name, methods)), f"{name} paired differences")]
+        out += [paired_table(methods), img(png(fig_paired(label, methods)), f"{label} paired differences")]
     else:
         out.append(na("paired differences (paired_vs)"))
+    out.append("<h3>The paper's claims</h3>")
+    out.append(claims_table(s["claims"]) if s["claims"] else na("claims"))
     out.append("<h3>Risk audit: calibration</h3>")
-    if any(m.get("risk_audit") for m in methods):
-        missing = [n for n, m in zip(names, methods) if not m.get("risk_audit")]
-        out += [img(png(fig_calibration(name, methods)), f"{name} calibration"), audit_table(methods)]
+    audited = [m for m in methods if any(b["constraints"] > 0 for b in m.get("risk_audit", []))]
+    if audited:
+        out += [img(png(fig_calibration(label, methods)), f"{label} calibration"), audit_table(methods)]
+        missing = [m["method"] for m in methods if m not in audited]
         if missing:
-            out.append(na("risk audit of " + ", ".join(missing)))
+            out.append(f"<p class='na'>no audited constraint for {esc(', '.join(missing))}</p>")
     else:
         out.append(na("risk audit (risk_audit)"))
     out.append("<h3>Criticality</h3>")
     keys = sorted({k for r in (mine or []) for k, v in r["criticality"].items()
                    if any(_is_number(x) for x in (v if isinstance(v, list) else [v]))})
-    if any(m.get("criticality") for m in methods):
-        out.append(criticality_table(methods))
+    has_table = any(m.get("criticality") for m in methods)
+    if has_table:
+        out.append(by_key_table(methods, "criticality"))
     if keys:
-        out.append(img(png(fig_criticality(name, names, mine, keys)), f"{name} criticality distributions"))
-    if not keys and not any(m.get("criticality") for m in methods):
-        out.append(na("criticality measures"))
-    elif not keys:
+        out.append(img(png(fig_criticality(label, names, mine, keys)), f"{label} criticality distributions"))
+    elif has_table:
         out.append(na("per-run criticality distributions (runs.jsonl criticality)"))
+    else:
+        out.append(na("criticality measures"))
     out.append("<h3>Worst run per method (most collisions, then violation steps, then highest J_sim)</h3>")
     if not mine:
         out.append(na("per-run summaries (runs.jsonl), needed to find the worst run"))

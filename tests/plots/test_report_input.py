@@ -16,6 +16,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "plots"))
 import report  # noqa: E402
 
 FIXTURE = os.path.join(HERE, "fixtures", "campaign", "campaign.json")
+HW, IS = "highway (linearized_gaussian)", "intersection (linearized_gaussian)"  # section labels
 
 
 def summary(scenario, method, seed, j, collisions=0, violations=0, **extra):
@@ -83,9 +84,30 @@ class ReportInput(unittest.TestCase):
         self.assert_refused("key 'paired_vs.probabilty': no such method in this scenario")
 
     def test_risk_audit_bin_without_observed(self):
-        del self.campaign["scenarios"][0]["methods"][0]["risk_audit"][2]["observed"]
+        del self.campaign["scenarios"][0]["methods"][0]["risk_audit"][2]["observed_outside"]
         self.write()
-        self.assert_refused("scenarios[0].methods[0].risk_audit[2]: key 'observed': missing")
+        self.assert_refused("scenarios[0].methods[0].risk_audit[2]: key 'observed_outside': missing")
+
+    def test_risk_audit_bin_with_more_outside_than_constraints(self):
+        self.campaign["scenarios"][0]["methods"][1]["risk_audit"][0]["outside"] = 99
+        self.write()
+        self.assert_refused("risk_audit[0]: key 'outside': 99 outside of 36 constraints")
+
+    def test_claim_holding_more_often_than_tried(self):
+        self.campaign["scenarios"][0]["claims"][0]["holds"] = 3
+        self.write()
+        self.assert_refused("campaign.json: scenarios[0].claims[0]: key 'holds': 3 > of = 2")
+
+    def test_null_estimates_are_accepted_as_no_estimate(self):
+        m = self.campaign["scenarios"][1]["methods"][0]
+        m["runs"], m["j_sim"] = 0, {"mean": None, "median": None, "ci95": [None, None]}
+        self.campaign["scenarios"][0]["methods"][0]["paired_vs"]["tightening"] = \
+            {"mean_diff": None, "ci95": [None, None], "pairs": 0}
+        self.write()
+        rc, err, page = self.run_report()
+        self.assertEqual(rc, 0, err)
+        self.assertIn("<td>inverse_plausibility − tightening</td><td>0</td><td>n/a</td><td>[n/a, n/a]</td><td>n/a</td>",
+                      page)
 
     def test_malformed_json_gives_the_line(self):
         self.write(raw='{"scenarios": [\n  {"scenario": "highway",\n  oops}]}')
@@ -104,16 +126,17 @@ class ReportInput(unittest.TestCase):
         self.write()  # intersection has no paired_vs, risk_audit, criticality; no runs.jsonl at all
         rc, err, page = self.run_report()
         self.assertEqual(rc, 0, err)
-        inter = page[page.index("<h2>intersection</h2>"):]
-        for what in ("paired differences (paired_vs)", "risk audit (risk_audit)", "criticality measures",
+        inter = page[page.index("<h2>intersection (linearized_gaussian)</h2>"):]
+        for what in ("paired differences (paired_vs)", "risk audit (risk_audit)", "criticality measures", "claims",
                      "per-run J_sim (runs.jsonl)", "per-run summaries (runs.jsonl), needed to find the worst run"):
             self.assertIn(f"{what}: not in this campaign", inter)
         self.assertIn("runs.jsonl not in this campaign", page)
-        self.assertIn("risk audit of most_likely: not in this campaign", page)  # highway: two of three audited
-        self.assertIn("alt='highway calibration'", page)
-        self.assertIn("alt='highway paired differences'", page)
-        self.assertIn("alt='intersection J_sim intervals'", page)
-        self.assertIn("<th>solve_ms.p99</th>", page)  # further figures of the campaign shown as columns
+        self.assertIn("no audited constraint for most_likely", page)  # highway: its bins are all empty
+        self.assertIn(f"alt='{HW} calibration'", page)
+        self.assertIn(f"alt='{HW} paired differences'", page)
+        self.assertIn(f"alt='{IS} J_sim intervals'", page)
+        self.assertIn("<td>most_likely violates TP2&#x27;s safety ellipse</td><td>yes</td><td>2 of 2</td>", page)
+        self.assertIn("<tr><td>solve_ms.p99</td>", page)  # further figures of the campaign, one row each
 
     def test_criticality_distributions_from_runs(self):
         crit = {"min_ttc_s": [1.5, None], "max_required_decel_mps2": [2.0, 0.5]}
@@ -122,10 +145,10 @@ class ReportInput(unittest.TestCase):
         self.write(runs=runs)
         rc, err, page = self.run_report()
         self.assertEqual(rc, 0, err)
-        self.assertIn("alt='intersection criticality distributions'", page)
-        self.assertIn("alt='highway J_sim box plot'", page)
-        self.assertEqual(report.crit_values(report.read_runs(os.path.join(self.dir, "runs.jsonl")), "highway",
-                                            "tightening", "min_ttc_s"), [1.5, 1.5])
+        self.assertIn(f"alt='{IS} criticality distributions'", page)
+        self.assertIn(f"alt='{HW} J_sim box plot'", page)
+        runs = [r for r in report.read_runs(os.path.join(self.dir, "runs.jsonl")) if r["scenario"] == "highway"]
+        self.assertEqual(report.crit_values(runs, "tightening", "min_ttc_s"), [1.5, 1.5])
 
     def test_worst_run_is_most_collisions_then_violations_then_cost(self):
         runs = [summary("h", "m", 1, 9000.0), summary("h", "m", 2, 100.0, violations=3),
