@@ -34,3 +34,7 @@ add_test(NAME plots.report.renders_in_chromium
          COMMAND ${PLOTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report_chromium.py
                  --sim $<TARGET_FILE:bftsmpc-sim> --work ${PLOTS_WORK}/report_chromium)
 set_tests_properties(plots.report.renders_in_chromium PROPERTIES TIMEOUT 400)
+
+# No bytecode caches in the source tree (plots/, tests/plots/) from these runs.
+get_property(plot_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${plot_tests} PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
