@@ -328,7 +328,7 @@ def trajectories_on(ax, run, f, show_predictions=True):
                     color=colour, ms=size, zorder=7)
 
 
-def trajectory_legend(run):
+def trajectory_legend(run, predictions=True):
     h = run["header"]
     handles = [Line2D([], [], color=EV_COLOUR, lw=1.8, label="EV (footprint every 2 s)"),
                Line2D([], [], color="tab:cyan", lw=0.9, marker=".", label="EV plan at marked steps")]
@@ -336,16 +336,17 @@ def trajectory_legend(run):
         c = TP_COLOURS[i % len(TP_COLOURS)]
         handles.append(Line2D([], [], color=c, ls="--", lw=1.2, label=f"{tp['id']} ({tp['type']})"))
     handles += [Line2D([], [], color="0.3", ls=":", lw=0.8, label="candidate paths"),
-                Line2D([], [], color="0.3", ls=(0, (2, 2)), lw=0.8, label="nominal safety ellipse (TP within 30 m)"),
-                Line2D([], [], color="0.3", marker="o", ms=6, ls="none", alpha=0.3,
-                       label="prediction, 95 % cov. ellipse")]
-    names = {}
-    for tp in h["tps"]:
-        for j, cand in enumerate(tp["candidates"]):
-            names.setdefault(j, []).append(cand["name"])
-    for j, ns in names.items():
-        handles.append(Line2D([], [], color="0.3", lw=1.0, ls=CANDIDATE_STYLES[j % len(CANDIDATE_STYLES)],
-                              label="  candidate " + "/".join(dict.fromkeys(ns))))
+                Line2D([], [], color="0.3", ls=(0, (2, 2)), lw=0.8, label="nominal safety ellipse (TP within 30 m)")]
+    if predictions:  # the predictions' marker and one line style per candidate index
+        handles.append(Line2D([], [], color="0.3", marker="o", ms=6, ls="none", alpha=0.3,
+                              label="prediction, 95 % cov. ellipse"))
+        names = {}
+        for tp in h["tps"]:
+            for j, cand in enumerate(tp["candidates"]):
+                names.setdefault(j, []).append(cand["name"])
+        for j, ns in names.items():
+            handles.append(Line2D([], [], color="0.3", lw=1.0, ls=CANDIDATE_STYLES[j % len(CANDIDATE_STYLES)],
+                                  label="  candidate " + "/".join(dict.fromkeys(ns))))
     handles += [Line2D([], [], color="tab:red", marker="x", ls="none", label="safety violation"),
                 Line2D([], [], color="k", marker="*", ls="none", ms=8, label="collision"),
                 Line2D([], [], color="tab:orange", marker="^", ls="none", label="degraded plan")]
@@ -561,8 +562,7 @@ def fig_compare_trajectories(runs):
     lax.axis("off")
     h0 = runs[0]["header"]
     lax.set_title(f"{h0['scenario']}\nseed {h0['seed']}, {h0['size_law']}", fontsize=8, loc="left")
-    lax.legend(handles=trajectory_legend(runs[0])[:-6] + trajectory_legend(runs[0])[-3:], loc="upper left",
-               fontsize=7, frameon=False)
+    lax.legend(handles=trajectory_legend(runs[0], predictions=False), loc="upper left", fontsize=7, frameon=False)
     return fig
 
 

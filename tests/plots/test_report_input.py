@@ -3,7 +3,6 @@
 key), tolerant of absent optional sections ("not in this campaign"), the worst-run rule.
 Fixture: tests/plots/fixtures/campaign/campaign.json (docs/report.md, "Input")."""
 import contextlib
-import copy
 import io
 import json
 import os
