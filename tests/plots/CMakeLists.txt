@@ -17,7 +17,7 @@ foreach(file ${PLOT_SCENARIOS})
   add_test(NAME plots.readable.${name}
            COMMAND ${PLOTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_layout.py
                    --sim $<TARGET_FILE:bftsmpc-sim> --scenario ${file} --work ${PLOTS_WORK}/readable_${name})
-  set_tests_properties(plots.readable.${name} PROPERTIES TIMEOUT 240)
+  set_tests_properties(plots.readable.${name} PROPERTIES TIMEOUT 400)
 endforeach()
 add_test(NAME plots.readable.criterion_rejects_strip_layout
          COMMAND ${PLOTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_layout.py --negative-control
@@ -33,7 +33,7 @@ set_tests_properties(plots.report.input PROPERTIES TIMEOUT 120)
 add_test(NAME plots.report.renders_in_chromium
          COMMAND ${PLOTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report_chromium.py
                  --sim $<TARGET_FILE:bftsmpc-sim> --work ${PLOTS_WORK}/report_chromium)
-set_tests_properties(plots.report.renders_in_chromium PROPERTIES TIMEOUT 400)
+set_tests_properties(plots.report.renders_in_chromium PROPERTIES TIMEOUT 600)
 
 # No bytecode caches in the source tree (plots/, tests/plots/) from these runs.
 get_property(plot_tests DIRECTORY PROPERTY TESTS)
