@@ -6,7 +6,8 @@ blank page, when
       are each at least MIN_SPREAD of the image's height and width, and
   (b) its data axes (every visible axes) cover together at least MIN_AXES_AREA of the figure.
 The main branch's highway_sensors trajectories.png (equal axes on a 700 m x 12 m road) had
-non-background pixels in 16 % of the rows; every figure of plot_run.py has >= 85 %.
+non-background pixels in 16 % of the rows; every figure of plot_run.py has >= 84 % (52 figures of
+the shipped scenarios and long_road, seed 1).
 """
 import os
 import shutil
