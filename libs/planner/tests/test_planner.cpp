@@ -351,7 +351,9 @@ TEST(Planner, TinyTimeBudgetStillSolvesOnceAndCommands) {
 }
 
 TEST(Planner, BetaCapKeepsCertainCandidateFeasible) {
-  PlannerConfig c = base_config();
+  // Feasibility under the cap is under test, not speed: at load 20 the 0.1 s step deadline cut
+  // the MUMPS twin's first solve.
+  PlannerConfig c = untimed_config();
   Planner planner = make_planner(c);
   const auto tp = lane_vehicle(1, Eigen::Vector4d(40.0, 20.0, 1.75, 0.0), {1.75}, 1.0, c.horizon_steps);
   const PlanResult r = planner.plan(EgoState{0.0, 25.0, 1.75, 0.0}, {tp});
