@@ -353,6 +353,7 @@ Result<RunSummary> summary_from_json(const nlohmann::json& j) {
       x.outside = ja[b].at("outside").get<long>();
       x.sum_allotted_outside = ja[b].at("sum_allotted_outside").get<double>();
       x.sum_scale = ja[b].at("sum_scale").get<double>();
+    }
     if (j.contains("goal")) {
       const auto& g = j.at("goal");
       GoalOutcome o;
