@@ -7,6 +7,8 @@ set(PLOTS_WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
 
 # (a) every plot readable for every shipped scenario (incl. scenarios/safety/ if present).
 file(GLOB PLOT_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenarios/*.yaml ${CMAKE_SOURCE_DIR}/scenarios/safety/*.yaml)
+# *.vary.yaml are a campaign's scenario families (docs/campaign.md), not scenarios.
+list(FILTER PLOT_SCENARIOS EXCLUDE REGEX "\\.vary\\.yaml$")
 foreach(file ${PLOT_SCENARIOS})
   get_filename_component(name ${file} NAME_WE)
   get_filename_component(dir ${file} DIRECTORY)
