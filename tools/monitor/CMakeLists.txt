@@ -29,15 +29,18 @@ add_custom_command(
 add_custom_target(bftsmpc_monitor_gen DEPENDS ${MONITOR_GEN_OUT})
 
 # The generated headers plus the DDS-free core (report, table, JSON); the unit tests link it too.
-add_library(bftsmpc_monitor_core STATIC src/monitor_core.cpp)
+add_library(bftsmpc_monitor_core STATIC src/monitor_core.cpp src/graph.cpp)
 add_dependencies(bftsmpc_monitor_core bftsmpc_monitor_gen)
 target_compile_options(bftsmpc_monitor_core PRIVATE ${BFTSMPC_WARNINGS})
 target_include_directories(bftsmpc_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${MONITOR_GEN})
-target_link_libraries(bftsmpc_monitor_core PUBLIC bftsmpc_common bftsmpc_msg nlohmann_json::nlohmann_json spdlog::spdlog)
+# The transport's vendor-free header only (discovery snapshot types); no DDS call in the core.
+target_link_libraries(bftsmpc_monitor_core PUBLIC bftsmpc_common bftsmpc_msg bftsmpc_transport nlohmann_json::nlohmann_json spdlog::spdlog)
 
-add_executable(bftsmpc-monitor src/main.cpp src/monitor.cpp)
+# --list-domains and the --domain default use the launcher's domain probe (one mechanism).
+add_executable(bftsmpc-monitor src/main.cpp src/monitor.cpp ${CMAKE_SOURCE_DIR}/services/launcher/domain_probe.cpp)
 target_compile_options(bftsmpc-monitor PRIVATE ${BFTSMPC_WARNINGS})
-target_link_libraries(bftsmpc-monitor PRIVATE bftsmpc_monitor_core bftsmpc_transport CLI11::CLI11 Threads::Threads)
+target_include_directories(bftsmpc-monitor PRIVATE ${CMAKE_SOURCE_DIR}/services/launcher)
+target_link_libraries(bftsmpc-monitor PRIVATE bftsmpc_monitor_core bftsmpc_transport bftsmpc_service CLI11::CLI11 Threads::Threads)
 
 add_subdirectory(tests)
 

@@ -78,6 +78,12 @@ Result<std::unique_ptr<Base>> create_endpoint(Backend backend, EndpointKind kind
   return std::unique_ptr<Base>(std::move(e));
 }
 
+/// Sorts the endpoints of each participant by (topic, kind, guid) and the participants by guid.
+void sort_discovered(std::vector<DiscoveredParticipant>& participants);
+
+/// This process's host name and pid, for the participant USER_DATA.
+std::string local_host_name();
+
 Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, const ParticipantOptions& options);
 Result<std::unique_ptr<Participant>> make_cyclone_participant(int domain_id, const ParticipantOptions& options);
 

@@ -4,8 +4,11 @@
 
 #include <dds/dds.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <map>
+#include <tuple>
 #include <mutex>
 #include <vector>
 
@@ -19,9 +22,53 @@ Error fail(std::string_view topic, const std::string& what, dds_return_t rc) {
   return make_error("cyclonedds: topic '" + std::string(topic) + "': " + what + ": " + dds_strretcode(rc));
 }
 
+std::string to_text(const dds_guid_t& g) { return guid_text(g.v); }
+
+/// The announced QoS of a discovered endpoint; the same rules as the Fast DDS backend (history
+/// depth only from a transient-local writer's DURABILITY_SERVICE, 0 = not announced), because
+/// Cyclone fills policies a remote did not send with its own defaults.
+Qos announced_qos(const dds_qos_t* q, EndpointKind kind) {
+  Qos out;
+  dds_reliability_kind_t rel = DDS_RELIABILITY_BEST_EFFORT;
+  dds_duration_t blocking = 0;
+  if (dds_qget_reliability(q, &rel, &blocking))
+    out.reliability = rel == DDS_RELIABILITY_RELIABLE ? Reliability::reliable : Reliability::best_effort;
+  else  // DDS defaults: readers best effort, writers reliable
+    out.reliability = kind == EndpointKind::subscriber ? Reliability::best_effort : Reliability::reliable;
+  dds_durability_kind_t dur = DDS_DURABILITY_VOLATILE;
+  dds_qget_durability(q, &dur);
+  out.durability = dur == DDS_DURABILITY_VOLATILE ? Durability::volatile_ : Durability::transient_local;
+  out.history_depth = 0;
+  dds_duration_t cleanup = 0;
+  dds_history_kind_t hkind = DDS_HISTORY_KEEP_LAST;
+  int32_t depth = 0, ms = 0, mi = 0, mspi = 0;
+  if (kind == EndpointKind::publisher && out.durability == Durability::transient_local &&
+      dds_qget_durability_service(q, &cleanup, &hkind, &depth, &ms, &mi, &mspi))
+    out.history_depth = depth;
+  dds_duration_t deadline = DDS_INFINITY;
+  if (dds_qget_deadline(q, &deadline) && deadline != DDS_INFINITY) out.deadline_ns = deadline;
+  return out;
+}
+
+/// Reads the whole cache of a builtin-topic reader (loaned samples, always the same batch size)
+/// and calls f(sample) for each alive instance.
+template <typename T, typename F>
+Status read_builtin(dds_entity_t reader, const char* what, F&& f) {
+  constexpr size_t kBatch = 1024;
+  void* buf[kBatch] = {};
+  dds_sample_info_t info[kBatch];
+  const dds_return_t n = dds_read(reader, buf, info, kBatch, kBatch);
+  if (n < 0) return make_error(std::string("cyclonedds: reading ") + what + ": " + dds_strretcode(n));
+  for (dds_return_t i = 0; i < n; ++i)
+    if (info[i].valid_data && info[i].instance_state == DDS_IST_ALIVE) f(*static_cast<const T*>(buf[i]));
+  dds_return_loan(reader, buf, n);
+  return Ok{};
+}
+
 struct Core {
   int domain_id = 0;
   dds_entity_t participant = 0;
+  dds_entity_t builtin_participants = 0, builtin_publications = 0, builtin_subscriptions = 0;
   std::mutex mutex;
   std::map<std::string, dds_entity_t> topics;
   EndpointRegistry registry;
@@ -50,6 +97,7 @@ struct QosHolder {
     dds_qset_durability(q, qos.durability == Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
                                                                          : DDS_DURABILITY_VOLATILE);
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos.history_depth);
+    if (qos.deadline_ns > 0) dds_qset_deadline(q, qos.deadline_ns);
     if (qos.durability == Durability::transient_local)  // what a transient-local writer keeps for late joiners
       dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, qos.history_depth, DDS_LENGTH_UNLIMITED,
                                   DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
@@ -168,6 +216,7 @@ class CycReader final : public ReaderImpl {
         SampleInfo si;
         si.dds_source_timestamp_ns = infos_[i].source_timestamp;
         si.reception_timestamp_ns = now;
+        si.writer_guid = writer_guid(infos_[i].publication_handle);
         ops.from_c(buffers_[i], sink.next(si));
         ++delivered;
       }
@@ -183,11 +232,24 @@ class CycReader final : public ReaderImpl {
   std::shared_ptr<EndpointState> state() const override { return state_; }
 
  private:
+  /// guid_text() of the writer behind a publication handle (cached; fetch_mutex_ held).
+  const std::string& writer_guid(dds_instance_handle_t handle) {
+    auto it = writer_guids_.find(handle);
+    if (it != writer_guids_.end()) return it->second;
+    std::string text;
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, handle)) {
+      text = to_text(ep->key);
+      dds_builtintopic_free_endpoint(ep);
+    }
+    return writer_guids_.emplace(handle, std::move(text)).first->second;
+  }
+
   std::shared_ptr<Core> core_;
   msg::TypeId type_;
   std::string topic_;
   std::shared_ptr<EndpointState> state_;
   CallbackGate gate_;
+  std::map<dds_instance_handle_t, std::string> writer_guids_;
   std::atomic<dds_entity_t> reader_{0};
   std::mutex fetch_mutex_;
   std::vector<void*> buffers_;  // dds_alloc'ed C samples of the reader's type
@@ -212,6 +274,43 @@ class CycParticipant final : public Participant {
   int domain_id() const override { return core_->domain_id; }
   std::vector<EndpointStatus> endpoints() const override { return core_->registry.snapshot(); }
 
+  Result<std::vector<DiscoveredParticipant>> discovered() const override {
+    std::lock_guard<std::mutex> lk(core_->mutex);
+    dds_guid_t self{};
+    dds_get_guid(core_->participant, &self);
+    const std::string self_guid = to_text(self);
+    std::vector<DiscoveredParticipant> out;
+    std::map<std::string, size_t> index;
+    auto st = read_builtin<dds_builtintopic_participant_t>(
+        core_->builtin_participants, "DCPSParticipant", [&](const dds_builtintopic_participant_t& p) {
+          DiscoveredParticipant d;
+          d.guid = to_text(p.key);
+          if (d.guid == self_guid) return;
+          void* ud = nullptr;
+          size_t sz = 0;
+          if (p.qos && dds_qget_userdata(p.qos, &ud, &sz) && ud) {
+            parse_participant_user_data(std::string_view(static_cast<const char*>(ud), sz), d);
+            dds_free(ud);
+          }
+          index[d.guid] = out.size();
+          out.push_back(std::move(d));
+        });
+    if (!st.ok()) return st.error();
+    for (auto [reader, kind, what] : {std::tuple{core_->builtin_publications, EndpointKind::publisher, "DCPSPublication"},
+                                      std::tuple{core_->builtin_subscriptions, EndpointKind::subscriber, "DCPSSubscription"}}) {
+      auto r = read_builtin<dds_builtintopic_endpoint_t>(reader, what, [&](const dds_builtintopic_endpoint_t& e) {
+        const std::string pg = to_text(e.participant_key);
+        auto it = index.find(pg);
+        if (it == index.end()) return;  // own endpoint, or its participant not (yet / any more) known
+        out[it->second].endpoints.push_back(DiscoveredEndpoint{to_text(e.key), pg, kind, e.topic_name ? e.topic_name : "",
+                                                               e.type_name ? e.type_name : "", announced_qos(e.qos, kind)});
+      });
+      if (!r.ok()) return r.error();
+    }
+    sort_discovered(out);
+    return out;
+  }
+
   Result<std::unique_ptr<WriterImpl>> create_writer(msg::TypeId type, std::string_view topic,
                                                     const Qos& qos) override {
     return create_endpoint<WriterImpl, CycWriter>(Backend::cyclonedds, EndpointKind::publisher, core_, type, topic, qos);
@@ -229,16 +328,29 @@ class CycParticipant final : public Participant {
 
 }  // namespace
 
-Result<std::unique_ptr<Participant>> make_cyclone_participant(int domain_id, const ParticipantOptions&) {
+Result<std::unique_ptr<Participant>> make_cyclone_participant(int domain_id, const ParticipantOptions& options) {
   auto core = std::make_shared<Core>();
   core->domain_id = domain_id;
-  core->participant = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+  dds_qos_t* pqos = dds_create_qos();
+  const std::string ud = participant_user_data(options.name, local_host_name(), static_cast<uint32_t>(getpid()));
+  dds_qset_userdata(pqos, ud.data(), ud.size());
+  core->participant = dds_create_participant(static_cast<dds_domainid_t>(domain_id), pqos, nullptr);
+  dds_delete_qos(pqos);
   if (core->participant < 0) {
     const dds_return_t rc = core->participant;
     core->participant = 0;
     return make_error("cyclonedds: dds_create_participant failed for domain " + std::to_string(domain_id) + ": " +
                       dds_strretcode(rc));
   }
+  // Builtin-topic readers from the start, so that discovered() sees what was announced before it
+  // was first called.
+  core->builtin_participants = dds_create_reader(core->participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  core->builtin_publications = dds_create_reader(core->participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  core->builtin_subscriptions = dds_create_reader(core->participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+  for (dds_entity_t r : {core->builtin_participants, core->builtin_publications, core->builtin_subscriptions})
+    if (r < 0)
+      return make_error("cyclonedds: creating the builtin discovery readers failed in domain " +
+                        std::to_string(domain_id) + ": " + dds_strretcode(r));
   return std::unique_ptr<Participant>(std::make_unique<CycParticipant>(std::move(core)));
 }
 

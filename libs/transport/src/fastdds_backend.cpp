@@ -4,6 +4,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -16,6 +17,8 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+
+#include <unistd.h>
 
 #include <climits>
 #include <map>
@@ -55,6 +58,110 @@ Error fail(std::string_view topic, const std::string& what) {
   return make_error("fastdds: topic '" + std::string(topic) + "': " + what);
 }
 
+std::string to_text(const eprosima::fastrtps::rtps::GUID_t& g) {
+  unsigned char b[16];
+  std::copy(std::begin(g.guidPrefix.value), std::end(g.guidPrefix.value), b);
+  std::copy(std::begin(g.entityId.value), std::end(g.entityId.value), b + 12);
+  return guid_text(b);
+}
+
+int64_t deadline_ns(const eprosima::fastrtps::Duration_t& d) {
+  if (d.seconds == eprosima::fastrtps::Time_t::INFINITE_SECONDS ||
+      d.nanosec == eprosima::fastrtps::Time_t::INFINITE_NANOSECONDS)
+    return 0;
+  return static_cast<int64_t>(d.seconds) * 1000000000LL + d.nanosec;
+}
+
+/// The announced QoS of a remote endpoint (ReaderQos / WriterQos of the proxy data).
+template <typename RtpsQos>
+Qos announced_qos(const RtpsQos& q) {
+  Qos out;
+  out.reliability = q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? Reliability::reliable
+                                                                           : Reliability::best_effort;
+  out.durability = q.m_durability.kind == fdds::VOLATILE_DURABILITY_QOS ? Durability::volatile_
+                                                                        : Durability::transient_local;
+  // HISTORY is not part of the discovery data; a transient-local writer announces the depth it
+  // keeps for late joiners in DURABILITY_SERVICE.
+  out.history_depth = out.durability == Durability::transient_local ? q.m_durabilityService.history_depth : 0;
+  out.deadline_ns = deadline_ns(q.m_deadline.period);
+  return out;
+}
+
+/// Keeps the discovered participants and endpoints as the participant listener reports them.
+/// Runs on Fast DDS's discovery threads; a plain mutex is fine (no user code, no vendor call).
+class DiscoveryListener final : public fdds::DomainParticipantListener {
+ public:
+  Result<std::vector<DiscoveredParticipant>> snapshot() const {
+    std::lock_guard<std::mutex> lk(mutex_);
+    std::vector<DiscoveredParticipant> out;
+    std::map<std::string, size_t> index;
+    for (const auto& [guid, p] : participants_) {
+      index[guid] = out.size();
+      out.push_back(p);
+    }
+    for (const auto& [guid, e] : endpoints_) {
+      auto it = index.find(e.participant_guid);
+      if (it != index.end()) out[it->second].endpoints.push_back(e);
+    }
+    sort_discovered(out);
+    return out;
+  }
+
+  void on_participant_discovery(fdds::DomainParticipant* self,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const auto& d = info.info;
+    if (self && d.m_guid.guidPrefix == self->guid().guidPrefix) return;
+    const std::string guid = to_text(d.m_guid);
+    std::lock_guard<std::mutex> lk(mutex_);
+    if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT) {
+      participants_.erase(guid);
+      for (auto it = endpoints_.begin(); it != endpoints_.end();)
+        it = it->second.participant_guid == guid ? endpoints_.erase(it) : std::next(it);
+      return;
+    }
+    DiscoveredParticipant p;
+    p.guid = guid;
+    p.name = d.m_participantName.to_string();
+    const auto& ud = d.m_userData.data_vec();
+    parse_participant_user_data(std::string(ud.begin(), ud.end()), p);
+    participants_[guid] = std::move(p);
+  }
+
+  void on_subscriber_discovery(fdds::DomainParticipant* self,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    update(self, info.info.guid(), EndpointKind::subscriber, info.status == S::REMOVED_READER,
+           info.info.topicName().to_string(), info.info.typeName().to_string(), announced_qos(info.info.m_qos));
+  }
+
+  void on_publisher_discovery(fdds::DomainParticipant* self,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    update(self, info.info.guid(), EndpointKind::publisher,
+           info.status == S::REMOVED_WRITER, info.info.topicName().to_string(),
+           info.info.typeName().to_string(), announced_qos(info.info.m_qos));
+  }
+
+ private:
+  void update(fdds::DomainParticipant* self, const eprosima::fastrtps::rtps::GUID_t& g, EndpointKind kind,
+              bool removed, std::string topic, std::string type, const Qos& qos) {
+    if (self && g.guidPrefix == self->guid().guidPrefix) return;
+    const std::string guid = to_text(g);
+    std::lock_guard<std::mutex> lk(mutex_);
+    if (removed) {
+      endpoints_.erase(guid);
+      return;
+    }
+    eprosima::fastrtps::rtps::GUID_t pg(g.guidPrefix, eprosima::fastrtps::rtps::c_EntityId_RTPSParticipant);
+    endpoints_[guid] = DiscoveredEndpoint{guid, to_text(pg), kind, std::move(topic), std::move(type), qos};
+  }
+
+  mutable std::mutex mutex_;
+  std::map<std::string, DiscoveredParticipant> participants_;  // by guid, endpoints empty
+  std::map<std::string, DiscoveredEndpoint> endpoints_;        // by guid
+};
+
 /// Owns the DomainParticipant; shared by the Participant object and all its endpoints, so the
 /// participant is deleted after the last endpoint whatever the destruction order.
 struct Core {
@@ -66,6 +173,7 @@ struct Core {
   std::map<std::string, fdds::Topic*> topics;
   std::set<std::string> types;
   EndpointRegistry registry;
+  DiscoveryListener discovery;  // outlives the participant (deleted in ~Core's body)
 
   ~Core() {
     if (participant) {
@@ -112,6 +220,9 @@ void apply_qos(Q& q, const Qos& qos) {
   q.resource_limits().max_samples_per_instance = qos.history_depth;
   q.resource_limits().max_samples = kMaxInstances * qos.history_depth;
   q.resource_limits().allocated_samples = std::min(qos.history_depth, 100);
+  if (qos.deadline_ns > 0)
+    q.deadline().period = eprosima::fastrtps::Duration_t(static_cast<int32_t>(qos.deadline_ns / 1000000000LL),
+                                                         static_cast<uint32_t>(qos.deadline_ns % 1000000000LL));
 }
 
 class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
@@ -216,6 +327,7 @@ class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
       si.dds_source_timestamp_ns =
           static_cast<int64_t>(info.source_timestamp.seconds()) * 1000000000LL + info.source_timestamp.nanosec();
       si.reception_timestamp_ns = x->now_ns;
+      si.writer_guid = to_text(info.sample_identity.writer_guid());
       return x->sink->next(si);
     };
     size_t count = 0;
@@ -256,6 +368,7 @@ class FastParticipant final : public Participant {
   Backend backend() const override { return Backend::fastdds; }
   int domain_id() const override { return core_->domain_id; }
   std::vector<EndpointStatus> endpoints() const override { return core_->registry.snapshot(); }
+  Result<std::vector<DiscoveredParticipant>> discovered() const override { return core_->discovery.snapshot(); }
 
   Result<std::unique_ptr<WriterImpl>> create_writer(msg::TypeId type, std::string_view topic,
                                                     const Qos& qos) override {
@@ -281,13 +394,15 @@ Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, con
   factory->load_profiles();
   fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
   pqos.name(options.name);
+  const std::string ud = participant_user_data(options.name, local_host_name(), static_cast<uint32_t>(getpid()));
+  pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(ud.begin(), ud.end()));
   if (options.fastdds_transport == FastddsTransport::udp_only) {
     pqos.transport().use_builtin_transports = false;
     pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }
   auto core = std::make_shared<Core>();
   core->domain_id = domain_id;
-  core->participant = factory->create_participant(domain_id, pqos);
+  core->participant = factory->create_participant(domain_id, pqos, &core->discovery, fdds::StatusMask::none());
   if (!core->participant)
     return make_error("fastdds: create_participant failed for domain " + std::to_string(domain_id));
   core->publisher = core->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);

@@ -1,7 +1,12 @@
 #include "bftsmpc/transport/transport.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdlib>
+#include <tuple>
+
+#include <unistd.h>
 #include <sstream>
 
 #include "backend.hpp"
@@ -48,6 +53,41 @@ Result<Backend> resolve_backend(const std::optional<std::string>& cli_option, co
 
 Result<Backend> resolve_backend(const std::optional<std::string>& cli_option) {
   return resolve_backend(cli_option, std::getenv(kBackendEnvVar));
+}
+
+std::string guid_text(const unsigned char (&bytes)[16]) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(33);
+  for (int i = 0; i < 16; ++i) {
+    if (i == 12) out += '.';
+    out += kHex[bytes[i] >> 4];
+    out += kHex[bytes[i] & 0xf];
+  }
+  return out;
+}
+
+std::string participant_user_data(std::string_view name, std::string_view host, uint32_t pid) {
+  return "name=" + std::string(name) + ";host=" + std::string(host) + ";pid=" + std::to_string(pid);
+}
+
+void parse_participant_user_data(std::string_view text, DiscoveredParticipant& into) {
+  while (!text.empty()) {
+    const auto semi = text.find(';');
+    const std::string_view field = text.substr(0, semi);
+    text = semi == std::string_view::npos ? std::string_view{} : text.substr(semi + 1);
+    const auto eq = field.find('=');
+    if (eq == std::string_view::npos) continue;
+    const std::string_view key = field.substr(0, eq), value = field.substr(eq + 1);
+    if (key == "name") {
+      into.name = std::string(value);
+    } else if (key == "host") {
+      into.host = std::string(value);
+    } else if (key == "pid") {
+      uint32_t pid = 0;
+      if (std::from_chars(value.data(), value.data() + value.size(), pid).ec == std::errc{}) into.pid = pid;
+    }
+  }
 }
 
 std::string_view to_string(QosProfile profile) {
@@ -123,7 +163,24 @@ Status validate_endpoint(Backend backend, std::string_view topic, const Qos& qos
   }
   if (qos.history_depth < 1 || qos.history_depth > 10000)
     return make_error(where + "history_depth " + std::to_string(qos.history_depth) + " outside 1..10000");
+  if (qos.deadline_ns < 0)
+    return make_error(where + "deadline_ns " + std::to_string(qos.deadline_ns) + " negative (0 = infinite)");
   return Ok{};
+}
+
+std::string local_host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "";
+  return buf;
+}
+
+void sort_discovered(std::vector<DiscoveredParticipant>& participants) {
+  for (auto& p : participants)
+    std::sort(p.endpoints.begin(), p.endpoints.end(), [](const DiscoveredEndpoint& a, const DiscoveredEndpoint& b) {
+      return std::tie(a.topic, a.kind, a.guid) < std::tie(b.topic, b.kind, b.guid);
+    });
+  std::sort(participants.begin(), participants.end(),
+            [](const DiscoveredParticipant& a, const DiscoveredParticipant& b) { return a.guid < b.guid; });
 }
 
 void CallbackGate::notify(ReaderImpl& reader) {

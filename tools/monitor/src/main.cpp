@@ -17,7 +17,10 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include "bftsmpc/transport/transport.hpp"
+#include "domain_probe.hpp"
 #include "monitor.hpp"
 
 namespace {
@@ -69,6 +72,24 @@ class SignalThread {
   std::thread thread_;
 };
 
+/// Domains probed at once (the launcher's `bftsmpc domains` batch) and the observation window.
+constexpr std::size_t kProbeBatch = 34;
+constexpr std::chrono::milliseconds kProbeWindow{1000};
+
+/// Every domain 0..101 with its live bftsmpc services (launcher/domain_probe.hpp).
+Result<std::vector<launcher::DomainUse>> scan_domains(transport::Backend backend) {
+  std::vector<launcher::DomainUse> busy;
+  for (int lo = transport::kMinDomainId; lo <= transport::kMaxDomainId; lo += static_cast<int>(kProbeBatch)) {
+    std::vector<int> batch;
+    for (int d = lo; d <= transport::kMaxDomainId && d < lo + static_cast<int>(kProbeBatch); ++d) batch.push_back(d);
+    auto r = launcher::probe_domains(backend, batch, kProbeWindow);
+    if (!r) return r.error();
+    for (auto& use : *r)
+      if (use.busy()) busy.push_back(std::move(use));
+  }
+  return busy;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,7 +106,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"bftsmpc-monitor: live view of the bftsmpc DDS topics and of the services' heartbeats"};
   std::string transport_name;
-  int domain_id = 0;
+  std::optional<int> domain_opt;
   double duration_s = 0.0;
   double period_s = 1.0;
   double stale_after_s = 3.0;
@@ -96,7 +117,19 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   app.add_option("--transport", transport_name,
                  "DDS backend: fastdds | cyclonedds (default: $BFTSMPC_TRANSPORT, else fastdds)");
-  app.add_option("--domain", domain_id, "DDS domain id (0..101)");
+  app.add_option("--domain", domain_opt,
+                 "DDS domain id (0..101); default: the domain of the one live bftsmpc run, else 0");
+  bool list_domains = false;
+  app.add_flag("--list-domains", list_domains, "list the domains 0..101 that carry live bftsmpc services, and exit");
+  bool once = false;
+  int64_t count = 0;
+  std::string field;
+  app.add_flag("--once", once, "print one report (or with --echo one sample) and exit");
+  app.add_option("-n,--count", count, "with --echo: exit after N samples");
+  app.add_option("--field", field,
+                 "with --echo: print only this field of each sample (step, data.belief, belief.0, /data/step)");
+  bool no_refresh = false;
+  app.add_flag("--no-refresh", no_refresh, "on a terminal, print the tables one below the other instead of in place");
   app.add_option("--duration", duration_s, "exit after S seconds; 0 = until SIGINT/SIGTERM");
   app.add_option("--period", period_s, "report period in seconds");
   app.add_flag("--json", json, "one JSON object per period instead of the table");
@@ -129,6 +162,36 @@ int main(int argc, char** argv) {
       transport_name.empty() ? std::nullopt : std::optional<std::string>(transport_name));
   if (!backend) return usage_error(backend.error().message);
   options.backend = *backend;
+  if (list_domains) {
+    auto busy = scan_domains(*backend);
+    if (!busy) {
+      spdlog::error("{}", busy.error().message);
+      return kExitRuntime;
+    }
+    for (const auto& use : *busy) print_line("domain " + std::to_string(use.domain) + ": " + launcher::describe_use(use));
+    print_line(std::to_string(busy->size()) + " of " + std::to_string(transport::kMaxDomainId + 1) +
+               " domains carry live bftsmpc services (" + std::string(transport::to_string(*backend)) + ")");
+    return 0;
+  }
+  if (!domain_opt) {
+    auto busy = scan_domains(*backend);
+    if (!busy) {
+      spdlog::error("{}", busy.error().message);
+      return kExitRuntime;
+    }
+    if (busy->size() == 1) {
+      domain_opt = busy->front().domain;
+      spdlog::info("--domain {}: the one domain with a live bftsmpc run ({})", *domain_opt,
+                   launcher::describe_use(busy->front()));
+    } else {
+      domain_opt = 0;
+      std::string list;
+      for (const auto& u : *busy) list += (list.empty() ? "" : ", ") + std::to_string(u.domain);
+      spdlog::info("--domain 0: {} domains carry live bftsmpc services{}{}; give --domain", busy->size(),
+                   busy->empty() ? "" : ": ", list);
+    }
+  }
+  const int domain_id = *domain_opt;
   if (domain_id < transport::kMinDomainId || domain_id > transport::kMaxDomainId)
     return usage_error("bad --domain " + std::to_string(domain_id) + ": DDS domain ids are " +
                        std::to_string(transport::kMinDomainId) + ".." +
@@ -154,6 +217,16 @@ int main(int argc, char** argv) {
     if (!name) return usage_error("--echo: " + name.error().message);
     options.echo_topic = *name;
   }
+  if (count < 0) return usage_error("bad -n " + std::to_string(count) + ": must be >= 0 (0 = no limit)");
+  if ((count > 0 || !field.empty()) && echo.empty()) return usage_error("-n and --field need --echo TOPIC");
+  if (once && count == 0) count = 1;
+  if (!field.empty()) {
+    auto ptr = parse_field_path(field);
+    if (!ptr) return usage_error(ptr.error().message);
+    options.echo_field = *ptr;
+  }
+  // On a terminal the table is redrawn in place; through a pipe it stays plain text.
+  const bool refresh = !json && !no_refresh && ::isatty(STDOUT_FILENO) == 1;
 
   std::atomic<bool> stop{false};
   Waker waker;
@@ -178,13 +251,25 @@ int main(int argc, char** argv) {
     if (echo_mode) return;
     if (json)
       print_line(to_json(r).dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace));
+    else if (refresh)
+      print_line("\x1b[H\x1b[2J" + render_table(r));  // cursor home, clear screen
     else
       print_line(render_table(r));
+  };
+  int64_t echoed = 0;
+  // Prints queued echo lines up to the -n limit; true when the limit is reached.
+  auto print_echo = [&] {
+    for (const auto& line : (*monitor)->take_echo_lines()) {
+      if (count > 0 && echoed >= count) break;
+      print_line(line);
+      ++echoed;
+    }
+    return count > 0 && echoed >= count;
   };
   uint64_t dropped_logged = 0;
   for (;;) {
     waker.wait_until(std::min(next_report, deadline));
-    for (const auto& line : (*monitor)->take_echo_lines()) print_line(line);
+    if (print_echo()) break;
     if (const auto d = (*monitor)->echo_dropped(); d > dropped_logged) {
       spdlog::warn("--echo: {} sample(s) dropped so far (stdout not keeping up)", d);
       dropped_logged = d;
@@ -192,12 +277,13 @@ int main(int argc, char** argv) {
     const auto now = clock::now();
     if (stop.load() || now >= deadline) break;
     if (now >= next_report) {
+      if (once && !echo_mode) break;  // the final report below is the one report
       print_report(false);
       next_report += period;
       if (next_report <= now) next_report = now + period;  // fell behind: skip, do not burst
     }
   }
-  for (const auto& line : (*monitor)->take_echo_lines()) print_line(line);
+  print_echo();
   print_report(true);
   monitor->reset();
   spdlog::info("monitor stopped");

@@ -34,6 +34,34 @@ Result<QosMode> parse_qos_mode(std::string_view name) {
   return make_error("unknown --qos '" + std::string(name) + "' (available: monitor, canonical)");
 }
 
+Result<nlohmann::json::json_pointer> parse_field_path(std::string_view text) {
+  if (text.empty()) return make_error("empty --field (e.g. --field step, --field data.belief)");
+  std::string pointer;
+  if (text.front() == '/') {
+    pointer = std::string(text);
+  } else {
+    static const std::vector<std::string> kTopLevel = {"topic", "type", "reception_timestamp_ns",
+                                                       "dds_source_timestamp_ns", "latency_s", "key",
+                                                       "history", "writer", "data"};
+    std::vector<std::string> parts;
+    std::string_view rest = text;
+    while (true) {
+      const auto dot = rest.find('.');
+      parts.emplace_back(rest.substr(0, dot));
+      if (parts.back().empty()) return make_error("bad --field '" + std::string(text) + "': empty component");
+      if (dot == std::string_view::npos) break;
+      rest = rest.substr(dot + 1);
+    }
+    if (std::find(kTopLevel.begin(), kTopLevel.end(), parts.front()) == kTopLevel.end()) parts.insert(parts.begin(), "data");
+    for (const auto& p : parts) pointer += "/" + p;
+  }
+  try {
+    return nlohmann::json::json_pointer(pointer);
+  } catch (const nlohmann::json::exception& e) {
+    return make_error("bad --field '" + std::string(text) + "': " + e.what());
+  }
+}
+
 std::vector<std::string> canonical_topic_names() {
   std::vector<std::string> names;
   for_each_canonical_topic([&](const auto& topic) { names.emplace_back(topic.name); });
@@ -84,12 +112,14 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
     if (failure) return;
     const std::string name(topic.name);
     const bool is_heartbeat = name == topics::heartbeat.name;
+    // Opinions and risks feed the beliefs view, heartbeats the services table: always subscribed.
+    const bool always = is_heartbeat || name == topics::opinion.name || name == topics::risk_assessment.name;
     bool reported = options.topics.empty() ||
                     std::find(options.topics.begin(), options.topics.end(), name) != options.topics.end();
     const bool echo = options.echo_topic && *options.echo_topic == name;
     if (options.echo_topic)
       reported = echo;  // echo mode: that topic only
-    else if (!reported && !is_heartbeat)
+    else if (!reported && !always)
       return;
     if (options.echo_topic && !echo) return;
 
@@ -106,7 +136,8 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
     auto stats = slot->stats;
     // Runs on a middleware thread: update counters, queue the echo line, return. Exceptions are
     // caught by the transport and show up as callback_errors.
-    auto callback = [self, stats, name, is_heartbeat, echo](const T& s, const transport::SampleInfo& info) {
+    const auto field = options.echo_field;
+    auto callback = [self, stats, name, is_heartbeat, echo, field](const T& s, const transport::SampleInfo& info) {
       SampleRecord r;
       r.source_timestamp_ns = s.source_timestamp_ns;
       r.step = s.step;
@@ -117,6 +148,7 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
       if constexpr (std::is_same_v<T, msg::Heartbeat>) {
         if (is_heartbeat) self->services_.update(s, info.reception_timestamp_ns);
       }
+      if constexpr (std::is_same_v<T, msg::Opinion> || std::is_same_v<T, msg::RiskAssessment>) self->beliefs_.update(s);
       if (echo) {
         nlohmann::ordered_json j;
         j["topic"] = name;
@@ -130,8 +162,17 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
                 : nlohmann::ordered_json(nullptr);
         j["key"] = key_text(s);
         j["history"] = s.source_timestamp_ns != 0 && s.source_timestamp_ns < self->start_ns_;
+        j["writer"] = info.writer_guid;
         j["data"] = s;
-        std::string line = j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+        std::string line;
+        if (field) {
+          // ordered_json has no json_pointer of its own type in this nlohmann version: go through json.
+          const nlohmann::json plain = j;
+          line = plain.contains(*field) ? plain.at(*field).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+                                        : "null";
+        } else {
+          line = j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+        }
         {
           std::lock_guard<std::mutex> lk(self->echo_mutex_);
           if (self->echo_lines_.size() < kMaxQueuedEchoLines)
@@ -175,7 +216,17 @@ Report Monitor::take_report(bool final) {
     auto t = slot->stats->take_report(now_ns, st.matched, st.lost_or_failed, st.callback_errors);
     if (slot->reported) r.topics.push_back(std::move(t));
   }
-  if (!options_.echo_topic) r.services = services_.report(now_ns, options_.stale_after_s);
+  if (!options_.echo_topic) {
+    r.services = services_.report(now_ns, options_.stale_after_s);
+    r.beliefs = beliefs_.rows();
+    auto graph = participant_->discovered();
+    if (graph) {
+      r.participants = std::move(*graph);
+      r.qos_mismatches = find_qos_mismatches(r.participants);
+    } else {
+      spdlog::warn("discovery graph: {}", graph.error().message);
+    }
+  }
   return r;
 }
 

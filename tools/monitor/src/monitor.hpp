@@ -63,8 +63,16 @@ struct MonitorOptions {
   std::vector<std::string> topics;
   /// Full canonical name: subscribe to this topic only and queue every sample as a JSON line.
   std::optional<std::string> echo_topic;
+  /// With echo_topic: print only this field of each echo line, a JSON pointer into the line
+  /// ("/data/step"; see parse_field_path()).
+  std::optional<nlohmann::json::json_pointer> echo_field;
   double stale_after_s = 3.0;
 };
+
+/// The --field argument as a JSON pointer into an echo line: "step" or "data.step" -> /data/step,
+/// "data.belief.0" -> /data/belief/0, "reception_timestamp_ns" -> /reception_timestamp_ns, and
+/// "/data/step" as it is. Error: empty, or an empty component ("data..x").
+Result<nlohmann::json::json_pointer> parse_field_path(std::string_view text);
 
 /// The canonical topic names of topics.hpp, in order.
 std::vector<std::string> canonical_topic_names();
@@ -94,6 +102,7 @@ class Monitor {
   std::chrono::steady_clock::time_point start_steady_;
   int64_t last_report_ns_ = 0;
   ServiceTable services_;
+  BeliefTable beliefs_;
   mutable std::mutex echo_mutex_;
   std::deque<std::string> echo_lines_;
   uint64_t echo_dropped_ = 0;

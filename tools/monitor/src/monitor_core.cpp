@@ -3,6 +3,7 @@
 #include <spdlog/fmt/fmt.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace bftsmpc::monitor {
 
@@ -14,6 +15,34 @@ TopicStats::TopicStats(std::string topic, std::string type_name, std::string pro
       monitor_start_ns_(monitor_start_ns),
       track_step_gaps_(track_step_gaps),
       period_start_ns_(monitor_start_ns) {}
+
+void InterArrivalStats::add_arrival(int64_t reception_ns) {
+  if (last_ns_) {
+    const double dt = static_cast<double>(reception_ns - *last_ns_) * 1e-9;
+    ++n_;
+    if (n_ == 1) {
+      min_ = max_ = dt;
+    } else {
+      min_ = std::min(min_, dt);
+      max_ = std::max(max_, dt);
+    }
+    const double d = dt - mean_;
+    mean_ += d / static_cast<double>(n_);
+    m2_ += d * (dt - mean_);
+  }
+  last_ns_ = reception_ns;
+}
+
+InterArrival InterArrivalStats::summary() const {
+  InterArrival a;
+  a.count = n_;
+  if (n_ == 0) return a;
+  a.min_s = min_;
+  a.max_s = max_;
+  a.mean_s = mean_;
+  a.std_s = n_ > 1 ? std::sqrt(m2_ / static_cast<double>(n_ - 1)) : 0.0;
+  return a;
+}
 
 void TopicStats::record(const SampleRecord& r) {
   std::lock_guard<std::mutex> lk(mutex_);
@@ -36,6 +65,7 @@ void TopicStats::record(const SampleRecord& r) {
   }
   ++samples_period_;
   bytes_period_ += r.bytes;
+  interarrival_.add_arrival(r.reception_ns);
   if (r.source_timestamp_ns != 0 && latencies_s_.size() < kMaxLatenciesPerPeriod)
     latencies_s_.push_back(static_cast<double>(r.reception_ns - r.source_timestamp_ns) * 1e-9);
 }
@@ -64,6 +94,7 @@ TopicReport TopicStats::take_report(int64_t now_ns, int32_t matched_writers, uin
   t.lost = lost;
   t.callback_errors = callback_errors;
   if (last_reception_ns_) t.last_sample_age_s = static_cast<double>(now_ns - *last_reception_ns_) * 1e-9;
+  t.interarrival = interarrival_.summary();
   period_start_ns_ = now_ns;
   samples_period_ = 0;
   bytes_period_ = 0;
@@ -161,6 +192,14 @@ nlohmann::ordered_json to_json(const Report& report) {
     o["lost"] = t.lost;
     o["callback_errors"] = t.callback_errors;
     o["last_sample_age_s"] = opt_json(t.last_sample_age_s);
+    if (t.interarrival.count > 0)
+      o["interarrival_s"] = {{"min", t.interarrival.min_s},
+                             {"mean", t.interarrival.mean_s},
+                             {"max", t.interarrival.max_s},
+                             {"std", t.interarrival.std_s},
+                             {"count", t.interarrival.count}};
+    else
+      o["interarrival_s"] = nullptr;
     topics.push_back(std::move(o));
   }
   j["topics"] = std::move(topics);
@@ -185,6 +224,9 @@ nlohmann::ordered_json to_json(const Report& report) {
     services.push_back(std::move(o));
   }
   j["services"] = std::move(services);
+  j["participants"] = participants_to_json(report.participants);
+  j["qos_mismatches"] = mismatches_to_json(report.qos_mismatches);
+  j["beliefs"] = beliefs_to_json(report.beliefs);
   return j;
 }
 
@@ -193,9 +235,9 @@ std::string render_table(const Report& report) {
   out += fmt::format("bftsmpc-monitor  {} domain {}  qos {}  t={:.1f} s  period {:.2f} s{}\n",
                      report.transport, report.domain_id, report.qos, report.elapsed_s, report.period_s,
                      report.final ? "  (final)" : "");
-  out += fmt::format("{:<32} {:<21} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5} {:>5}\n", "topic",
+  out += fmt::format("{:<32} {:<21} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5} {:>5}  {}\n", "topic",
                      "type", "samples", "rate_Hz", "kB/s", "lat_med", "lat_p99", "last_step", "keys",
-                     "writers", "lost", "gaps");
+                     "writers", "lost", "gaps", "gap_ms min/mean/max/std");
   for (const auto& t : report.topics) {
     std::string lat_med = "-", lat_p99 = "-";
     if (t.latency_s.count > 0) {
@@ -204,10 +246,14 @@ std::string render_table(const Report& report) {
     }
     std::string samples = std::to_string(t.samples);
     if (t.history_samples > 0) samples += "h";  // part of them late-join history, see JSON
-    out += fmt::format("{:<32} {:<21} {:>8} {:>8.2f} {:>9.2f} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5} {:>5}\n",
+    const auto& ia = t.interarrival;
+    const std::string gaps_ms = ia.count == 0 ? "-"
+                                              : fmt::format("{:.1f}/{:.1f}/{:.1f}/{:.1f}", ia.min_s * 1e3,
+                                                            ia.mean_s * 1e3, ia.max_s * 1e3, ia.std_s * 1e3);
+    out += fmt::format("{:<32} {:<21} {:>8} {:>8.2f} {:>9.2f} {:>8} {:>8} {:>9} {:>5} {:>7} {:>5} {:>5}  {}\n",
                        t.topic, short_type_name(t.type_name), samples, t.rate_hz, t.bytes_per_s / 1e3,
                        lat_med, lat_p99, t.last_step ? std::to_string(*t.last_step) : "-", t.instances,
-                       t.matched_writers, t.lost, t.step_gaps);
+                       t.matched_writers, t.lost, t.step_gaps, gaps_ms);
   }
   out += fmt::format("services (bftsmpc/heartbeat, stale after {:.1f} s): {}\n", report.stale_after_s,
                      report.services.empty() ? "none seen" : std::to_string(report.services.size()));
@@ -226,6 +272,8 @@ std::string render_table(const Report& report) {
                          one_line(counters_text(hb), 60), err);
     }
   }
+  out += render_beliefs(report.beliefs);
+  out += render_graph(report.participants, report.qos_mismatches);
   return out;
 }
 

@@ -21,6 +21,7 @@
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/common/stats.hpp"
 #include "bftsmpc/msg/messages.hpp"
+#include "graph.hpp"
 
 namespace bftsmpc::monitor {
 
@@ -102,6 +103,24 @@ struct SampleRecord {
   std::string key;           ///< key_text()
 };
 
+/// Time between consecutive live samples of a topic (reception clock), since the monitor started.
+struct InterArrival {
+  uint64_t count = 0;  ///< number of intervals (live samples - 1)
+  double min_s = 0, mean_s = 0, max_s = 0, std_s = 0;
+};
+
+/// Welford's running mean and variance of the inter-arrival times.
+class InterArrivalStats {
+ public:
+  void add_arrival(int64_t reception_ns);
+  InterArrival summary() const;
+
+ private:
+  std::optional<int64_t> last_ns_;
+  uint64_t n_ = 0;
+  double mean_ = 0, m2_ = 0, min_ = 0, max_ = 0;
+};
+
 /// One topic's line of a report.
 struct TopicReport {
   std::string topic;
@@ -124,6 +143,7 @@ struct TopicReport {
   uint64_t lost = 0;  ///< samples lost as reported by DDS
   uint64_t callback_errors = 0;
   std::optional<double> last_sample_age_s;
+  InterArrival interarrival;  ///< live samples since start
 };
 
 /// Counters of one topic. record() is called from middleware threads, take_report() from the
@@ -156,6 +176,7 @@ class TopicStats {
   std::optional<int64_t> last_step_, first_step_;
   std::optional<int64_t> last_reception_ns_;
   std::map<std::string, int64_t> last_step_per_key_;
+  InterArrivalStats interarrival_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -199,11 +220,15 @@ struct Report {
   double stale_after_s = 0;
   std::vector<TopicReport> topics;
   std::vector<ServiceReport> services;
+  /// The discovery graph (other participants), its mismatches, the beliefs view.
+  std::vector<transport::DiscoveredParticipant> participants;
+  std::vector<QosMismatch> qos_mismatches;
+  std::vector<BeliefRow> beliefs;
 };
 
 /// The JSON object of a report (schema in docs/monitor.md). Absent values are null.
 nlohmann::ordered_json to_json(const Report& report);
-/// The text table of a report (topics, then services), ending with a newline.
+/// The text table of a report (topics, services, beliefs, discovery graph), ending with a newline.
 std::string render_table(const Report& report);
 
 /// "Heartbeat" from "bftsmpc::wire::Heartbeat".

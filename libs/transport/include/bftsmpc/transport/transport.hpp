@@ -81,8 +81,13 @@ enum class Durability { volatile_, transient_local };
 struct Qos {
   Reliability reliability = Reliability::reliable;
   Durability durability = Durability::transient_local;
-  /// Samples kept per instance, 1..10000.
+  /// Samples kept per instance, 1..10000. In a discovered endpoint (DiscoveredEndpoint) 0 means
+  /// "not announced": DDS discovery carries no HISTORY for Fast DDS endpoints; a writer's depth is
+  /// then taken from its DURABILITY_SERVICE (announced by transient-local writers).
   int32_t history_depth = 32;
+  /// DEADLINE period in ns; 0 = infinite (the DDS default, what every canonical topic uses).
+  /// A reader requesting a finite deadline does not match a writer offering a longer one.
+  int64_t deadline_ns = 0;
 
   bool operator==(const Qos&) const = default;
 };
@@ -138,6 +143,9 @@ struct SampleInfo {
   int64_t dds_source_timestamp_ns = 0;
   /// When take()/read() returned the sample (SystemClock, UNIX epoch, ns).
   int64_t reception_timestamp_ns = 0;
+  /// GUID of the writer that wrote the sample, as guid_text() prints it ("" if the backend could
+  /// not tell). The same text as DiscoveredEndpoint::guid of that writer.
+  std::string writer_guid;
 };
 
 template <typename T>
@@ -167,6 +175,41 @@ struct EndpointStatus {
   /// Last callback exception message, empty if none.
   std::string last_callback_error;
 };
+
+// ---------------------------------------------------------------------------------------------
+// Discovery: the other participants of the domain and their endpoints, from the builtin
+// discovery topics (Fast DDS: DomainParticipantListener; Cyclone DDS: DCPSParticipant,
+// DCPSPublication, DCPSSubscription). Vendor-free: GUIDs are text, QoS is the Qos above.
+
+/// A GUID (12-byte prefix + 4-byte entity id) as 32 lower-case hex digits, "prefix.entity":
+/// "010f3a2b0c1d4e5f60718293.00000103".
+std::string guid_text(const unsigned char (&bytes)[16]);
+
+/// One reader or writer of another participant, as announced in discovery.
+struct DiscoveredEndpoint {
+  std::string guid;              ///< guid_text() of the endpoint
+  std::string participant_guid;  ///< guid_text() of its participant (entity id 000001c1)
+  EndpointKind kind = EndpointKind::publisher;
+  std::string topic;
+  std::string type_name;
+  Qos qos;  ///< history_depth 0 = not announced (see Qos)
+};
+
+/// One participant of the domain other than the asking one. bftsmpc participants announce
+/// "name=...;host=...;pid=..." in their USER_DATA; for others, name is what the vendor announced
+/// (Fast DDS's participant name) and host/pid are empty/0.
+struct DiscoveredParticipant {
+  std::string guid;
+  std::string name;
+  std::string host;
+  uint32_t pid = 0;
+  std::vector<DiscoveredEndpoint> endpoints;  ///< sorted by (topic, kind, guid)
+};
+
+/// The USER_DATA text a bftsmpc participant announces, and its parser (tolerant: unknown or
+/// malformed fields are ignored, so any participant's user data can be fed to it).
+std::string participant_user_data(std::string_view name, std::string_view host, uint32_t pid);
+void parse_participant_user_data(std::string_view text, DiscoveredParticipant& into);
 
 // ---------------------------------------------------------------------------------------------
 // Implementation interface (backends implement it; services never use it directly)
@@ -421,6 +464,12 @@ class Participant {
 
   /// Snapshot of every live endpoint of this participant (for monitors and heartbeats).
   virtual std::vector<EndpointStatus> endpoints() const = 0;
+
+  /// Snapshot of the other participants discovered on the domain and their endpoints, sorted by
+  /// guid. A participant disappears when it leaves or its lease expires (Fast DDS 20 s by
+  /// default, Cyclone 10 s). Discovery is asynchronous: a new participant takes from a few ms to
+  /// about a second to appear. Error: the backend could not read its discovery data (message).
+  virtual Result<std::vector<DiscoveredParticipant>> discovered() const = 0;
 
   /// Implementation hooks (backends).
   virtual Result<std::unique_ptr<detail::WriterImpl>> create_writer(msg::TypeId type, std::string_view topic,
