@@ -39,7 +39,7 @@ foreach(dir
     libs/common libs/belief libs/planner libs/scenario
     idl libs/transport libs/service
     services/scenario services/perception_fusion services/belief services/planner services/launcher
-    tools tools/monitor tests)
+    tools tools/monitor tools/record tests)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

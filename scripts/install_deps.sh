@@ -11,6 +11,7 @@ PKGS=(
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
   python3 python3-matplotlib python3-yaml
   docker-compose iproute2 util-linux mount strace
+  libsqlite3-dev
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -4,3 +4,5 @@ endif()
 add_executable(bftsmpc main.cpp domain_probe.cpp output_dir.cpp)
 target_compile_options(bftsmpc PRIVATE ${BFTSMPC_WARNINGS})
 target_link_libraries(bftsmpc PRIVATE bftsmpc_service bftsmpc_scenario CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `bftsmpc record` / `bftsmpc replay` (tools/record, configured later; resolved at generation).
+target_link_libraries(bftsmpc PRIVATE bftsmpc_record)

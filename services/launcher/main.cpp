@@ -45,6 +45,7 @@
 #include "bftsmpc/transport/transport.hpp"
 #include "domain_probe.hpp"
 #include "output_dir.hpp"
+#include "commands.hpp"
 
 namespace fs = std::filesystem;
 using namespace bftsmpc;
@@ -955,6 +956,7 @@ int launcher_main(int argc, char** argv) {
                   "most_likely | all | probability | inverse_plausibility | tightening")->capture_default_str();
   auto* cmp = app.add_subcommand("compare", "run all five methods and print the paper-style table");
   add_common(cmp, cmp_o);
+  const record::Commands bag_commands(app);  // record, replay (tools/record)
   auto* dom = app.add_subcommand("domains", "list the DDS domains that carry a live bftsmpc run");
   dom->add_option("--range", dom_o.range, "LO..HI: the domains to look at")->capture_default_str();
   dom->add_option("--transport", dom_o.transport, "fastdds | cyclonedds (default: $BFTSMPC_TRANSPORT, then fastdds)");
@@ -967,6 +969,7 @@ int launcher_main(int argc, char** argv) {
     std::cerr << "bftsmpc: " << e.what() << "\nRun with --help for more information.\n";
     return kExitUsage;
   }
+  if (auto rc = bag_commands.dispatch(shutdown)) return *rc;
   if (*dom) return do_domains(dom_o, shutdown);
   if (*run) return do_run(run_o, {run_o.method}, false, shutdown);
   std::vector<std::string> methods;

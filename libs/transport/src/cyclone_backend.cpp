@@ -148,6 +148,10 @@ class CycWriter final : public WriterImpl {
 
   std::shared_ptr<EndpointState> state() const override { return state_; }
 
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+  }
+
  private:
   std::shared_ptr<Core> core_;
   msg::TypeId type_;

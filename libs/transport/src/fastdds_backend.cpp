@@ -74,7 +74,7 @@ int64_t deadline_ns(const eprosima::fastrtps::Duration_t& d) {
 
 /// The announced QoS of a remote endpoint (ReaderQos / WriterQos of the proxy data).
 template <typename RtpsQos>
-Qos announced_qos(const RtpsQos& q) {
+Qos announced_qos(const RtpsQos& q, EndpointKind kind) {
   Qos out;
   out.reliability = q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? Reliability::reliable
                                                                            : Reliability::best_effort;
@@ -82,7 +82,9 @@ Qos announced_qos(const RtpsQos& q) {
                                                                         : Durability::transient_local;
   // HISTORY is not part of the discovery data; a transient-local writer announces the depth it
   // keeps for late joiners in DURABILITY_SERVICE.
-  out.history_depth = out.durability == Durability::transient_local ? q.m_durabilityService.history_depth : 0;
+  out.history_depth = kind == EndpointKind::publisher && out.durability == Durability::transient_local
+                          ? q.m_durabilityService.history_depth
+                          : 0;
   out.deadline_ns = deadline_ns(q.m_deadline.period);
   return out;
 }
@@ -132,7 +134,7 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
     update(self, info.info.guid(), EndpointKind::subscriber, info.status == S::REMOVED_READER,
-           info.info.topicName().to_string(), info.info.typeName().to_string(), announced_qos(info.info.m_qos));
+           info.info.topicName().to_string(), info.info.typeName().to_string(), announced_qos(info.info.m_qos, EndpointKind::subscriber));
   }
 
   void on_publisher_discovery(fdds::DomainParticipant* self,
@@ -140,7 +142,7 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
     using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
     update(self, info.info.guid(), EndpointKind::publisher,
            info.status == S::REMOVED_WRITER, info.info.topicName().to_string(),
-           info.info.typeName().to_string(), announced_qos(info.info.m_qos));
+           info.info.typeName().to_string(), announced_qos(info.info.m_qos, EndpointKind::publisher));
   }
 
  private:
@@ -241,6 +243,9 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
   Status create(fdds::Topic* t, const Qos& qos) {
     fdds::DataWriterQos q = core_->publisher->get_default_datawriter_qos();
     apply_qos(q, qos);
+    // Announced in discovery: what a transient-local writer keeps for late joiners (as Cyclone does).
+    q.durability_service().history_kind = fdds::KEEP_LAST_HISTORY_QOS;
+    q.durability_service().history_depth = qos.history_depth;
     // A Cyclone reader that got a sample before this writer's first heartbeat only recovers it
     // at the next heartbeat: the default period (3 s) made the first sample after discovery
     // arrive ~3 s late at Cyclone readers (bench_transport "ready_ms"). Heartbeat at once on a
@@ -271,6 +276,13 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
   }
 
   std::shared_ptr<EndpointState> state() const override { return state_; }
+
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    const auto ns = timeout.count() * 1000000LL;
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<int32_t>(ns / 1000000000LL), static_cast<uint32_t>(ns % 1000000000LL))) ==
+           ReturnCode::RETCODE_OK;
+  }
 
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& info) override {
     state_->set_matched(info.current_count);

@@ -243,6 +243,8 @@ class WriterImpl {
   /// sample points to the plain msg type the writer was created for.
   virtual Status write(const void* sample) = 0;
   virtual std::shared_ptr<EndpointState> state() const = 0;
+  /// Waits until every matched reliable reader has acknowledged every sample written; false at the deadline.
+  virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
 };
 
 class ReaderImpl {
@@ -300,6 +302,9 @@ class Publisher {
     return detail::wait_for_matched(impl_->state(), n, timeout);
   }
   EndpointStatus status() const { return detail::snapshot(*impl_->state()); }
+  /// Waits until every matched reliable reader has acknowledged every sample written so far
+  /// (before destroying a writer whose last samples must arrive); false at the deadline.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) { return impl_->wait_for_acknowledgments(timeout); }
 
  private:
   std::unique_ptr<detail::WriterImpl> impl_;
