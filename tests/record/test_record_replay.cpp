@@ -64,6 +64,21 @@ Recording recording(int domain) {
     ADD_FAILURE() << "bftsmpc run failed; see " << rec.dir << "/run.log";
     return rec;
   }
+  // The player's summary is its last sample: once it is in the file, the run is recorded.
+  const bool has_summary = transport::wait_until(
+      [&] {
+        auto bag = record::Bag::open(rec.db);
+        if (!bag) return false;
+        auto topics = (*bag)->topics();
+        auto counts = (*bag)->counts();
+        if (!topics || !counts) return false;
+        for (const auto& t : *topics)
+          for (const auto& [id, n] : *counts)
+            if (t.id == id && t.name == "bftsmpc/run_summary" && n > 0) return true;
+        return false;
+      },
+      std::chrono::steady_clock::now() + 20s, nullptr, 100ms);
+  if (!has_summary) ADD_FAILURE() << "the run's summary never reached the recording";
   if (const int rc = recorder.terminate(20s); rc != 0) {
     ADD_FAILURE() << "bftsmpc record exited with " << rc << " after SIGTERM; see " << rec.dir << "/record.log";
     return rec;

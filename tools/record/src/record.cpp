@@ -101,6 +101,7 @@ int run_record(const RecordOptions& o, service::ShutdownWatcher& shutdown) {
   const int64_t end_ns = SystemClock().now_ns();
   (void)(*bag)->set_metadata("end_ns", std::to_string(end_ns));
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bag->reset();  // closes the database (folds the WAL journal into the file)
 
   uint64_t total = 0;
   for (const auto& [id, n] : queue.counts) total += n;
