@@ -69,10 +69,6 @@ struct MonitorOptions {
   double stale_after_s = 3.0;
 };
 
-/// The --field argument as a JSON pointer into an echo line: "step" or "data.step" -> /data/step,
-/// "data.belief.0" -> /data/belief/0, "reception_timestamp_ns" -> /reception_timestamp_ns, and
-/// "/data/step" as it is. Error: empty, or an empty component ("data..x").
-Result<nlohmann::json::json_pointer> parse_field_path(std::string_view text);
 
 /// The canonical topic names of topics.hpp, in order.
 std::vector<std::string> canonical_topic_names();

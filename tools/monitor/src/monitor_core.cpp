@@ -277,6 +277,34 @@ std::string render_table(const Report& report) {
   return out;
 }
 
+Result<nlohmann::json::json_pointer> parse_field_path(std::string_view text) {
+  if (text.empty()) return make_error("empty --field (e.g. --field step, --field data.belief)");
+  std::string pointer;
+  if (text.front() == '/') {
+    pointer = std::string(text);
+  } else {
+    static const std::vector<std::string> kTopLevel = {"topic", "type", "reception_timestamp_ns",
+                                                       "dds_source_timestamp_ns", "latency_s", "key",
+                                                       "history", "writer", "data"};
+    std::vector<std::string> parts;
+    std::string_view rest = text;
+    while (true) {
+      const auto dot = rest.find('.');
+      parts.emplace_back(rest.substr(0, dot));
+      if (parts.back().empty()) return make_error("bad --field '" + std::string(text) + "': empty component");
+      if (dot == std::string_view::npos) break;
+      rest = rest.substr(dot + 1);
+    }
+    if (std::find(kTopLevel.begin(), kTopLevel.end(), parts.front()) == kTopLevel.end()) parts.insert(parts.begin(), "data");
+    for (const auto& p : parts) pointer += "/" + p;
+  }
+  try {
+    return nlohmann::json::json_pointer(pointer);
+  } catch (const nlohmann::json::exception& e) {
+    return make_error("bad --field '" + std::string(text) + "': " + e.what());
+  }
+}
+
 Result<std::string> resolve_topic_name(std::string_view given, const std::vector<std::string>& canonical) {
   for (const auto& name : canonical) {
     if (name == given) return name;

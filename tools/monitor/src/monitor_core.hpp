@@ -234,6 +234,11 @@ std::string render_table(const Report& report);
 /// "Heartbeat" from "bftsmpc::wire::Heartbeat".
 std::string short_type_name(std::string_view dds_type_name);
 
+/// The --field argument as a JSON pointer into an echo line: "step" or "data.step" -> /data/step,
+/// "data.belief.0" -> /data/belief/0, "reception_timestamp_ns" -> /reception_timestamp_ns, and
+/// "/data/step" as it is. Error: empty, or an empty component ("data..x").
+Result<nlohmann::json::json_pointer> parse_field_path(std::string_view text);
+
 /// Resolves a user-given topic name against the canonical names: the full name
 /// ("bftsmpc/ego_state") or the name without the "bftsmpc/" prefix ("ego_state").
 /// Error: no such topic; the message names the value and lists the canonical topics.

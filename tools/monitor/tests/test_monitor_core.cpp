@@ -292,4 +292,152 @@ TEST(MonitorCore, TableRendersRowsAndFlagsStaleServices) {
   EXPECT_EQ(text.back(), '\n');
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Discovery graph, QoS mismatches, beliefs, inter-arrival, --field
+
+transport::Qos qos(transport::Reliability r, transport::Durability d, int64_t deadline_ns = 0) {
+  transport::Qos q{r, d, 8};
+  q.deadline_ns = deadline_ns;
+  return q;
+}
+
+TEST(MonitorGraph, IncompatiblePoliciesAreTheRequestedMoreThanOffered) {
+  using R = transport::Reliability;
+  using D = transport::Durability;
+  const auto rel_tl = qos(R::reliable, D::transient_local), be_vol = qos(R::best_effort, D::volatile_);
+  EXPECT_TRUE(incompatible_policies(rel_tl, rel_tl).empty());
+  EXPECT_TRUE(incompatible_policies(rel_tl, be_vol).empty()) << "a best-effort volatile reader matches anything";
+  EXPECT_EQ(incompatible_policies(be_vol, rel_tl), (std::vector<std::string>{"reliability", "durability"}));
+  EXPECT_EQ(incompatible_policies(qos(R::best_effort, D::transient_local), qos(R::reliable, D::volatile_)),
+            (std::vector<std::string>{"reliability"}));
+  // Deadline: 0 = infinite. The reader's period must be >= the writer's.
+  EXPECT_EQ(incompatible_policies(rel_tl, qos(R::reliable, D::transient_local, 100)),
+            (std::vector<std::string>{"deadline"}));
+  EXPECT_EQ(incompatible_policies(qos(R::reliable, D::transient_local, 200), qos(R::reliable, D::transient_local, 100)),
+            (std::vector<std::string>{"deadline"}));
+  EXPECT_TRUE(incompatible_policies(qos(R::reliable, D::transient_local, 100), qos(R::reliable, D::transient_local, 100)).empty());
+  EXPECT_TRUE(incompatible_policies(qos(R::reliable, D::transient_local, 100), rel_tl).empty());
+}
+
+TEST(MonitorGraph, MismatchesPairWritersAndReadersOfOneTopicOnly) {
+  using R = transport::Reliability;
+  using D = transport::Durability;
+  transport::DiscoveredParticipant w{"p1", "scenario", "host", 11, {}}, r{"p2", "probe", "", 0, {}};
+  w.endpoints.push_back({"w1", "p1", transport::EndpointKind::publisher, "bftsmpc/a", "T", qos(R::best_effort, D::volatile_)});
+  w.endpoints.push_back({"w2", "p1", transport::EndpointKind::publisher, "bftsmpc/b", "T", qos(R::best_effort, D::volatile_)});
+  r.endpoints.push_back({"r1", "p2", transport::EndpointKind::subscriber, "bftsmpc/a", "T", qos(R::reliable, D::volatile_)});
+  r.endpoints.push_back({"r2", "p2", transport::EndpointKind::subscriber, "bftsmpc/c", "T", qos(R::reliable, D::volatile_)});
+  const auto m = find_qos_mismatches({w, r});
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].topic, "bftsmpc/a");
+  EXPECT_EQ(m[0].writer, "scenario[11]/w1");
+  EXPECT_EQ(m[0].reader, "probe/r1");
+  EXPECT_EQ(m[0].policy, "reliability");
+  const auto j = mismatches_to_json(m);
+  EXPECT_EQ(j.dump(), R"([{"topic":"bftsmpc/a","writer":"scenario[11]/w1","reader":"probe/r1","policy":"reliability"}])");
+}
+
+TEST(MonitorGraph, ParticipantsJsonHasTheDocumentedKeys) {
+  transport::DiscoveredParticipant p{"g", "planner", "vm", 42, {}};
+  transport::Qos q = transport::qos_of(transport::QosProfile::keyed_latest);
+  p.endpoints.push_back({"e", "g", transport::EndpointKind::publisher, "bftsmpc/control_command", "T", q});
+  q.history_depth = 0;
+  q.deadline_ns = 250'000'000;
+  p.endpoints.push_back({"f", "g", transport::EndpointKind::subscriber, "bftsmpc/ego_state", "T", q});
+  const auto j = participants_to_json({p});
+  EXPECT_EQ(j[0]["name"], "planner");
+  EXPECT_EQ(j[0]["host"], "vm");
+  EXPECT_EQ(j[0]["pid"], 42);
+  EXPECT_EQ(j[0]["endpoints"][0]["kind"], "writer");
+  EXPECT_EQ(j[0]["endpoints"][0]["qos"].dump(),
+            R"({"reliability":"reliable","durability":"transient_local","history":1,"deadline_s":null})");
+  EXPECT_EQ(j[0]["endpoints"][1]["kind"], "reader");
+  EXPECT_TRUE(j[0]["endpoints"][1]["qos"]["history"].is_null());
+  EXPECT_EQ(j[0]["endpoints"][1]["qos"]["deadline_s"], 0.25);
+  const auto text = render_graph({p}, {});
+  EXPECT_NE(text.find("planner  host vm  pid 42  2 endpoint(s)"), std::string::npos) << text;
+  EXPECT_NE(text.find("    reader bftsmpc/ego_state "), std::string::npos) << text;
+  EXPECT_NE(text.find(" reliable transient_local history ? deadline 0.250s\n"), std::string::npos) << text;
+}
+
+TEST(MonitorGraph, ParticipantUserDataRoundTripsAndToleratesJunk) {
+  transport::DiscoveredParticipant p;
+  transport::parse_participant_user_data(transport::participant_user_data("belief", "host-1", 4711), p);
+  EXPECT_EQ(p.name, "belief");
+  EXPECT_EQ(p.host, "host-1");
+  EXPECT_EQ(p.pid, 4711u);
+  transport::DiscoveredParticipant q;
+  q.name = "vendor-name";
+  transport::parse_participant_user_data("garbage;pid=notanumber;x=y;;", q);
+  EXPECT_EQ(q.name, "vendor-name");
+  EXPECT_EQ(q.pid, 0u);
+  const unsigned char g[16] = {0x01, 0x0f, 0, 0, 0, 0, 0, 0, 0, 0, 0xab, 0xcd, 0, 0, 0x01, 0xc1};
+  EXPECT_EQ(transport::guid_text(g), "010f0000000000000000abcd.000001c1");
+}
+
+TEST(MonitorGraph, BeliefTableKeepsTheNewestPerTpAndRun) {
+  BeliefTable t;
+  msg::Opinion o;
+  o.run_id = 7;
+  o.tp_id = 2;
+  o.step = 5;
+  o.uncertainty = 0.3;
+  o.conflict = 0.1;
+  o.belief = {0.5, 0.2};
+  o.plausibility = {0.8, 0.5};
+  t.update(o);
+  msg::Opinion older = o;
+  older.step = 4;
+  older.uncertainty = 0.9;
+  t.update(older);  // an older step of the same run: ignored
+  msg::RiskAssessment r;
+  r.run_id = 7;
+  r.tp_id = 2;
+  r.step = 5;
+  r.method = "tightening";
+  r.candidates = {{1, 0.1, 0.56, false}, {0, 0.4, 0.68, true}};  // out of order on purpose
+  t.update(r);
+  auto rows = t.rows();
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].mu, 0.3);
+  EXPECT_EQ(rows[0].bel, (std::vector<double>{0.5, 0.2}));
+  EXPECT_EQ(rows[0].beta, (std::vector<double>{0.4, 0.1}));
+  EXPECT_EQ(rows[0].scale, (std::vector<double>{0.68, 0.56}));
+  EXPECT_EQ(rows[0].active, (std::vector<bool>{true, false}));
+  const auto j = beliefs_to_json(rows);
+  for (const char* k : {"tp_id", "mu", "conflict", "bel", "pl", "beta", "scale", "active"}) EXPECT_TRUE(j[0].contains(k)) << k;
+  EXPECT_EQ(j[0]["method"], "tightening");
+  // A new run replaces the TP's row (its risk is not carried over).
+  o.run_id = 8;
+  o.step = 0;
+  t.update(o);
+  rows = t.rows();
+  EXPECT_EQ(rows[0].run_id, 8u);
+  EXPECT_FALSE(rows[0].has_risk);
+  EXPECT_NE(render_beliefs(rows).find("    2     0  0.300    0.100  0.500 0.200"), std::string::npos) << render_beliefs(rows);
+}
+
+TEST(MonitorGraph, InterArrivalMinMeanMaxStd) {
+  InterArrivalStats s;
+  EXPECT_EQ(s.summary().count, 0u);
+  for (int64_t t : {0LL, 100'000'000LL, 300'000'000LL, 400'000'000LL}) s.add_arrival(t);  // 0.1, 0.2, 0.1 s
+  const auto a = s.summary();
+  EXPECT_EQ(a.count, 3u);
+  EXPECT_DOUBLE_EQ(a.min_s, 0.1);
+  EXPECT_DOUBLE_EQ(a.max_s, 0.2);
+  EXPECT_NEAR(a.mean_s, 0.4 / 3, 1e-12);
+  EXPECT_NEAR(a.std_s, std::sqrt(((0.1 - 0.4 / 3) * (0.1 - 0.4 / 3) * 2 + (0.2 - 0.4 / 3) * (0.2 - 0.4 / 3)) / 2), 1e-12);
+}
+
+TEST(MonitorGraph, FieldPathsBecomeJsonPointersIntoTheEchoLine) {
+  EXPECT_EQ(parse_field_path("step").value().to_string(), "/data/step");
+  EXPECT_EQ(parse_field_path("data.belief.0").value().to_string(), "/data/belief/0");
+  EXPECT_EQ(parse_field_path("belief.1").value().to_string(), "/data/belief/1");
+  EXPECT_EQ(parse_field_path("latency_s").value().to_string(), "/latency_s");
+  EXPECT_EQ(parse_field_path("/data/x_m").value().to_string(), "/data/x_m");
+  EXPECT_EQ(parse_field_path("").error().message, "empty --field (e.g. --field step, --field data.belief)");
+  EXPECT_EQ(parse_field_path("data..x").error().message, "bad --field 'data..x': empty component");
+}
+
 }  // namespace
