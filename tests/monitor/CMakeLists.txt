@@ -1,5 +1,5 @@
 # bftsmpc-monitor against the real services (discovery graph, QoS mismatches, beliefs, lease).
-# DDS domains 97..100, one per test.
+# DDS domains 93..100, one per test.
 if(NOT TARGET bftsmpc-monitor OR NOT TARGET bftsmpc_service)
   return()
 endif()

@@ -1,11 +1,14 @@
 // bftsmpc-monitor's discovery graph, QoS mismatches and beliefs view against the real services
 // (`bftsmpc run highway --realtime`), on Fast DDS and on Cyclone DDS, and a killed service
-// leaving the graph within its lease. DDS domains 97..100 (one per test).
+// leaving the graph within its lease; --echo -n/--field/--once and --list-domains. DDS domains
+// 93..100 (one per test).
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "bftsmpc/monitor/canonical_topics.hpp"
 #include "bftsmpc/transport/topics.hpp"
@@ -204,6 +207,66 @@ TEST_P(MonitorGraph, KilledServiceLeavesTheGraphWithinItsLease) {
   ASSERT_FALSE(gone.is_null()) << "belief still in the graph " << took << " s after SIGKILL; see " << mon_log;
   EXPECT_LE(took, lease_s + 6.0);
   EXPECT_EQ(mon.terminate(), 0);
+}
+
+// --echo -n N --field: exactly N values of that field, then the monitor exits by itself;
+// --once: one report, then exit.
+TEST(MonitorEcho, CountFieldAndOnceEndTheMonitor) {
+  const int domain = 93;
+  const auto dir = temp_dir("monitor-echo");
+  auto part = transport::make_participant("cyclonedds", domain, {.name = "test_echo"});
+  ASSERT_TRUE(part.ok()) << part.error().message;
+  auto pub = (*part)->create_publisher(topics::ego_state);
+  ASSERT_TRUE(pub.ok());
+  const std::string log = dir + "/echo.log";
+  Process mon({BFTSMPC_MONITOR_EXE, "--domain", std::to_string(domain), "--echo", "ego_state", "-n", "3", "--field",
+               "x_m"},
+              log);
+  ASSERT_TRUE((*pub)->wait_for_matched(1, 30000ms)) << "the monitor's reader never matched";
+  for (int k = 0; k < 5 && mon.running(); ++k) {
+    msg::EgoState e;
+    e.step = k;
+    e.x_m = 10.5 + k;
+    ASSERT_TRUE((*pub)->write(e).ok());
+    transport::wait_until([&] { return !mon.running(); }, std::chrono::steady_clock::now() + 200ms);
+  }
+  ASSERT_TRUE(mon.wait_exit(20s)) << "the monitor did not stop after -n 3";
+  EXPECT_EQ(mon.exit_code(), 0);
+  std::vector<std::string> values;
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line.front() != '[') values.push_back(line);
+  EXPECT_EQ(values, (std::vector<std::string>{"10.5", "11.5", "12.5"}));
+
+  Process once({BFTSMPC_MONITOR_EXE, "--domain", std::to_string(domain), "--once", "--json", "--period", "0.5"},
+               dir + "/once.log");
+  ASSERT_TRUE(once.wait_exit(20s)) << "--once did not exit";
+  EXPECT_EQ(once.exit_code(), 0);
+  const auto reports = read_reports(dir + "/once.log");
+  ASSERT_EQ(reports.size(), 1u);
+  EXPECT_EQ(reports[0]["monitor"]["final"], true);
+}
+
+// --list-domains names the domain of a live service; without --domain the monitor takes the
+// one live domain (here: only if no other test has services up at the same moment).
+TEST(MonitorDomains, ListDomainsShowsALiveService) {
+  const int domain = 94;
+  const auto dir = temp_dir("monitor-domains");
+  write_file(dir + "/belief.yaml", service_block(domain, "fastdds") + "belief:\n  method: from_run\n");
+  Process belief({bin("bftsmpc-belief"), "--config", dir + "/belief.yaml"}, dir + "/belief.log");
+  auto part = transport::make_participant("fastdds", domain, {.name = "test_domains"});
+  ASSERT_TRUE(part.ok());
+  HeartbeatWatch hb(**part);
+  ASSERT_TRUE(hb.wait("belief", [](const msg::Heartbeat&) { return true; }, 30s)) << "belief never started";
+  Process list({BFTSMPC_MONITOR_EXE, "--list-domains"}, dir + "/list.log");
+  ASSERT_TRUE(list.wait_exit(60s));
+  EXPECT_EQ(list.exit_code(), 0);
+  std::ifstream in(dir + "/list.log");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("domain 94: "), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("belief pid " + std::to_string(belief.pid())), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find(" of 102 domains carry live bftsmpc services"), std::string::npos) << ss.str();
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, MonitorGraph, ::testing::Values("fastdds", "cyclonedds"),
