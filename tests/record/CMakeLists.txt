@@ -1,4 +1,4 @@
-# `bftsmpc record` / `bftsmpc replay` with the real processes. DDS domains 39, 47, 48, 49, 101.
+# `bftsmpc record` / `bftsmpc replay` with the real processes. DDS domains 38, 39, 47, 48, 49.
 if(NOT TARGET bftsmpc_record OR NOT TARGET bftsmpc-monitor)
   return()
 endif()

@@ -95,7 +95,7 @@ Recording recording(int domain) {
 }
 
 TEST(RecordReplay, RecordsEveryStepOfARunWithASummary) {
-  const auto rec = recording(101);
+  const auto rec = recording(38);
   ASSERT_FALSE(rec.counts.empty()) << "nothing recorded";
   // The lockstep highway run: 75 steps, two TPs, one scripted evidence source per TP.
   EXPECT_EQ(rec.counts.at("bftsmpc/scenario_step"), 75);
@@ -108,7 +108,7 @@ TEST(RecordReplay, RecordsEveryStepOfARunWithASummary) {
   const std::string log = slurp(rec.dir + "/record.log");
   EXPECT_NE(log.find("bftsmpc record: "), std::string::npos) << log;
   EXPECT_NE(log.find("(stopped by signal)"), std::string::npos) << log;
-  EXPECT_TRUE(std::regex_search(log, std::regex("bftsmpc/control_command +75\n"))) << log;
+  EXPECT_TRUE(std::regex_search(log, std::regex("bftsmpc/control_command +75 +[0-9]+ +0\n"))) << log;
   // Every message has its writer and both timestamps.
   auto bag = record::Bag::open(rec.db);
   ASSERT_TRUE(bag.ok());
@@ -135,7 +135,7 @@ TEST(RecordReplay, ReplayedRunShowsTheRecordedCountsInTheMonitor) {
   ASSERT_EQ(replay.exit_code(), 0) << slurp(dir + "/replay.log");
   auto same_counts = [&](const json& r) {
     for (const auto& t : r.at("topics")) {
-      const auto it = rec.counts.find(t.at("topic"));
+      const auto it = rec.counts.find(t.at("topic").get<std::string>());
       const int64_t want = it == rec.counts.end() ? 0 : it->second;
       if (t.at("samples").get<int64_t>() != want) return false;
     }

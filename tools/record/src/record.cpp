@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -55,6 +56,7 @@ int run_record(const RecordOptions& o, service::ShutdownWatcher& shutdown) {
   if (!part) return failure("record", part.error().message);
   Queue queue;
   std::vector<std::shared_ptr<void>> subscribers;
+  std::map<int64_t, std::function<transport::EndpointStatus()>> status;  // by topic id
   std::map<int64_t, std::string> names;
   std::optional<Error> error;
   monitor::for_each_canonical_topic([&](const auto& topic) {
@@ -77,7 +79,9 @@ int run_record(const RecordOptions& o, service::ShutdownWatcher& shutdown) {
       error = sub.error();
       return;
     }
-    subscribers.push_back(std::shared_ptr<transport::Subscriber<T>>(std::move(*sub)));
+    std::shared_ptr<transport::Subscriber<T>> shared(std::move(*sub));
+    status[topic_id] = [shared] { return shared->status(); };
+    subscribers.push_back(shared);
   });
   if (error) return failure("record", error->message);
   const int64_t start_ns = SystemClock().now_ns();
@@ -96,6 +100,9 @@ int run_record(const RecordOptions& o, service::ShutdownWatcher& shutdown) {
                                                  deadline - std::chrono::steady_clock::now())));
     if (auto s = (*bag)->write(queue.take()); !s) return failure("record", s.error().message);
   }
+  std::map<int64_t, transport::EndpointStatus> final_status;
+  for (const auto& [id, f] : status) final_status[id] = f();
+  status.clear();
   subscribers.clear();  // no callback after this
   if (auto s = (*bag)->write(queue.take()); !s) return failure("record", s.error().message);
   const int64_t end_ns = SystemClock().now_ns();
@@ -110,9 +117,13 @@ int run_record(const RecordOptions& o, service::ShutdownWatcher& shutdown) {
   std::cout << fmt::format("bftsmpc record: {} messages on {} topics in {:.1f} s to {} ({:.1f} kB){}\n", total,
                            queue.counts.size(), secs, o.out, ec ? 0.0 : static_cast<double>(bytes) / 1e3,
                            shutdown.requested() ? " (stopped by signal)" : "");
+  std::cout << fmt::format("  {:<32} {:>8} {:>8} {:>6}\n", "topic", "messages", "writers", "errors");
   for (const auto& [id, name] : names) {
     const auto it = queue.counts.find(id);
-    std::cout << fmt::format("  {:<32} {:>8}\n", name, it == queue.counts.end() ? 0 : it->second);
+    const auto& st = final_status[id];
+    std::cout << fmt::format("  {:<32} {:>8} {:>8} {:>6}\n", name, it == queue.counts.end() ? 0 : it->second, st.matched,
+                             st.callback_errors);
+    if (!st.last_callback_error.empty()) std::cout << "    last error: " << st.last_callback_error << "\n";
   }
   return kExitOk;
 }
