@@ -88,9 +88,15 @@ Recording recording(int domain) {
     ADD_FAILURE() << bag.error().message;
     return rec;
   }
+  auto topics = (*bag)->topics();
+  auto counts = (*bag)->counts();
+  if (!topics || !counts) {
+    ADD_FAILURE() << "cannot read " << rec.db;
+    return rec;
+  }
   std::map<int64_t, std::string> names;
-  for (const auto& t : (*bag)->topics().value()) names[t.id] = t.name;
-  for (const auto& [id, n] : (*bag)->counts().value()) rec.counts[names[id]] = n;
+  for (const auto& t : *topics) names[t.id] = t.name;
+  for (const auto& [id, n] : *counts) rec.counts[names[id]] = n;
   return rec;
 }
 
