@@ -63,8 +63,12 @@ struct MonitorOptions {
   std::vector<std::string> topics;
   /// Full canonical name: subscribe to this topic only and queue every sample as a JSON line.
   std::optional<std::string> echo_topic;
+  /// With echo_topic: print only this field of each echo line, a JSON pointer into the line
+  /// ("/data/step"; see parse_field_path()).
+  std::optional<nlohmann::json::json_pointer> echo_field;
   double stale_after_s = 3.0;
 };
+
 
 /// The canonical topic names of topics.hpp, in order.
 std::vector<std::string> canonical_topic_names();
@@ -94,6 +98,7 @@ class Monitor {
   std::chrono::steady_clock::time_point start_steady_;
   int64_t last_report_ns_ = 0;
   ServiceTable services_;
+  BeliefTable beliefs_;
   mutable std::mutex echo_mutex_;
   std::deque<std::string> echo_lines_;
   uint64_t echo_dropped_ = 0;
