@@ -15,16 +15,27 @@ function(bftsmpc_core_library name)
 endfunction()
 
 # bftsmpc_gtest(NAME SOURCES... LIBS libs...) : one CTest entry per test case, each with a timeout.
+# DDS domain ids are 0..101 (transport::kMaxDomainId) and almost every id has its test. The tests
+# that share the pool 38, 93..98 (belief service isolation, monitor graph, record/replay,
+# CommonRoad over DDS, multihost, standalone) hold this lock, so no two of them run at once.
+set(BFTSMPC_DDS_POOL_LOCK dds_domain_pool_38_93_98)
+
 function(bftsmpc_gtest name)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT;RESOURCE_LOCK" "SOURCES;LIBS" ${ARGN})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 60)
+  endif()
+  # RESOURCE_LOCK: ctest never runs two tests holding the same lock at once (BFTSMPC_DDS_POOL_LOCK
+  # below: tests that share DDS domain ids).
+  set(_props TIMEOUT ${T_TIMEOUT})
+  if(T_RESOURCE_LOCK)
+    list(APPEND _props RESOURCE_LOCK ${T_RESOURCE_LOCK})
   endif()
   add_executable(${name} ${T_SOURCES})
   target_compile_options(${name} PRIVATE ${BFTSMPC_WARNINGS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${_props})
 endfunction()
 
 set(BFTSMPC_DDS_PACKAGES fastrtps fastcdr CycloneDDS::ddsc CycloneDDS::idl ddsc)

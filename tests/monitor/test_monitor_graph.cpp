@@ -65,7 +65,7 @@ class MonitorGraph : public ::testing::TestWithParam<std::string> {};
 // services published (collected here from DDS).
 TEST_P(MonitorGraph, ServicesEndpointsQosMismatchesAndBeliefs) {
   const std::string backend = GetParam();
-  const int domain = backend == "fastdds" ? 97 : 98;
+  const int domain = backend == "fastdds" ? 93 : 94;
   const auto dir = temp_dir("monitor-graph-" + backend);
   auto part = transport::make_participant(backend, domain, {.name = "test_mismatch"});
   ASSERT_TRUE(part.ok()) << part.error().message;
@@ -185,7 +185,7 @@ TEST_P(MonitorGraph, ServicesEndpointsQosMismatchesAndBeliefs) {
 // 20 s, Cyclone DDS 10 s by default), plus the monitor's 1 s period and 5 s of slack for a loaded host.
 TEST_P(MonitorGraph, KilledServiceLeavesTheGraphWithinItsLease) {
   const std::string backend = GetParam();
-  const int domain = backend == "fastdds" ? 99 : 100;
+  const int domain = backend == "fastdds" ? 95 : 96;
   const auto dir = temp_dir("monitor-kill-" + backend);
   write_file(dir + "/belief.yaml", service_block(domain, backend) + "belief:\n  method: from_run\n");
   Process belief({bin("bftsmpc-belief"), "--config", dir + "/belief.yaml"}, dir + "/belief.log");
@@ -212,7 +212,7 @@ TEST_P(MonitorGraph, KilledServiceLeavesTheGraphWithinItsLease) {
 // --echo -n N --field: exactly N values of that field, then the monitor exits by itself;
 // --once: one report, then exit.
 TEST(MonitorEcho, CountFieldAndOnceEndTheMonitor) {
-  const int domain = 93;
+  const int domain = 97;
   const auto dir = temp_dir("monitor-echo");
   auto part = transport::make_participant("cyclonedds", domain, {.name = "test_echo"});
   ASSERT_TRUE(part.ok()) << part.error().message;
@@ -250,7 +250,7 @@ TEST(MonitorEcho, CountFieldAndOnceEndTheMonitor) {
 // --list-domains names the domain of a live service; without --domain the monitor takes the
 // one live domain (here: only if no other test has services up at the same moment).
 TEST(MonitorDomains, ListDomainsShowsALiveService) {
-  const int domain = 94;
+  const int domain = 98;
   const auto dir = temp_dir("monitor-domains");
   write_file(dir + "/belief.yaml", service_block(domain, "fastdds") + "belief:\n  method: from_run\n");
   Process belief({bin("bftsmpc-belief"), "--config", dir + "/belief.yaml"}, dir + "/belief.log");
@@ -264,7 +264,7 @@ TEST(MonitorDomains, ListDomainsShowsALiveService) {
   std::ifstream in(dir + "/list.log");
   std::stringstream ss;
   ss << in.rdbuf();
-  EXPECT_NE(ss.str().find("domain 94: "), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("domain 98: "), std::string::npos) << ss.str();
   EXPECT_NE(ss.str().find("belief pid " + std::to_string(belief.pid())), std::string::npos) << ss.str();
   EXPECT_NE(ss.str().find(" of 102 domains carry live bftsmpc services"), std::string::npos) << ss.str();
 }

@@ -17,6 +17,7 @@ foreach(backend fastdds cyclonedds)
                    --work-root ${CMAKE_CURRENT_BINARY_DIR}/work --timeout-s 420)
   # The script's own deadline (420 s run + set-up) stays below the CTest timeout, so that the
   # script, not a SIGKILL from CTest, ends a hung run and cleans up.
-  set_tests_properties(MultiHost.highway_${backend} PROPERTIES TIMEOUT 600 LABELS multihost)
+  set_tests_properties(MultiHost.highway_${backend} PROPERTIES TIMEOUT 600 LABELS multihost
+                       RESOURCE_LOCK ${BFTSMPC_DDS_POOL_LOCK})
   math(EXPR _domain "${_domain} + 1")
 endforeach()

@@ -1,8 +1,8 @@
 // `bftsmpc record` / `bftsmpc replay` with the real processes (Fast DDS): record a lockstep run,
 // replay it onto another domain and count with bftsmpc-monitor; replay its planner inputs into a
-// planner of the same build and get identical commands. DDS domains 101 (the run), 48 (the
-// timed replay; recorded on 49), 39 (--into planner; recorded on 47); the bad-input test opens
-// no participant.
+// planner of the same build and get identical commands. DDS domains 38 (the run), 96 (the
+// timed replay; recorded on 95), 98 (--into planner; recorded on 97), all in the pool shared under
+// BFTSMPC_DDS_POOL_LOCK; the bad-input test opens no participant.
 
 #include <gtest/gtest.h>
 
@@ -129,10 +129,10 @@ TEST(RecordReplay, RecordsEveryStepOfARunWithASummary) {
 }
 
 TEST(RecordReplay, ReplayedRunShowsTheRecordedCountsInTheMonitor) {
-  const auto rec = recording(49);
+  const auto rec = recording(95);
   ASSERT_FALSE(rec.counts.empty()) << "nothing recorded";
   const auto dir = temp_dir("replay");
-  const int domain = 48;
+  const int domain = 96;
   const std::string mon_log = dir + "/monitor.log";
   Process mon({BFTSMPC_MONITOR_EXE, "--domain", std::to_string(domain), "--json", "--period", "1"}, mon_log);
   Process replay({bin("bftsmpc"), "replay", rec.db, "--domain", std::to_string(domain), "--wait-readers", "1"},
@@ -156,10 +156,10 @@ TEST(RecordReplay, ReplayedRunShowsTheRecordedCountsInTheMonitor) {
 TEST(RecordReplay, ReplayIntoTheSamePlannerBuildGivesIdenticalCommands) {
   // A recording whose last steps are missing (seen on loaded hosts, docs/record.md) still has to
   // give identical commands on every step it holds.
-  const auto rec = recording(47, /*require_summary=*/false);
+  const auto rec = recording(97, /*require_summary=*/false);
   ASSERT_FALSE(rec.counts.empty()) << "nothing recorded";
   const auto dir = temp_dir("replay-planner");
-  const int domain = 39;
+  const int domain = 98;
   // The recorded run's own planner config, on this test's domain.
   const std::string cfg = std::regex_replace(slurp(rec.dir + "/out/config/planner.yaml"),
                                              std::regex("domain_id: *[0-9]+"), "domain_id: " + std::to_string(domain));

@@ -8,7 +8,12 @@ set(_svc_defs
   BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
   BFTSMPC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 foreach(t fusion belief planner scenario)
-  bftsmpc_gtest(test_${t}_service SOURCES test_${t}_service.cpp LIBS bftsmpc_service nlohmann_json::nlohmann_json TIMEOUT 120)
+  set(_lock "")
+  if(t STREQUAL "belief")
+    set(_lock ${BFTSMPC_DDS_POOL_LOCK})  # its isolation tests use 93, 94 of the shared pool
+  endif()
+  bftsmpc_gtest(test_${t}_service SOURCES test_${t}_service.cpp LIBS bftsmpc_service nlohmann_json::nlohmann_json TIMEOUT 120
+                RESOURCE_LOCK ${_lock})
   target_compile_definitions(test_${t}_service PRIVATE ${_svc_defs})
   target_include_directories(test_${t}_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(test_${t}_service bftsmpc-fusion bftsmpc-belief bftsmpc-planner bftsmpc-scenario bftsmpc)

@@ -9,9 +9,11 @@ add_test(NAME Standalone.StageServicesOpenNoScenarioFile
          COMMAND ${BFTSMPC_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/stage_file_opens.py
                  --bin-dir ${CMAKE_BINARY_DIR}/bin --source-dir ${CMAKE_SOURCE_DIR} --domain 97
                  --scenario highway --work-root ${CMAKE_CURRENT_BINARY_DIR}/work --timeout-s 420)
-set_tests_properties(Standalone.StageServicesOpenNoScenarioFile PROPERTIES TIMEOUT 600 LABELS standalone)
+set_tests_properties(Standalone.StageServicesOpenNoScenarioFile PROPERTIES TIMEOUT 600 LABELS standalone
+                     RESOURCE_LOCK ${BFTSMPC_DDS_POOL_LOCK})
 add_test(NAME Standalone.StageConfigsIdenticalAcrossScenarios
          COMMAND ${BFTSMPC_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/stage_configs_identical.py
                  --bin-dir ${CMAKE_BINARY_DIR}/bin --domain 98 --scenarios highway,intersection
                  --work-root ${CMAKE_CURRENT_BINARY_DIR}/work --timeout-s 280)
-set_tests_properties(Standalone.StageConfigsIdenticalAcrossScenarios PROPERTIES TIMEOUT 600 LABELS standalone)
+set_tests_properties(Standalone.StageConfigsIdenticalAcrossScenarios PROPERTIES TIMEOUT 600 LABELS standalone
+                     RESOURCE_LOCK ${BFTSMPC_DDS_POOL_LOCK})
