@@ -37,8 +37,9 @@ void RiskAuditAccumulator::add_step(int k, const std::vector<std::vector<planner
                                     const std::vector<std::vector<belief::CandidateRisk>>& risk) {
   BFTSMPC_CHECK(pred.size() == risk.size(), "predictions for " << pred.size() << " TPs, risk for " << risk.size());
   for (std::size_t t = 0; t < pred.size(); ++t) {
-    BFTSMPC_CHECK(pred[t].size() == risk[t].size(), "TP " << t << ": " << pred[t].size() << " predictions, "
-                                                          << risk[t].size() << " risks");
+    // A decision without this TP's risk (over DDS, when no fresh risk assessment arrived in time)
+    // enforced nothing that can be audited.
+    if (pred[t].size() != risk[t].size()) continue;
     for (std::size_t c = 0; c < pred[t].size(); ++c) {
       const auto& r = risk[t][c];
       if (!r.active) continue;

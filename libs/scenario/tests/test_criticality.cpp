@@ -111,6 +111,14 @@ TEST(RiskAudit, HandMadeCaseCountsInsideAndOutsideByBetaBin) {
   for (const auto& b : r) total += b.constraints;
   EXPECT_EQ(total, 6);
   EXPECT_DOUBLE_EQ(r[5].beta_lo, 0.5);
+  // A step whose decision carries no risk for the TP (over DDS, no fresh assessment) adds nothing.
+  RiskAuditAccumulator b(0.99);
+  b.add_truth(0, {{0, 0}});
+  b.add_step(0, pred, {{}});
+  b.add_truth(1, {{11, 0}});
+  long none = 0;
+  for (const auto& x : b.result()) none += x.constraints;
+  EXPECT_EQ(none, 0);
   EXPECT_DOUBLE_EQ(r[5].beta_hi, 0.6);
   // The region itself: 1.17 m from the centre is inside at β = 0.5, 1.18 m is not.
   EXPECT_TRUE(inside_beta_region({1.17, 0}, {0, 0}, 1, 1, 0.5));

@@ -57,7 +57,9 @@ bool inside_beta_region(Vec2 p, Vec2 mu, double sigma_xx_m2, double sigma_yy_m2,
 class RiskAuditAccumulator {
  public:
   explicit RiskAuditAccumulator(double beta_cap) : beta_cap_(beta_cap) {}
-  /// The constraints of observation step k: per TP, per candidate its prediction and risk.
+  /// The constraints of observation step k: per TP, per candidate its prediction and risk. A TP
+  /// whose risk list does not have one entry per prediction (a decision without that TP's risk) is
+  /// skipped. Precondition: one prediction list and one risk list per TP (checked).
   void add_step(int k, const std::vector<std::vector<planner::CandidatePrediction>>& predictions,
                 const std::vector<std::vector<belief::CandidateRisk>>& risk);
   /// The true TP positions at time index k (k = 0 the initial state).
