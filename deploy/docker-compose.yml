@@ -1,36 +1,62 @@
-# bftsmpc as four containers on one host. Validate without an engine:
-#   docker-compose -f deploy/docker-compose.yml config -q
-# Fast DDS shared memory between containers needs host networking, ipc: host and one uid
-# (the classic "discovery works, no data" otherwise); multicast discovery needs host networking too.
+# bftsmpc as four containers on one host: host network, the host's IPC namespace, one uid, so
+# that Fast DDS uses shared memory between them (all three are needed; "discovery works, no
+# data" otherwise). The bridge-network variant is docker-compose.bridge.yml. docs/deploy.md.
+#
+#   deploy/base_image.sh                                   # once: FROM debian:12 without a registry
+#   docker-compose -f deploy/docker-compose.yml build      # compiles the services in the image
+#   BFTSMPC_OUT=$PWD/out/compose docker-compose -f deploy/docker-compose.yml up -d
+#   ... OUT/summary.json appears when the player is done ...
+#   docker-compose -f deploy/docker-compose.yml down -t 2
+#
+# Environment (all optional): BFTSMPC_IMAGE (default bftsmpc:latest), BFTSMPC_TRANSPORT
+# (fastdds | cyclonedds), BFTSMPC_DOMAIN_ID (7), BFTSMPC_RUN_ID (1; the stages serve this run
+# only, as `bftsmpc run` starts them), BFTSMPC_SCENARIO (highway), BFTSMPC_METHOD
+# (inverse_plausibility), BFTSMPC_OUT (the player's output directory on the host, writable by
+# uid 1000; default ./out next to this file).
 version: "3.8"
 
 x-service: &service
-  image: bftsmpc:${BFTSMPC_VERSION:-latest}
+  image: ${BFTSMPC_IMAGE:-bftsmpc:latest}
   build:
     context: ..
     dockerfile: deploy/Dockerfile
+    target: runtime
   network_mode: host
   ipc: host
   user: "1000:1000"
-  restart: on-failure
+  # catatonit as PID 1 forwards SIGTERM: a container stops in well under a second.
+  init: true
+  stop_grace_period: 2s
   environment:
     BFTSMPC_TRANSPORT: ${BFTSMPC_TRANSPORT:-fastdds}
     BFTSMPC_DOMAIN_ID: ${BFTSMPC_DOMAIN_ID:-7}
   volumes:
-    - ./config:/opt/bftsmpc/deploy/config:ro
-    - ${BFTSMPC_OUT:-./out}:/opt/bftsmpc/out
+    - ./config:/opt/bftsmpc/config:ro
+
+x-stage: &stage
+  <<: *service
+  # A stage that fails is restarted; it serves the next run of the same run id's set.
+  restart: on-failure
 
 services:
-  planner:
-    <<: *service
-    command: ["bftsmpc-planner", "--config", "deploy/config/planner.yaml"]
+  fusion:
+    <<: *stage
+    command: ["bftsmpc-fusion", "--config", "config/fusion.yaml", "--run-id", "${BFTSMPC_RUN_ID:-1}"]
   belief:
+    <<: *stage
+    command: ["bftsmpc-belief", "--config", "config/belief.yaml", "--run-id", "${BFTSMPC_RUN_ID:-1}"]
+  planner:
+    <<: *stage
+    command: ["bftsmpc-planner", "--config", "config/planner.yaml", "--run-id", "${BFTSMPC_RUN_ID:-1}"]
+  player:
     <<: *service
-    command: ["bftsmpc-belief", "--config", "deploy/config/belief.yaml"]
-  perception_fusion:
-    <<: *service
-    command: ["bftsmpc-fusion", "--config", "deploy/config/fusion.yaml"]
-  scenario:
-    <<: *service
-    depends_on: [planner, belief, perception_fusion]
-    command: ["bftsmpc-scenario", "--config", "deploy/config/scenario.yaml", "--out", "out"]
+    # Runs the scenario once (lockstep: it waits until the stages report ready), writes
+    # OUT/summary.json and record.jsonl, and exits.
+    restart: "no"
+    depends_on: [fusion, belief, planner]
+    command: ["bftsmpc-scenario", "--config", "config/scenario.yaml", "--out", "out",
+              "--scenario", "${BFTSMPC_SCENARIO:-highway}", "--method", "${BFTSMPC_METHOD:-inverse_plausibility}",
+              "--run-id", "${BFTSMPC_RUN_ID:-1}", "--no-plots"]
+    volumes:
+      - ./config:/opt/bftsmpc/config:ro
+      - ${BFTSMPC_OUT:-./out}:/opt/bftsmpc/out

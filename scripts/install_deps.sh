@@ -2,16 +2,30 @@
 # Installs every package bftsmpc needs on Debian 12, from Debian's archive only. Idempotent:
 # re-running it on a machine that has everything does nothing but check.
 set -euo pipefail
-PKGS=(
+#   scripts/install_deps.sh [--build-only]   --build-only: what compiling needs (deploy/Dockerfile)
+# What compiling the project needs:
+BUILD_PKGS=(
   build-essential cmake pkg-config git
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev coinor-libipopt-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
-  python3 python3-matplotlib python3-yaml
-  docker-compose iproute2 util-linux mount strace
+  python3
 )
+PKGS=(
+  "${BUILD_PKGS[@]}"
+  python3-matplotlib python3-yaml
+  docker-compose iproute2 util-linux mount strace
+  # the compose test (tests/deploy/): rootful podman + runc behind docker-compose v1, base image by debootstrap
+  podman runc conmon catatonit containernetworking-plugins fuse-overlayfs slirp4netns uidmap iptables debootstrap
+)
+if [ "${1:-}" = "--build-only" ]; then
+  PKGS=("${BUILD_PKGS[@]}")
+elif [ $# -gt 0 ]; then
+  echo "install_deps: unknown argument '$1' (expected nothing or --build-only)" >&2
+  exit 2
+fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
