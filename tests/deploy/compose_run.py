@@ -29,6 +29,7 @@ import argparse
 import http.client
 import json
 import os
+import re
 import secrets
 import shutil
 import signal
@@ -192,6 +193,16 @@ def engine_answers(sock_path):
         return False
 
 
+def work_variant(a):
+    """host (docker-compose.yml) or bridge (docker-compose.bridge.yml)."""
+    return os.path.basename(a.compose_file)[:-len(".yml")].replace("docker-compose", "").strip(".") or "host"
+
+
+def work_dir(a):
+    """WORK_ROOT/compose-VARIANT-BACKEND."""
+    return os.path.join(os.path.abspath(a.work_root), f"compose-{work_variant(a)}-{a.backend}")
+
+
 # ---------------------------------------------------------------------------------------------
 # Outside the namespaces: checks, base image, image build; then this script again, inside.
 
@@ -201,8 +212,7 @@ def outer(a):
     source_dir = os.path.abspath(a.source_dir)
     bin_dir = os.path.abspath(a.bin_dir)
     compose_file = os.path.abspath(a.compose_file)
-    variant = os.path.basename(compose_file).replace("docker-compose", "").strip(".").replace(".yml", "") or "host"
-    work = os.path.join(os.path.abspath(a.work_root), f"compose-{variant}-{a.backend}")
+    work = work_dir(a)
     env = engine_env(source_dir)
     problems = []
     inner = None
@@ -287,8 +297,7 @@ def inner(a):
     source_dir = os.path.abspath(a.source_dir)
     bin_dir = os.path.abspath(a.bin_dir)
     compose_file = os.path.abspath(a.compose_file)
-    variant = os.path.basename(compose_file).replace("docker-compose", "").strip(".").replace(".yml", "") or "host"
-    work = os.path.join(os.path.abspath(a.work_root), f"compose-{variant}-{a.backend}")
+    work = work_dir(a)
     env = engine_env(source_dir)
     project = f"{PROJECT_PREFIX}{os.getpid()}"
     sock = os.path.join(work, "podman.sock")
@@ -378,13 +387,20 @@ def inner(a):
         timer.step("run", wait_player)
 
         problems.extend(compare_runs(ref_dir, out_dir, e2e_metric_keys(source_dir)))
+        problems.extend(check_shared_memory(env, project, work_variant(a), a.backend))
 
         def stop():
+            t_stop = time.time()
             _run_env(compose + ["stop", "-t", "2"] + STAGES, compose_env, timeout=60)
+            took = []
             for s, st, code, name in project_containers(env, project):
-                if s in STAGES and code != 0:
+                if s not in STAGES:
+                    continue
+                if code != 0:
                     problems.append(f"stage {s} ({name}) ended with code {code} on SIGTERM (137: it was killed "
                                     f"after the 2 s of stop -t 2); its log ends with:\n{logs_of(compose, compose_env, s)}")
+                took.append(f"{s} {signal_to_exit_s(env, name)}")
+            log(f"stop -t 2 took {time.time() - t_stop:.1f} s; SIGTERM to exit: " + ", ".join(took))
         timer.step("stop", stop)
 
         def down():
@@ -426,6 +442,48 @@ def inner(a):
     for p in problems:
         print("  - " + p, flush=True)
     return 1 if problems else 0
+
+
+def signal_to_exit_s(env, name):
+    """'0.05 s': from the service's log line 'signal 15' to the container's exit (podman's
+    FinishedAt), both UTC times of day; '?' if either is missing."""
+    p = _run_env(["podman", "inspect", "--format", "{{.State.FinishedAt}}", name], env, check=False)
+    m = re.search(r" (\d\d):(\d\d):(\d\d(?:\.\d+)?) \+0000", p.stdout)
+    logs = _run_env(["podman", "logs", name], env, check=False).stdout
+    g = re.findall(r"^\[(\d\d):(\d\d):(\d\d\.\d+)\] .*signal 15", logs, re.M)
+    if not m or not g:
+        return "?"
+    day = lambda h, mi, sec: int(h) * 3600 + int(mi) * 60 + float(sec)  # noqa: E731
+    return f"{day(*m.groups()) - day(*g[-1]):.2f} s"
+
+
+def check_shared_memory(env, project, variant, backend):
+    """Host variant, Fast DDS: the containers (uid 1000) created Fast DDS shared-memory files in
+    the engine's /dev/shm (ipc: host), so data went through shared memory. Bridge variant: no
+    container has a file in its own /dev/shm (UDP only)."""
+    if variant == "host":
+        if backend != "fastdds":
+            log("host variant, Cyclone DDS: no shared-memory transport configured, nothing to check")
+            return []
+        files = [f for f in os.listdir("/dev/shm") if os.stat(os.path.join("/dev/shm", f)).st_uid == 1000]
+        if not any(f.startswith("fastrtps_") for f in files):
+            return [f"host variant: no Fast DDS shared-memory file of uid 1000 in /dev/shm ({sorted(files)[:4]}): "
+                    "the containers did not share the host's IPC namespace or ran as different users"]
+        log(f"host variant: {len(files)} shared-memory files of the containers' uid 1000 in /dev/shm")
+        return []
+    problems = []
+    for s, state, _, name in project_containers(env, project):
+        if state != "running":
+            continue
+        p = _run_env(["podman", "exec", name, "ls", "-A", "/dev/shm"], env, check=False)
+        if p.returncode != 0:
+            problems.append(f"cannot list /dev/shm in {name}: {p.stdout.strip()}")
+        elif p.stdout.split():
+            problems.append(f"bridge variant: {s} has shared-memory files {p.stdout.split()[:4]}: the UDP-only "
+                            "transport profile was not applied")
+    if not problems:
+        log("bridge variant: no shared-memory file in any stage container")
+    return problems
 
 
 def logs_of(compose, env, service, lines=15):
