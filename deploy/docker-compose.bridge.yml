@@ -10,10 +10,6 @@ version: "3.8"
 
 x-service: &service
   image: ${BFTSMPC_IMAGE:-bftsmpc:latest}
-  build:
-    context: ..
-    dockerfile: deploy/Dockerfile
-    target: runtime
   user: "1000:1000"
   init: true
   stop_grace_period: 2s
@@ -33,6 +29,12 @@ x-stage: &stage
 services:
   fusion:
     <<: *stage
+    # The one service that builds the image (the others use it): `docker-compose build` compiles
+    # once, not four times.
+    build:
+      context: ..
+      dockerfile: deploy/Dockerfile
+      target: runtime
     command: ["bftsmpc-fusion", "--config", "config/fusion.yaml", "--run-id", "${BFTSMPC_RUN_ID:-1}"]
     networks:
       bftsmpc: {ipv4_address: 10.89.7.12}

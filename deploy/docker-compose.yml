@@ -17,10 +17,6 @@ version: "3.8"
 
 x-service: &service
   image: ${BFTSMPC_IMAGE:-bftsmpc:latest}
-  build:
-    context: ..
-    dockerfile: deploy/Dockerfile
-    target: runtime
   network_mode: host
   ipc: host
   user: "1000:1000"
@@ -41,6 +37,12 @@ x-stage: &stage
 services:
   fusion:
     <<: *stage
+    # The one service that builds the image (the others use it): `docker-compose build` compiles
+    # once, not four times.
+    build:
+      context: ..
+      dockerfile: deploy/Dockerfile
+      target: runtime
     command: ["bftsmpc-fusion", "--config", "config/fusion.yaml", "--run-id", "${BFTSMPC_RUN_ID:-1}"]
   belief:
     <<: *stage

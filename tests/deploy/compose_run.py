@@ -113,6 +113,12 @@ def sweep_stale(env):
                 _run_env(["podman", "rm", "-f", parts[0]], env, check=False)
 
 
+def image_id(env, image):
+    """The id of a tagged image, empty if there is none."""
+    p = _run_env(["podman", "image", "inspect", "--format", "{{.Id}}", image], env, check=False)
+    return p.stdout.strip() if p.returncode == 0 else ""
+
+
 def stage_context(bin_dir, source_dir, ctx):
     """The build context of stage `prebuilt`: the Dockerfile's inputs only (a few MB, not build/)."""
     shutil.rmtree(ctx, ignore_errors=True)
@@ -246,8 +252,12 @@ def outer(a):
             stage_context(bin_dir, source_dir, ctx)
             # --network host: apt inside the build reaches the Debian archive; layers are cached
             # in podman's storage, so a rebuild with unchanged executables takes seconds.
+            before = image_id(env, IMAGE)
             _run_env(["podman", "build", "--network", "host", "--target", "prebuilt", "-f",
                       os.path.join(ctx, "deploy", "Dockerfile"), "-t", IMAGE, ctx], env, timeout=900)
+            if before and before != image_id(env, IMAGE):
+                # The image of an earlier build (other executables): untagged now, 260 MB each.
+                _run_env(["podman", "rmi", before], env, check=False)
             log(f"image {IMAGE} built (stage prebuilt of deploy/Dockerfile, executables of {bin_dir})")
         timer.step("image build", build)
 
