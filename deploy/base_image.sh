@@ -20,7 +20,7 @@ if [ -z "$mirror" ]; then
 fi
 rootfs="$(mktemp -d /var/tmp/bftsmpc-rootfs.XXXXXX)"
 trap 'rm -rf "$rootfs"' EXIT
-echo "base_image: debootstrap --variant=minbase bookworm from $mirror (about a minute)"
+echo "base_image: debootstrap --variant=minbase bookworm from $mirror (minutes)"
 debootstrap --variant=minbase bookworm "$rootfs" "$mirror" >"$rootfs.log" 2>&1 || {
   echo "base_image: debootstrap failed; its log ends with:" >&2; tail -n 15 "$rootfs.log" >&2; rm -f "$rootfs.log"; exit 1; }
 rm -f "$rootfs.log"

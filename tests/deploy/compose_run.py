@@ -8,7 +8,7 @@ the host's `bftsmpc run`.
 
 Steps (docs/deploy.md, "The compose test"):
   1. the base image FROM debian:12 (deploy/base_image.sh: reused from podman's storage, else
-     debootstrap of the configured Debian mirror, about a minute);
+     debootstrap of the configured Debian mirror, minutes);
   2. the image, stage `prebuilt` of deploy/Dockerfile: the runtime libraries and this build's
      executables (no compile in the image), from a small context staged under the work dir;
   3. in private network, mount and /dev/shm namespaces (nothing else on the machine shares the
