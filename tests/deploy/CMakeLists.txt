@@ -28,6 +28,18 @@ foreach(variant host bridge)
   endforeach()
 endforeach()
 
+# The failure path: an engine that cannot start (its socket in a directory that does not exist)
+# must fail the test with podman's own reason, not pass or hang.
+add_test(NAME deploy.compose_engine_cannot_start
+         COMMAND ${BFTSMPC_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/compose_run.py
+                 --bin-dir ${CMAKE_BINARY_DIR}/bin --source-dir ${CMAKE_SOURCE_DIR}
+                 --compose-file ${CMAKE_SOURCE_DIR}/deploy/docker-compose.yml --backend fastdds --domain 7
+                 --work-root ${CMAKE_CURRENT_BINARY_DIR}/work-engine --socket /nonexistent-bftsmpc-dir/podman.sock
+                 --timeout-s 840)
+set_tests_properties(deploy.compose_engine_cannot_start PROPERTIES
+  TIMEOUT 900 LABELS deploy RESOURCE_LOCK bftsmpc_podman
+  PASS_REGULAR_EXPRESSION "the container engine [(]podman system service[)] exited with code [1-9][0-9]* before answering. its log:[^-]*/nonexistent-bftsmpc-dir/podman.sock: bind: no such file or directory.*: FAILED after")
+
 find_program(DOCKER_COMPOSE docker-compose REQUIRED)
 add_test(NAME deploy.compose_bridge_config_valid
          COMMAND ${DOCKER_COMPOSE} -f ${CMAKE_SOURCE_DIR}/deploy/docker-compose.bridge.yml config -q)

@@ -310,7 +310,7 @@ def inner(a):
     work = work_dir(a)
     env = engine_env(source_dir)
     project = f"{PROJECT_PREFIX}{os.getpid()}"
-    sock = os.path.join(work, "podman.sock")
+    sock = a.socket or os.path.join(work, "podman.sock")
     problems = []
     engine = None
     engine_log = None
@@ -341,15 +341,6 @@ def inner(a):
         run(["ip", "route", "add", "224.0.0.0/4", "dev", "lo"])
         run(["mount", "-t", "tmpfs", "-o", "size=256m,mode=1777", "bftsmpc-shm", "/dev/shm"])
 
-        def reference():
-            ref = os.path.join(work, "host")
-            cmd = [os.path.join(bin_dir, "bftsmpc"), "run", a.scenario, "--method", a.method, "--transport",
-                   a.backend, "--domain", str(a.domain), "--no-plots", "--out", ref]
-            log("host reference: " + " ".join(cmd[1:]))
-            _run_env(cmd, {k: v for k, v in compose_env.items() if not k.startswith("BFTSMPC_")}, timeout=300)
-            return ref
-        ref_dir = timer.step("host run", reference)
-
         def start_engine():
             nonlocal engine, engine_log
             if os.path.exists(sock):
@@ -369,6 +360,15 @@ def inner(a):
                 return engine_answers(sock)
             wait_until(f"the container engine answering on {sock}", ready, 30)
         timer.step("engine start", start_engine)
+
+        def reference():
+            ref = os.path.join(work, "host")
+            cmd = [os.path.join(bin_dir, "bftsmpc"), "run", a.scenario, "--method", a.method, "--transport",
+                   a.backend, "--domain", str(a.domain), "--no-plots", "--out", ref]
+            log("host reference: " + " ".join(cmd[1:]))
+            _run_env(cmd, {k: v for k, v in compose_env.items() if not k.startswith("BFTSMPC_")}, timeout=300)
+            return ref
+        ref_dir = timer.step("host run", reference)
 
         os.makedirs(out_dir)
         os.chmod(out_dir, 0o777)  # the containers' uid 1000 writes here
@@ -513,6 +513,7 @@ def main():
     ap.add_argument("--scenario", default="highway")
     ap.add_argument("--method", default="inverse_plausibility")
     ap.add_argument("--timeout-s", type=float, default=600.0, help="the whole test must end within this")
+    ap.add_argument("--socket", default="", help="the engine's socket (default WORK/podman.sock)")
     ap.add_argument("--run-timeout-s", type=float, default=240.0, help="the player must exit within this of up")
     argv = [x for x in sys.argv[1:] if x != "--inside"]
     a = ap.parse_args()
