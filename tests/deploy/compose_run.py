@@ -300,7 +300,7 @@ def outer(a):
 
 
 # ---------------------------------------------------------------------------------------------
-# Inside the namespaces: reference run, engine, compose up, wait, compare, stop, down.
+# Inside the namespaces: engine, reference run, compose up, wait, compare, stop, down.
 
 def inner(a):
     timer = Timer()
@@ -326,8 +326,8 @@ def inner(a):
         if k.startswith(("BFTSMPC_", "FASTRTPS_", "FASTDDS_", "CYCLONEDDS_", "ROS_", "DOCKER_", "COMPOSE_")):
             del compose_env[k]
     out_dir = os.path.join(work, "out")
-    # A random run id, as `bftsmpc run` picks one: the stages serve only it (printed for replays).
-    run_id = 1 + secrets.randbelow(0xFFFFFFFE)
+    # A random run id unless given, as `bftsmpc run` picks one: the stages serve only it.
+    run_id = a.run_id or 1 + secrets.randbelow(0xFFFFFFFE)
     compose_env.update({"DOCKER_HOST": f"unix://{sock}", "BFTSMPC_IMAGE": IMAGE, "BFTSMPC_OUT": out_dir,
                         "BFTSMPC_TRANSPORT": a.backend, "BFTSMPC_DOMAIN_ID": str(a.domain),
                         "BFTSMPC_RUN_ID": str(run_id), "BFTSMPC_SCENARIO": a.scenario,
@@ -513,6 +513,7 @@ def main():
     ap.add_argument("--scenario", default="highway")
     ap.add_argument("--method", default="inverse_plausibility")
     ap.add_argument("--timeout-s", type=float, default=600.0, help="the whole test must end within this")
+    ap.add_argument("--run-id", type=int, default=0, help="the run id (default: a random one, printed)")
     ap.add_argument("--socket", default="", help="the engine's socket (default WORK/podman.sock)")
     ap.add_argument("--run-timeout-s", type=float, default=240.0, help="the player must exit within this of up")
     argv = [x for x in sys.argv[1:] if x != "--inside"]
