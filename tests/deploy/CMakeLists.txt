@@ -40,7 +40,8 @@ set_tests_properties(deploy.compose_engine_cannot_start PROPERTIES
   TIMEOUT 900 LABELS deploy RESOURCE_LOCK bftsmpc_podman
   PASS_REGULAR_EXPRESSION "the container engine [(]podman system service[)] exited with code [1-9][0-9]* before answering. its log:[^-]*/nonexistent-bftsmpc-dir/podman.sock: bind: no such file or directory.*: FAILED after")
 
-find_program(DOCKER_COMPOSE docker-compose REQUIRED)
+# docker-compose by name, found when the test runs: a machine without it fails this test (and the
+# ones above) naming it, while a configure without it (the image's build stage) still works.
 add_test(NAME deploy.compose_bridge_config_valid
-         COMMAND ${DOCKER_COMPOSE} -f ${CMAKE_SOURCE_DIR}/deploy/docker-compose.bridge.yml config -q)
+         COMMAND docker-compose -f ${CMAKE_SOURCE_DIR}/deploy/docker-compose.bridge.yml config -q)
 set_tests_properties(deploy.compose_bridge_config_valid PROPERTIES TIMEOUT 60 LABELS deploy)
