@@ -9,6 +9,8 @@ BUILD_PKGS=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev coinor-libipopt-dev libspdlog-dev libfmt-dev
+  # ipopt.pc links -llapack -lblas; coinor-libipopt-dev does not pull their -dev packages in
+  liblapack-dev libblas-dev
   libgtest-dev libgmock-dev
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
   python3
