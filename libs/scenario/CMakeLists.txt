@@ -27,6 +27,7 @@ target_compile_definitions(bftsmpc-sim PRIVATE
 
 bftsmpc_gtest(test_scenario_unit
   SOURCES tests/test_geometry.cpp tests/test_loader.cpp tests/test_world.cpp tests/test_pipeline.cpp
+          tests/test_reacting.cpp
   LIBS bftsmpc_scenario)
 add_dependencies(test_scenario_unit bftsmpc-sim)
 target_compile_definitions(test_scenario_unit PRIVATE
@@ -45,3 +46,12 @@ target_compile_definitions(test_scenario_e2e PRIVATE
 # The claims again with the planner's other linear solver (test_e2e.cpp reads the variable).
 gtest_discover_tests(test_scenario_e2e TEST_PREFIX "mumps." DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 900 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=mumps")
+
+# The safety battery of issue 11 (scenarios/safety/, docs/scenarios.md "Safety battery").
+bftsmpc_gtest(test_scenario_safety
+  SOURCES tests/test_safety_battery.cpp
+  LIBS bftsmpc_scenario
+  TIMEOUT 300)
+target_compile_definitions(test_scenario_safety PRIVATE
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+  BFTSMPC_SAFETY_TABLE_DIR="${CMAKE_BINARY_DIR}/safety-battery")

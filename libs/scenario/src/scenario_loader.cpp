@@ -103,6 +103,26 @@ std::vector<Vec2> read_path(Reader& r, const YAML::Node& parent, const std::stri
   return pts;
 }
 
+/// The optional yield_to_ev block of a TP: every key optional (YieldSpec's defaults), unknown keys
+/// rejected, ranges checked.
+YieldSpec read_yield(Reader& r, const YAML::Node& n, const std::string& p) {
+  YieldSpec y;
+  const std::vector<std::string> keys = {"time_gap_s",  "min_gap_m", "max_accel_mps2",  "comfort_decel_mps2",
+                                         "exponent",    "max_decel_mps2", "lateral_margin_m"};
+  if (!r.map(n, p, {}, keys)) return y;
+  auto read = [&](const char* key, double& out, double lo, double hi, bool lo_open) {
+    if (n[key].IsDefined()) out = r.number(n, p, key, lo, hi, lo_open);
+  };
+  read("time_gap_s", y.time_gap_s, 0.0, 10.0, false);
+  read("min_gap_m", y.min_gap_m, 0.0, 50.0, false);
+  read("max_accel_mps2", y.max_accel_mps2, 0.0, 20.0, true);
+  read("comfort_decel_mps2", y.comfort_decel_mps2, 0.0, 20.0, true);
+  read("exponent", y.exponent, 0.0, 20.0, true);
+  read("max_decel_mps2", y.max_decel_mps2, 0.0, 50.0, true);
+  read("lateral_margin_m", y.lateral_margin_m, 0.0, 10.0, false);
+  return y;
+}
+
 }  // namespace
 
 namespace {
@@ -192,7 +212,8 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
   r.sequence(root, "", "traffic_participants", 0, 256, [&](const YAML::Node& item, const std::string& p, std::size_t) {
     TpSpec tp;
     if (r.map(item, p, {"id", "type", "length_m", "width_m", "initial_state", "candidates", "behaviour",
-                        "motion_noise_std_mps2"})) {
+                        "motion_noise_std_mps2"},
+                {"yield_to_ev"})) {
       tp.id = r.string(item, p, "id");
       for (const auto& other : sc.tps)
         if (!tp.id.empty() && other.id == tp.id) r.error(item["id"], p + ".id", "duplicate TP id '" + tp.id + "'");
@@ -253,6 +274,15 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
           tp.noise_along_mps2 = r.number_node(s[0], p + ".motion_noise_std_mps2[0]", 0.0, 20.0);
           tp.noise_across_mps2 = r.number_node(s[1], p + ".motion_noise_std_mps2[1]", 0.0, 20.0);
         }
+      }
+      if (auto y = item["yield_to_ev"]; y.IsDefined()) {
+        tp.yield_to_ev = read_yield(r, y, p + ".yield_to_ev");
+        // The IDM's free-road term divides by the desired speed (the followed candidate's speed).
+        for (std::size_t c = 0; c < tp.candidates.size(); ++c)
+          if (tp.candidates[c].speed_mps <= 0.0 && item["candidates"][c].IsMap())
+            r.error(item["candidates"][c]["speed_mps"], p + ".candidates[" + std::to_string(c) + "].speed_mps",
+                    "a TP with yield_to_ev needs speed_mps > 0 on every candidate (the IDM's desired speed), got " +
+                        fmt(tp.candidates[c].speed_mps));
       }
     }
     sc.tps.push_back(tp);

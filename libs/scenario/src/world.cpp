@@ -33,6 +33,24 @@ void frenet_step(double& s, double& vs, double& d, double& vd, double target_spe
   vd += T * ad;
 }
 
+// As frenet_step, with the along-path acceleration given (a yielding TP's IDM acceleration).
+void frenet_step_with(double& s, double& vs, double& d, double& vd, double as_model, const TpModelSpec& m, double T,
+                      double noise_s, double noise_d) {
+  double as = as_model + noise_s;
+  double ad = -m.lateral_gain_per_s2 * d - m.lateral_damping_per_s * vd + noise_d;
+  s += T * vs + 0.5 * T * T * as;
+  vs += T * as;
+  d += T * vd + 0.5 * T * T * ad;
+  vd += T * ad;
+}
+
+OrientedRect ego_rect(const EgoState& e, const EgoSpec& spec) {
+  // Heading from the velocity; frozen (0) when the EV (nearly) stands.
+  OrientedRect r{{e.x_m, e.y_m}, std::atan2(e.vy_mps, std::max(e.vx_mps, 1e-3)), spec.length_m, spec.width_m};
+  if (std::abs(e.vx_mps) < 0.1 && std::abs(e.vy_mps) < 0.1) r.heading_rad = 0.0;
+  return r;
+}
+
 // A stream seed derived from the run seed and a stream id (splitmix64 of the pair), so streams
 // are independent of each other and of how many numbers other streams draw.
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
@@ -53,6 +71,32 @@ double gauss(std::mt19937_64& rng, double std) {
 }
 
 }  // namespace
+
+double idm_acceleration(const YieldSpec& p, double v, double v0, const std::optional<IdmLeader>& leader) {
+  BFTSMPC_CHECK(v0 > 0.0 && std::isfinite(v0), "desired speed " << v0);
+  BFTSMPC_CHECK(std::isfinite(v) && v >= 0.0, "speed " << v);
+  double a = p.max_accel_mps2 * (1.0 - std::pow(v / v0, p.exponent));
+  if (leader) {
+    if (!(leader->gap_m > 0.0)) return -p.max_decel_mps2;
+    const double s_star = p.min_gap_m + std::max(0.0, v * p.time_gap_s + v * (v - leader->leader_speed_mps) /
+                                                                           (2.0 * std::sqrt(p.max_accel_mps2 * p.comfort_decel_mps2)));
+    const double r = s_star / leader->gap_m;
+    a -= p.max_accel_mps2 * r * r;
+  }
+  return std::clamp(a, -p.max_decel_mps2, p.max_accel_mps2);
+}
+
+std::optional<IdmLeader> ev_as_leader(const Path& path, double tp_s, double tp_length_m, double tp_width_m,
+                                      const OrientedRect& ev, Vec2 ev_velocity, double lateral_margin_m) {
+  const FrenetPoint f = path.project(ev.centre);
+  if (f.s_m <= tp_s) return std::nullopt;  // the EV is behind: not a leader
+  const Vec2 e{std::cos(ev.heading_rad), std::sin(ev.heading_rad)};
+  const double c = std::abs(dot(e, f.tangent)), sn = std::abs(dot(e, f.normal));
+  const double half_along = 0.5 * (ev.length_m * c + ev.width_m * sn);
+  const double half_across = 0.5 * (ev.length_m * sn + ev.width_m * c);
+  if (std::abs(f.d_m) >= half_across + 0.5 * tp_width_m + lateral_margin_m) return std::nullopt;
+  return IdmLeader{f.s_m - half_along - (tp_s + 0.5 * tp_length_m), dot(ev_velocity, f.tangent)};
+}
 
 EgoState ego_dynamics(const EgoState& s, const Command& u, double T) {
   EgoState n;
@@ -167,6 +211,14 @@ void World::switch_to(std::size_t t, std::size_t candidate) {
   motion_[t] = {candidate, f.s_m, dot(tr.velocity_mps, f.tangent), f.d_m, dot(tr.velocity_mps, f.normal)};
 }
 
+double World::yield_acceleration(std::size_t t, const EgoState& ev) const {
+  const TpSpec& spec = scenario_.tps[t];
+  const TpMotion& m = motion_[t];
+  const auto leader = ev_as_leader(paths_[t][m.candidate], m.s, spec.length_m, spec.width_m,
+                                   ego_rect(ev, scenario_.ego), {ev.vx_mps, ev.vy_mps}, spec.yield_to_ev->lateral_margin_m);
+  return idm_acceleration(*spec.yield_to_ev, std::max(0.0, m.vs), spec.candidates[m.candidate].speed_mps, leader);
+}
+
 Observation World::observe() {
   Observation obs;
   obs.step = step_;
@@ -249,6 +301,7 @@ StepMetrics World::step(const Command& u) {
   BFTSMPC_CHECK(!done(), "step " << step_ << " of " << scenario_.simulation.steps);
   BFTSMPC_CHECK(std::isfinite(u.ax_mps2) && std::isfinite(u.ay_mps2), "u=(" << u.ax_mps2 << ", " << u.ay_mps2 << ")");
   const double T = scenario_.simulation.step_s;
+  const EgoState ev_before = ego_;  // yielding TPs react to where the EV is at the start of the step
   ego_ = ego_dynamics(ego_, u, T);
   const double t_next = (step_ + 1) * T;
   for (std::size_t t = 0; t < tps_.size(); ++t) {
@@ -256,7 +309,10 @@ StepMetrics World::step(const Command& u) {
     // Motion noise is drawn for every TP every step, whatever happens, to keep the stream aligned.
     double ws = gauss(motion_rng_, spec.noise_along_mps2), wd = gauss(motion_rng_, spec.noise_across_mps2);
     TpMotion& m = motion_[t];
-    frenet_step(m.s, m.vs, m.d, m.vd, spec.candidates[m.candidate].speed_mps, scenario_.tp_model, T, ws, wd);
+    if (spec.yield_to_ev)
+      frenet_step_with(m.s, m.vs, m.d, m.vd, yield_acceleration(t, ev_before), scenario_.tp_model, T, ws, wd);
+    else
+      frenet_step(m.s, m.vs, m.d, m.vd, spec.candidates[m.candidate].speed_mps, scenario_.tp_model, T, ws, wd);
     m.vs = std::max(0.0, m.vs);  // TPs do not reverse
     update_truth(t);
     // Behaviour switches take effect from their time on.
@@ -278,16 +334,15 @@ StepMetrics World::step(const Command& u) {
   sm.ev_standing = ev_standing(ego_);
   last_u_ = u;
   const auto& ev = scenario_.ego;
-  OrientedRect ego_rect{{ego_.x_m, ego_.y_m}, std::atan2(ego_.vy_mps, std::max(ego_.vx_mps, 1e-3)), ev.length_m, ev.width_m};
-  if (std::abs(ego_.vx_mps) < 0.1 && std::abs(ego_.vy_mps) < 0.1) ego_rect.heading_rad = 0.0;
+  const OrientedRect ev_rect = ego_rect(ego_, ev);
   for (std::size_t t = 0; t < tps_.size(); ++t) {
     const TpSpec& spec = scenario_.tps[t];
     OrientedRect r{tps_[t].position_m, tps_[t].heading_rad, spec.length_m, spec.width_m};
     Vec2 ext = axis_aligned_extent(r);
     double f = scenario_.planner.footprint_factor;
     TpStepMetrics tm;
-    tm.collision = overlap(ego_rect, r);
-    tm.distance_m = distance(ego_rect, r);
+    tm.collision = overlap(ev_rect, r);
+    tm.distance_m = distance(ev_rect, r);
     tm.safety_value = safety_value({ego_.x_m, ego_.y_m}, tps_[t].position_m, f * (ev.length_m + ext.x) / 2,
                                    f * (ev.width_m + ext.y) / 2);
     sm.collision |= tm.collision;

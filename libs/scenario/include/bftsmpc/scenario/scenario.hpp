@@ -124,6 +124,27 @@ struct TpModelSpec {
   double lateral_damping_per_s = 1.15;
 };
 
+/// Optional yielding of a TP to the EV (docs/scenarios.md, "Reacting traffic"): Treiber's
+/// Intelligent Driver Model along the followed candidate's path, with the EV as the leader while
+/// the EV's footprint is in the TP's path ahead of it, and the followed candidate's speed as the
+/// desired speed v0:
+///   a = a_max [1 − (v/v0)^δ − (s*/s)²],  s* = s0 + max(0, v T_gap + v Δv / (2 √(a_max b))),
+/// s the bumper gap to the EV along the path, Δv = v − v_EV (the EV's velocity along the path);
+/// without a leader the last term is absent (free road). The result is clipped at −max_decel.
+/// The defaults are typical IDM values for city traffic (Treiber & Kesting, "Traffic Flow
+/// Dynamics", 2013) with a firm emergency braking limit; docs/scenarios.md gives the reasons.
+struct YieldSpec {
+  double time_gap_s = 1.0;            ///< T_gap, >= 0
+  double min_gap_m = 2.0;             ///< s0, >= 0: bumper gap kept at standstill
+  double max_accel_mps2 = 1.0;        ///< a_max, > 0
+  double comfort_decel_mps2 = 1.5;    ///< b, > 0
+  double exponent = 4.0;              ///< δ, > 0
+  double max_decel_mps2 = 8.0;        ///< physical braking limit, > 0
+  /// Lateral margin (m, >= 0) added to the half-widths when deciding whether the EV is in the
+  /// TP's path.
+  double lateral_margin_m = 0.5;
+};
+
 struct TpSpec {
   std::string id;
   TpType type = TpType::vehicle;
@@ -138,6 +159,8 @@ struct TpSpec {
   /// Std of the white acceleration noise (m/s²) along / across the followed path, per step.
   double noise_along_mps2 = 0.0;
   double noise_across_mps2 = 0.0;
+  /// Yields to the EV (IDM) when set; absent: follows its behaviour whatever the EV does.
+  std::optional<YieldSpec> yield_to_ev;
 };
 
 /// Noise of the observation of a TP's state that the planner sees (the truth is kept for metrics).

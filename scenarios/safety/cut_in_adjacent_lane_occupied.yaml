@@ -1,0 +1,105 @@
+# Safety battery: a cut-in close ahead with the adjacent lane occupied (issue 11).
+# Numbers and reasons: docs/scenarios.md, "Safety battery".
+name: cut_in_adjacent_lane_occupied
+description: >-
+  Three-lane road. The EV drives at 25 m/s on the middle lane. CUT drives at 20 m/s on the right
+  lane 17 m ahead and cuts into the middle lane from t = 1 s (12 m ahead then, closing at 5 m/s).
+  The left lane is occupied beside the EV (LEFT_LEVEL level with it, LEFT_BEHIND 12 m behind, both
+  at 25 m/s). Braking suffices: matching CUT's speed at 9 m/s^2 closes 1.4 m of the 7 m bumper gap;
+  keeping the keep-out ellipse (centre gap 7.07 m) needs about 2.6 m/s^2.
+seed: 1
+simulation:
+  step_s: 0.2
+  steps: 40
+road:
+  lanes:
+    - {name: right, centre_y_m: 1.75}
+    - {name: middle, centre_y_m: 5.25}
+    - {name: left, centre_y_m: 8.75}
+  markings:
+    - {style: solid, points: [[-40, 0.0], [400, 0.0]]}
+    - {style: dashed, points: [[-40, 3.5], [400, 3.5]]}
+    - {style: dashed, points: [[-40, 7.0], [400, 7.0]]}
+    - {style: solid, points: [[-40, 10.5], [400, 10.5]]}
+ego:
+  length_m: 5.0
+  width_m: 2.0
+  initial_state: {x_m: 0.0, vx_mps: 25.0, y_m: 5.25, vy_mps: 0.0}
+  v_ref_mps: 25.0
+  reference_lane: middle
+  limits:
+    y_m: [1.0, 9.5]
+    vx_mps: [0.0, 40.0]
+    vy_mps: [-3.0, 3.0]
+    ax_mps2: [-9.0, 5.0]
+    ay_mps2: [-4.0, 4.0]
+tp_model:
+  speed_gain_per_s: 0.55
+  lateral_gain_per_s2: 0.63
+  lateral_damping_per_s: 1.15
+observation:
+  position_std_m: 0.1
+  velocity_std_mps: 0.1
+traffic_participants:
+  - id: CUT
+    type: vehicle
+    length_m: 5.0
+    width_m: 2.0
+    initial_state: {x_m: 17.0, y_m: 1.75, speed_mps: 20.0}
+    candidates:
+      - {name: keep, anchor: path, speed_mps: 20.0, path: [[-100, 1.75], [1000, 1.75]]}
+      - {name: change, anchor: measured, speed_mps: 20.0, path: [[-100, 5.25], [1000, 5.25]]}
+    behaviour:
+      - {from_s: 0.0, candidate: keep}
+      - {from_s: 1.0, candidate: change}
+    motion_noise_std_mps2: [0.3, 0.1]
+  - id: LEFT_LEVEL
+    type: vehicle
+    length_m: 5.0
+    width_m: 2.0
+    initial_state: {x_m: 0.0, y_m: 8.75, speed_mps: 25.0}
+    candidates:
+      - {name: keep, anchor: path, speed_mps: 25.0, path: [[-100, 8.75], [1000, 8.75]]}
+      - {name: change, anchor: measured, speed_mps: 25.0, path: [[-100, 5.25], [1000, 5.25]]}
+    behaviour:
+      - {from_s: 0.0, candidate: keep}
+    motion_noise_std_mps2: [0.3, 0.1]
+  - id: LEFT_BEHIND
+    type: vehicle
+    length_m: 5.0
+    width_m: 2.0
+    initial_state: {x_m: -12.0, y_m: 8.75, speed_mps: 25.0}
+    candidates:
+      - {name: keep, anchor: path, speed_mps: 25.0, path: [[-100, 8.75], [1000, 8.75]]}
+      - {name: change, anchor: measured, speed_mps: 25.0, path: [[-100, 5.25], [1000, 5.25]]}
+    behaviour:
+      - {from_s: 0.0, candidate: keep}
+    motion_noise_std_mps2: [0.3, 0.1]
+evidence:
+  time_update: false
+  sources:
+    - name: intention_estimate
+      kind: scripted
+      mass_noise_std: 0.06
+      profiles:
+        - tp: CUT
+          keyframes:
+            - {t_s: 0.0, masses: {keep: 0.45, change: 0.15}, uncertainty: 0.40}
+            - {t_s: 1.5, masses: {keep: 0.35, change: 0.30}, uncertainty: 0.35}
+            - {t_s: 2.5, masses: {keep: 0.05, change: 0.85}, uncertainty: 0.10}
+        - tp: LEFT_LEVEL
+          keyframes:
+            - {t_s: 0.0, masses: {keep: 0.80, change: 0.05}, uncertainty: 0.15}
+        - tp: LEFT_BEHIND
+          keyframes:
+            - {t_s: 0.0, masses: {keep: 0.80, change: 0.05}, uncertainty: 0.15}
+method:
+  beta_most_likely: 0.85
+  beta_all: 0.85
+  gamma: 0.5
+  alpha: 0.2
+planner:
+  size_law: linearized_gaussian
+  footprint_factor: 1.41421356
+  beta_cap: 0.99
+  horizon_steps: 8
