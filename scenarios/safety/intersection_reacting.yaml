@@ -1,6 +1,7 @@
-# The paper's urban intersection with reacting traffic (issue 11): every TP yields to the EV
-# (yield_to_ev, IDM with the defaults of docs/scenarios.md, "Reacting traffic"); everything else
-# is scenarios/intersection.yaml. Reasons: docs/scenarios.md, "Safety battery".
+# The paper's urban intersection with reacting traffic (issue 11): the two cyclists yield to the EV
+# (yield_to_ev, IDM with the defaults of docs/scenarios.md, "Reacting traffic"), the pedestrian
+# crosses regardless (it has priority); everything else is scenarios/intersection.yaml.
+# Reasons: docs/scenarios.md, "Safety battery".
 name: intersection_reacting
 description: >-
   Urban intersection, right-hand traffic. The EV comes from the left on the eastbound lane and goes
@@ -8,8 +9,9 @@ description: >-
   cross to the bike lane on the other side; it turns right. Cyclist TP2 comes from above with the
   same three options and goes straight across the EV's road. Pedestrian TP3 stands at the corner
   to the EV's right and may cross the vertical or the horizontal road; it crosses the horizontal
-  one, in front of the EV. All intentions are unclear at first. Unlike the paper's scenario every
-  TP yields to the EV when the EV is in its path (IDM), so a stop inside the junction is waited for.
+  one, in front of the EV. All intentions are unclear at first. Unlike the paper's scenario the
+  cyclists yield to the EV when it is in their path (IDM): an EV that stops inside the junction is
+  waited for instead of being struck.
 seed: 1
 simulation:
   step_s: 0.2
@@ -90,7 +92,6 @@ traffic_participants:
     behaviour:
       - {from_s: 0.0, candidate: cross_horizontal}
     motion_noise_std_mps2: [0.1, 0.05]
-    yield_to_ev: {}
 evidence:
   time_update: false
   sources:

@@ -9,10 +9,13 @@
 //    ellipse cannot be kept at their start by construction, so there the assertion is that no
 //    violation happens after the last step at which braking at once (a_x = a_x,min to standstill,
 //    computed in the same world) still violates: the unavoidable part is allowed, nothing else.
+// Each file's own claim is checked too: braking at once avoids contact (every file), and cannot
+// keep the ellipse at the start (degraded_* files).
 // most_likely runs too; its collisions and violations are printed and written to the table, not
-// asserted. Every run's row (collisions moving / standing, violations, degraded steps) goes to the
-// test output and to BFTSMPC_SAFETY_TABLE_DIR/<case>.md, from which docs/scenarios.md's table is
-// made.
+// asserted. Every run's row (collisions moving / standing, violations, degraded steps, min
+// distance, min h) goes to the test output, and one line per case with every method's
+// "moving / standing / violations / degraded" to BFTSMPC_SAFETY_TABLE_DIR/<case>.md: the rows of
+// docs/scenarios.md's table.
 //
 // Deterministic: scenario seeds, no sleeps; the planner's time limits are lifted by
 // planner_config() (docs/scenarios.md, "Determinism").
@@ -63,7 +66,7 @@ std::vector<BatteryCase> all_cases() {
       {"stopped_vehicle_traffic_beside", false},  {"pedestrian_stepping_out", false},
       {"cyclist_unsignalised_junction", false},   {"degraded_cut_in", true},
       {"degraded_pedestrian", true},              {"degraded_start_inside_vehicle", true},
-      {"degraded_start_inside_pedestrian", true}};
+      {"degraded_start_inside_pedestrian", true}, {"intersection_reacting", false}};
   std::vector<BatteryCase> out;
   for (const auto& [file, degraded] : files) {
     // The isolated degraded cases run under both size laws (as test_degraded_safety.cpp), the
@@ -92,20 +95,26 @@ Scenario load(const BatteryCase& c) {
   return sc;
 }
 
-// Last step index k whose evaluated state (t_{k+1}) violates the keep-out ellipse, −1 if none,
-// when the EV brakes at once at its lower a_x bound until it stands (the TPs do not react, so they
-// move as in every planner run).
-int last_violation_braking_at_once(const Scenario& sc) {
+// The EV braking at once at its lower a_x bound until it stands, in the same world: its collision
+// steps and the last step index k whose evaluated state (t_{k+1}) violates the keep-out ellipse
+// (−1 if none). Non-yielding TPs move as in every planner run.
+struct BrakingAtOnce {
+  int collisions = 0;
+  int last_violation_step = -1;
+};
+
+BrakingAtOnce braking_at_once(const Scenario& sc) {
   World w(sc, sc.seed, cost_weights(sc));
   const double T = sc.simulation.step_s;
-  int last = -1;
+  BrakingAtOnce out;
   while (!w.done()) {
     (void)w.observe();
     const double ax = std::max(sc.ego.limits.ax_mps2.lo, -w.ego().vx_mps / T);
     StepMetrics m = w.step({ax, 0.0});
-    if (m.safety_violation) last = m.step;
+    out.collisions += m.collision ? 1 : 0;
+    if (m.safety_violation) out.last_violation_step = m.step;
   }
-  return last;
+  return out;
 }
 
 struct BatteryRun {
@@ -145,18 +154,24 @@ class SafetyBattery : public ::testing::TestWithParam<BatteryCase> {};
 TEST_P(SafetyBattery, NoCollisionAndNoAvoidableViolation) {
   const BatteryCase& c = GetParam();
   const Scenario sc = load(c);
-  const int unavoidable = c.degraded_by_construction ? last_violation_braking_at_once(sc) : -1;
+  // The file is what it claims: braking at once avoids contact, and in a degraded_* file it cannot
+  // keep the ellipse at the start.
+  const BrakingAtOnce brake = braking_at_once(sc);
+  EXPECT_EQ(brake.collisions, 0) << c.file << ": braking at once does not avoid contact";
+  const int unavoidable = brake.last_violation_step;
+  std::cout << c.file << ": braking at once: " << brake.collisions << " collision steps, last violation at step "
+            << unavoidable << "\n";
   if (c.degraded_by_construction) {
-    // The file is what it claims: braking at once cannot keep the ellipse at the start.
     EXPECT_GE(unavoidable, 0) << c.file << ": braking at once keeps the ellipse; not a degraded case";
   }
-  std::vector<std::string> rows;
+  std::ostringstream cells;  // per method "moving / standing / violations / degraded", the docs' table
   for (belief::RiskMethod method : belief::all_risk_methods()) {
     const std::string name(belief::to_string(method));
     const BatteryRun r = run(sc, method);
     const auto& m = r.summary.metrics;
-    rows.push_back(row(c, sc, name, r));
-    std::cout << rows.back() << "\n";
+    std::cout << row(c, sc, name, r) << "\n";
+    cells << " " << m.collisions_ev_moving << " / " << m.collisions_ev_standing << " / " << m.safety_violations << " / "
+          << r.summary.degraded_steps << " |";
     EXPECT_EQ(m.steps, sc.simulation.steps) << name;
     if (method == belief::RiskMethod::most_likely) continue;  // reported, not asserted
     EXPECT_EQ(m.collisions, 0) << name << ": " << m.collisions_ev_moving << " collision steps with the EV moving, "
@@ -173,8 +188,9 @@ TEST_P(SafetyBattery, NoCollisionAndNoAvoidableViolation) {
   }
   fs::path dir(BFTSMPC_SAFETY_TABLE_DIR);
   fs::create_directories(dir);
-  std::ofstream table(dir / (case_name(c) + ".md"));
-  for (const auto& line : rows) table << line << "\n";
+  std::ofstream(dir / (case_name(c) + ".md")) << "| " << c.file << " | " << to_string(c.law) << " | "
+                                               << planner::to_string(sc.planner.degraded_choice) << " |" << cells.str()
+                                               << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Battery, SafetyBattery, ::testing::ValuesIn(battery(false)),
