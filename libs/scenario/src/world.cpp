@@ -20,22 +20,17 @@ planner::TpType to_planner(TpType t) {
 
 namespace {
 
-// One step of the TP tracking model in a path's Frenet frame (docs/maths.md §5's K): the along-path
-// speed tracks the candidate's speed, the offset converges to 0. Exact double-integrator update
-// with the acceleration held over the step.
-void frenet_step(double& s, double& vs, double& d, double& vd, double target_speed, const TpModelSpec& m, double T,
-                 double noise_s, double noise_d) {
-  double as = -m.speed_gain_per_s * (vs - target_speed) + noise_s;
-  double ad = -m.lateral_gain_per_s2 * d - m.lateral_damping_per_s * vd + noise_d;
-  s += T * vs + 0.5 * T * T * as;
-  vs += T * as;
-  d += T * vd + 0.5 * T * T * ad;
-  vd += T * ad;
+// The TP tracking model's along-path acceleration (docs/maths.md §5's K): the speed tracks the
+// candidate's speed.
+double tracking_acceleration(double vs, double target_speed, const TpModelSpec& m) {
+  return -m.speed_gain_per_s * (vs - target_speed);
 }
 
-// As frenet_step, with the along-path acceleration given (a yielding TP's IDM acceleration).
-void frenet_step_with(double& s, double& vs, double& d, double& vd, double as_model, const TpModelSpec& m, double T,
-                      double noise_s, double noise_d) {
+// One step in a path's Frenet frame: along-path acceleration `as_model` (the tracking model's, or
+// a yielding TP's IDM acceleration) plus noise; the offset converges to 0 by the tracking model.
+// Exact double-integrator update with the acceleration held over the step.
+void frenet_step(double& s, double& vs, double& d, double& vd, double as_model, const TpModelSpec& m, double T,
+                 double noise_s, double noise_d) {
   double as = as_model + noise_s;
   double ad = -m.lateral_gain_per_s2 * d - m.lateral_damping_per_s * vd + noise_d;
   s += T * vs + 0.5 * T * T * as;
@@ -135,7 +130,7 @@ planner::CandidatePrediction predict_one(const CandidateSpec& candidate, const P
   out.positions_m.reserve(static_cast<std::size_t>(steps));
   out.position_covariance_m2.reserve(static_cast<std::size_t>(steps));
   for (int k = 0; k < steps; ++k) {
-    frenet_step(s, vs, d, vd, candidate.speed_mps, model, T, 0.0, 0.0);
+    frenet_step(s, vs, d, vd, tracking_acceleration(vs, candidate.speed_mps, model), model, T, 0.0, 0.0);
     Vec2 p = path.to_world(s, d);
     Vec2 t = path.tangent_at(s);
     Eigen::Matrix2d R;
@@ -309,10 +304,9 @@ StepMetrics World::step(const Command& u) {
     // Motion noise is drawn for every TP every step, whatever happens, to keep the stream aligned.
     double ws = gauss(motion_rng_, spec.noise_along_mps2), wd = gauss(motion_rng_, spec.noise_across_mps2);
     TpMotion& m = motion_[t];
-    if (spec.yield_to_ev)
-      frenet_step_with(m.s, m.vs, m.d, m.vd, yield_acceleration(t, ev_before), scenario_.tp_model, T, ws, wd);
-    else
-      frenet_step(m.s, m.vs, m.d, m.vd, spec.candidates[m.candidate].speed_mps, scenario_.tp_model, T, ws, wd);
+    const double as = spec.yield_to_ev ? yield_acceleration(t, ev_before)
+                                       : tracking_acceleration(m.vs, spec.candidates[m.candidate].speed_mps, scenario_.tp_model);
+    frenet_step(m.s, m.vs, m.d, m.vd, as, scenario_.tp_model, T, ws, wd);
     m.vs = std::max(0.0, m.vs);  // TPs do not reverse
     update_truth(t);
     // Behaviour switches take effect from their time on.

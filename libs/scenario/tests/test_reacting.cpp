@@ -175,7 +175,8 @@ TEST(ReactingWorld, FreeRoadAccelerationToDesiredSpeed) {
 // side and crosses once the EV has driven on; a non-yielding one walks into the EV.
 TEST(ReactingWorld, PedestrianWaitsForTheEvInTheCrossing) {
   std::string text = minimal_text();
-  const std::string tp1 = text.substr(text.find("  - id: TP1"), text.find("evidence:") - text.find("  - id: TP1"));
+  const std::string tp1 =
+      text.substr(text.find("  - id: TP1"), text.find("evidence:") - text.find("  - id: TP1"));
   const std::string ped = R"(  - id: TP1
     type: pedestrian
     length_m: 1.0
@@ -246,7 +247,8 @@ TEST(ReactingLoader, UnknownKeyOutOfRangeAndZeroDesiredSpeedAreErrors) {
   const std::string change = "{name: change, anchor: measured, speed_mps: 20.0";
   text.replace(text.find(change), change.size(), "{name: change, anchor: measured, speed_mps: 0.0");
   e = error_of(text);
-  EXPECT_NE(e.find("traffic_participants[0].candidates[1].speed_mps: a TP with yield_to_ev needs speed_mps > 0"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find("traffic_participants[0].candidates[1].speed_mps: a TP with yield_to_ev needs speed_mps > 0"),
+      std::string::npos)
       << e;
 }

@@ -61,12 +61,16 @@ void PrintTo(const BatteryCase& c, std::ostream* os) { *os << case_name(c); }
 bool known_defect(const BatteryCase& c) { return c.file == "degraded_pedestrian" && c.collision_outcome; }
 
 std::vector<BatteryCase> all_cases() {
-  const std::vector<std::pair<std::string, bool>> files = {
-      {"cut_in_adjacent_lane_occupied", false},   {"cut_in_both_adjacent_lanes_occupied", false},
-      {"stopped_vehicle_traffic_beside", false},  {"pedestrian_stepping_out", false},
-      {"cyclist_unsignalised_junction", false},   {"degraded_cut_in", true},
-      {"degraded_pedestrian", true},              {"degraded_start_inside_vehicle", true},
-      {"degraded_start_inside_pedestrian", true}, {"intersection_reacting", false}};
+  const std::vector<std::pair<std::string, bool>> files = {{"cut_in_adjacent_lane_occupied", false},
+                                                           {"cut_in_both_adjacent_lanes_occupied", false},
+                                                           {"stopped_vehicle_traffic_beside", false},
+                                                           {"pedestrian_stepping_out", false},
+                                                           {"cyclist_unsignalised_junction", false},
+                                                           {"degraded_cut_in", true},
+                                                           {"degraded_pedestrian", true},
+                                                           {"degraded_start_inside_vehicle", true},
+                                                           {"degraded_start_inside_pedestrian", true},
+                                                           {"intersection_reacting", false}};
   std::vector<BatteryCase> out;
   for (const auto& [file, degraded] : files) {
     // The isolated degraded cases run under both size laws (as test_degraded_safety.cpp), the
@@ -141,9 +145,9 @@ std::string row(const BatteryCase& c, const Scenario& sc, const std::string& met
   const auto& m = r.summary.metrics;
   std::ostringstream o;
   o << std::fixed << std::setprecision(2) << "| " << c.file << " | " << to_string(c.law) << " | "
-    << planner::to_string(sc.planner.degraded_choice) << " | " << method << " | " << m.collisions_ev_moving << " | "
-    << m.collisions_ev_standing << " | " << m.safety_violations << " | " << r.summary.degraded_steps << " | "
-    << m.min_distance_m << " | " << m.min_safety_value << " |";
+    << planner::to_string(sc.planner.degraded_choice) << " | " << method << " | " << m.collisions_ev_moving
+    << " | " << m.collisions_ev_standing << " | " << m.safety_violations << " | " << r.summary.degraded_steps
+    << " | " << m.min_distance_m << " | " << m.min_safety_value << " |";
   return o.str();
 }
 
@@ -159,8 +163,8 @@ TEST_P(SafetyBattery, NoCollisionAndNoAvoidableViolation) {
   const BrakingAtOnce brake = braking_at_once(sc);
   EXPECT_EQ(brake.collisions, 0) << c.file << ": braking at once does not avoid contact";
   const int unavoidable = brake.last_violation_step;
-  std::cout << c.file << ": braking at once: " << brake.collisions << " collision steps, last violation at step "
-            << unavoidable << "\n";
+  std::cout << c.file << ": braking at once: " << brake.collisions
+            << " collision steps, last violation at step " << unavoidable << "\n";
   if (c.degraded_by_construction) {
     EXPECT_GE(unavoidable, 0) << c.file << ": braking at once keeps the ellipse; not a degraded case";
   }
@@ -170,31 +174,37 @@ TEST_P(SafetyBattery, NoCollisionAndNoAvoidableViolation) {
     const BatteryRun r = run(sc, method);
     const auto& m = r.summary.metrics;
     std::cout << row(c, sc, name, r) << "\n";
-    cells << " " << m.collisions_ev_moving << " / " << m.collisions_ev_standing << " / " << m.safety_violations << " / "
-          << r.summary.degraded_steps << " |";
+    cells << " " << m.collisions_ev_moving << " / " << m.collisions_ev_standing << " / "
+          << m.safety_violations << " / " << r.summary.degraded_steps << " |";
     EXPECT_EQ(m.steps, sc.simulation.steps) << name;
     if (method == belief::RiskMethod::most_likely) continue;  // reported, not asserted
-    EXPECT_EQ(m.collisions, 0) << name << ": " << m.collisions_ev_moving << " collision steps with the EV moving, "
-                               << m.collisions_ev_standing << " standing, min distance " << m.min_distance_m << " m";
+    EXPECT_EQ(m.collisions, 0) << name << ": " << m.collisions_ev_moving
+                               << " collision steps with the EV moving, " << m.collisions_ev_standing
+                               << " standing, min distance " << m.min_distance_m << " m";
     if (method == belief::RiskMethod::inverse_plausibility || method == belief::RiskMethod::tightening) {
       if (c.degraded_by_construction)
         EXPECT_LE(r.last_violation_step, unavoidable)
-            << name << ": violation at step " << r.last_violation_step << ", braking at once is clear after step "
-            << unavoidable << " (" << m.safety_violations << " violation steps, min h " << m.min_safety_value << ")";
+            << name << ": violation at step " << r.last_violation_step
+            << ", braking at once is clear after step " << unavoidable << " (" << m.safety_violations
+            << " violation steps, min h " << m.min_safety_value << ")";
       else
-        EXPECT_EQ(m.safety_violations, 0) << name << ": min h " << m.min_safety_value << ", last at step "
-                                          << r.last_violation_step;
+        EXPECT_EQ(m.safety_violations, 0)
+            << name << ": min h " << m.min_safety_value << ", last at step " << r.last_violation_step;
     }
   }
   fs::path dir(BFTSMPC_SAFETY_TABLE_DIR);
   fs::create_directories(dir);
-  std::ofstream(dir / (case_name(c) + ".md")) << "| " << c.file << " | " << to_string(c.law) << " | "
-                                               << planner::to_string(sc.planner.degraded_choice) << " |" << cells.str()
-                                               << "\n";
+  std::ofstream(dir / (case_name(c) + ".md"))
+      << "| " << c.file << " | " << to_string(c.law) << " | "
+      << planner::to_string(sc.planner.degraded_choice) << " |" << cells.str() << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Battery, SafetyBattery, ::testing::ValuesIn(battery(false)),
-                         [](const ::testing::TestParamInfo<BatteryCase>& info) { return case_name(info.param); });
+                         [](const ::testing::TestParamInfo<BatteryCase>& info) {
+                           return case_name(info.param);
+                         });
 // The known defect above, with the same assertions (run with --gtest_also_run_disabled_tests).
 INSTANTIATE_TEST_SUITE_P(DISABLED_KnownDefect, SafetyBattery, ::testing::ValuesIn(battery(true)),
-                         [](const ::testing::TestParamInfo<BatteryCase>& info) { return case_name(info.param); });
+                         [](const ::testing::TestParamInfo<BatteryCase>& info) {
+                           return case_name(info.param);
+                         });
