@@ -39,7 +39,7 @@ observation:
   position_std_m: 0.1
   velocity_std_mps: 0.1
 traffic_participants:
-  - id: LEAD
+  - id: FRONT
     type: vehicle
     length_m: 5.0
     width_m: 2.0
@@ -57,7 +57,7 @@ evidence:
       kind: scripted
       mass_noise_std: 0.06
       profiles:
-        - tp: LEAD
+        - tp: FRONT
           keyframes:
             - {t_s: 0.0, masses: {keep: 0.80, change: 0.05}, uncertainty: 0.15}
 method:

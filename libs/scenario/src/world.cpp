@@ -67,30 +67,30 @@ double gauss(std::mt19937_64& rng, double std) {
 
 }  // namespace
 
-double idm_acceleration(const YieldSpec& p, double v, double v0, const std::optional<IdmLeader>& leader) {
+double idm_acceleration(const YieldSpec& p, double v, double v0, const std::optional<IdmAhead>& ahead) {
   BFTSMPC_CHECK(v0 > 0.0 && std::isfinite(v0), "desired speed " << v0);
   BFTSMPC_CHECK(std::isfinite(v) && v >= 0.0, "speed " << v);
   double a = p.max_accel_mps2 * (1.0 - std::pow(v / v0, p.exponent));
-  if (leader) {
-    if (!(leader->gap_m > 0.0)) return -p.max_decel_mps2;
-    const double s_star = p.min_gap_m + std::max(0.0, v * p.time_gap_s + v * (v - leader->leader_speed_mps) /
+  if (ahead) {
+    if (!(ahead->gap_m > 0.0)) return -p.max_decel_mps2;
+    const double s_star = p.min_gap_m + std::max(0.0, v * p.time_gap_s + v * (v - ahead->ahead_speed_mps) /
                                                                            (2.0 * std::sqrt(p.max_accel_mps2 * p.comfort_decel_mps2)));
-    const double r = s_star / leader->gap_m;
+    const double r = s_star / ahead->gap_m;
     a -= p.max_accel_mps2 * r * r;
   }
   return std::clamp(a, -p.max_decel_mps2, p.max_accel_mps2);
 }
 
-std::optional<IdmLeader> ev_as_leader(const Path& path, double tp_s, double tp_length_m, double tp_width_m,
+std::optional<IdmAhead> ev_ahead_in_path(const Path& path, double tp_s, double tp_length_m, double tp_width_m,
                                       const OrientedRect& ev, Vec2 ev_velocity, double lateral_margin_m) {
   const FrenetPoint f = path.project(ev.centre);
-  if (f.s_m <= tp_s) return std::nullopt;  // the EV is behind: not a leader
+  if (f.s_m <= tp_s) return std::nullopt;  // the EV is behind: not ahead
   const Vec2 e{std::cos(ev.heading_rad), std::sin(ev.heading_rad)};
   const double c = std::abs(dot(e, f.tangent)), sn = std::abs(dot(e, f.normal));
   const double half_along = 0.5 * (ev.length_m * c + ev.width_m * sn);
   const double half_across = 0.5 * (ev.length_m * sn + ev.width_m * c);
   if (std::abs(f.d_m) >= half_across + 0.5 * tp_width_m + lateral_margin_m) return std::nullopt;
-  return IdmLeader{f.s_m - half_along - (tp_s + 0.5 * tp_length_m), dot(ev_velocity, f.tangent)};
+  return IdmAhead{f.s_m - half_along - (tp_s + 0.5 * tp_length_m), dot(ev_velocity, f.tangent)};
 }
 
 EgoState ego_dynamics(const EgoState& s, const Command& u, double T) {
@@ -209,9 +209,9 @@ void World::switch_to(std::size_t t, std::size_t candidate) {
 double World::yield_acceleration(std::size_t t, const EgoState& ev) const {
   const TpSpec& spec = scenario_.tps[t];
   const TpMotion& m = motion_[t];
-  const auto leader = ev_as_leader(paths_[t][m.candidate], m.s, spec.length_m, spec.width_m,
+  const auto ahead = ev_ahead_in_path(paths_[t][m.candidate], m.s, spec.length_m, spec.width_m,
                                    ego_rect(ev, scenario_.ego), {ev.vx_mps, ev.vy_mps}, spec.yield_to_ev->lateral_margin_m);
-  return idm_acceleration(*spec.yield_to_ev, std::max(0.0, m.vs), spec.candidates[m.candidate].speed_mps, leader);
+  return idm_acceleration(*spec.yield_to_ev, std::max(0.0, m.vs), spec.candidates[m.candidate].speed_mps, ahead);
 }
 
 Observation World::observe() {

@@ -1,5 +1,5 @@
 // Reacting traffic (TpSpec::yield_to_ev): the IDM's acceleration on known answers, the EV as the
-// leader of a TP (geometry), closed worlds in which a yielding TP stops behind a standing EV, waits
+// vehicle ahead of a TP (geometry), closed worlds in which a yielding TP stops behind a standing EV, waits
 // at a crossing occupied by the EV and accelerates to its desired speed on a free road, and the
 // loader's checks of the yield_to_ev block.
 
@@ -76,50 +76,50 @@ TEST(ReactingIdm, FreeRoadKnownAnswers) {
 
 TEST(ReactingIdm, InteractionKnownAnswers) {
   const YieldSpec p = treiber();
-  // v = 10, v0 = 20, gap 20, leader at 10 m/s: s* = 2 + 10·1.5 = 17;
+  // v = 10, v0 = 20, gap 20, the EV ahead at 10 m/s: s* = 2 + 10·1.5 = 17;
   // a = 1 − 0.5^4 − (17/20)² = 1 − 0.0625 − 0.7225 = 0.215.
-  EXPECT_NEAR(idm_acceleration(p, 10.0, 20.0, IdmLeader{20.0, 10.0}), 0.215, 1e-12);
-  // Closing at 5 m/s (leader at 5): s* = 17 + 10·5 / (2 √1.5) = 17 + 20.41241452;
+  EXPECT_NEAR(idm_acceleration(p, 10.0, 20.0, IdmAhead{20.0, 10.0}), 0.215, 1e-12);
+  // Closing at 5 m/s (the EV ahead at 5): s* = 17 + 10·5 / (2 √1.5) = 17 + 20.41241452;
   // a = 0.9375 − (37.41241452 / 20)² = 0.9375 − 3.49922190 = −2.56172190.
-  EXPECT_NEAR(idm_acceleration(p, 10.0, 20.0, IdmLeader{20.0, 5.0}), -2.5617219011, 1e-9);
+  EXPECT_NEAR(idm_acceleration(p, 10.0, 20.0, IdmAhead{20.0, 5.0}), -2.5617219011, 1e-9);
   // At standstill the equilibrium gap is s0: a = 1 − 0 − (2/2)² = 0.
-  EXPECT_NEAR(idm_acceleration(p, 0.0, 20.0, IdmLeader{2.0, 0.0}), 0.0, 1e-12);
-  // A faster leader does not pull: s* = s0 + max(0, v T + v Δv / ...) >= s0.
-  EXPECT_NEAR(idm_acceleration(p, 1.0, 20.0, IdmLeader{100.0, 30.0}),
+  EXPECT_NEAR(idm_acceleration(p, 0.0, 20.0, IdmAhead{2.0, 0.0}), 0.0, 1e-12);
+  // A faster vehicle ahead does not pull: s* = s0 + max(0, v T + v Δv / ...) >= s0.
+  EXPECT_NEAR(idm_acceleration(p, 1.0, 20.0, IdmAhead{100.0, 30.0}),
               1.0 - std::pow(1.0 / 20.0, 4) - std::pow(2.0 / 100.0, 2), 1e-12);
   // Touching or overlapping: full braking.
-  EXPECT_EQ(idm_acceleration(p, 10.0, 20.0, IdmLeader{0.0, 10.0}), -8.0);
-  EXPECT_EQ(idm_acceleration(p, 10.0, 20.0, IdmLeader{-1.0, 10.0}), -8.0);
+  EXPECT_EQ(idm_acceleration(p, 10.0, 20.0, IdmAhead{0.0, 10.0}), -8.0);
+  EXPECT_EQ(idm_acceleration(p, 10.0, 20.0, IdmAhead{-1.0, 10.0}), -8.0);
   // Closing fast on a short gap: clipped at −max_decel.
-  EXPECT_EQ(idm_acceleration(p, 20.0, 20.0, IdmLeader{5.0, 0.0}), -8.0);
+  EXPECT_EQ(idm_acceleration(p, 20.0, 20.0, IdmAhead{5.0, 0.0}), -8.0);
 }
 
-TEST(ReactingIdm, EvAsLeaderGeometry) {
+TEST(ReactingIdm, EvAheadInPathGeometry) {
   const Path lane({{-100.0, 1.75}, {1000.0, 1.75}});
   const OrientedRect ev{{30.0, 1.75}, 0.0, 5.0, 2.0};
-  // TP (5 m long) at x = 10 (s = 110): gap (130 − 2.5) − (110 + 2.5) = 15, leader speed = EV's v_x.
-  auto l = ev_as_leader(lane, 110.0, 5.0, 2.0, ev, {12.0, 0.3}, 0.5);
+  // TP (5 m long) at x = 10 (s = 110): gap (130 − 2.5) − (110 + 2.5) = 15, speed ahead = EV's v_x.
+  auto l = ev_ahead_in_path(lane, 110.0, 5.0, 2.0, ev, {12.0, 0.3}, 0.5);
   ASSERT_TRUE(l.has_value());
   EXPECT_NEAR(l->gap_m, 15.0, 1e-12);
-  EXPECT_NEAR(l->leader_speed_mps, 12.0, 1e-12);
-  // EV behind the TP: no leader.
-  EXPECT_FALSE(ev_as_leader(lane, 140.0, 5.0, 2.0, ev, {12.0, 0.0}, 0.5).has_value());
-  // EV in the next lane (offset 3.5 m >= 1 + 1 + 0.5): no leader; 2.4 m < 2.5: leader.
+  EXPECT_NEAR(l->ahead_speed_mps, 12.0, 1e-12);
+  // EV behind the TP: not ahead.
+  EXPECT_FALSE(ev_ahead_in_path(lane, 140.0, 5.0, 2.0, ev, {12.0, 0.0}, 0.5).has_value());
+  // EV in the next lane (offset 3.5 m >= 1 + 1 + 0.5): not ahead; 2.4 m < 2.5: ahead.
   const OrientedRect next_lane{{30.0, 5.25}, 0.0, 5.0, 2.0};
-  EXPECT_FALSE(ev_as_leader(lane, 110.0, 5.0, 2.0, next_lane, {12.0, 0.0}, 0.5).has_value());
+  EXPECT_FALSE(ev_ahead_in_path(lane, 110.0, 5.0, 2.0, next_lane, {12.0, 0.0}, 0.5).has_value());
   const OrientedRect straddling{{30.0, 4.15}, 0.0, 5.0, 2.0};
-  EXPECT_TRUE(ev_as_leader(lane, 110.0, 5.0, 2.0, straddling, {12.0, 0.0}, 0.5).has_value());
+  EXPECT_TRUE(ev_ahead_in_path(lane, 110.0, 5.0, 2.0, straddling, {12.0, 0.0}, 0.5).has_value());
   // A pedestrian (1 × 1 m) crossing north at x = 30 from y = −5, the EV across its path heading east:
   // along the crossing path the EV's extent is its width (half 1 m), across it its length (half 2.5 m).
   const Path crossing({{30.0, -5.0}, {30.0, 8.0}});
   const OrientedRect ev_east{{31.0, -1.75}, 0.0, 5.0, 2.0};
-  auto c = ev_as_leader(crossing, 0.0, 1.0, 1.0, ev_east, {8.0, 0.2}, 0.5);
+  auto c = ev_ahead_in_path(crossing, 0.0, 1.0, 1.0, ev_east, {8.0, 0.2}, 0.5);
   ASSERT_TRUE(c.has_value());
   EXPECT_NEAR(c->gap_m, 3.25 - 1.0 - 0.5, 1e-12);
-  EXPECT_NEAR(c->leader_speed_mps, 0.2, 1e-12);  // the EV's velocity along the crossing path
+  EXPECT_NEAR(c->ahead_speed_mps, 0.2, 1e-12);  // the EV's velocity along the crossing path
   // The EV 4 m further east: offset 5 m >= 2.5 + 0.5 + 0.5, the crossing is clear.
   const OrientedRect ev_past{{35.0, -1.75}, 0.0, 5.0, 2.0};
-  EXPECT_FALSE(ev_as_leader(crossing, 0.0, 1.0, 1.0, ev_past, {8.0, 0.0}, 0.5).has_value());
+  EXPECT_FALSE(ev_ahead_in_path(crossing, 0.0, 1.0, 1.0, ev_past, {8.0, 0.0}, 0.5).has_value());
 }
 
 // A yielding vehicle approaching the standing EV from behind at 15 m/s stops s0 behind it; without

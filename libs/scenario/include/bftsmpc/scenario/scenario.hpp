@@ -125,12 +125,12 @@ struct TpModelSpec {
 };
 
 /// Optional yielding of a TP to the EV (docs/scenarios.md, "Reacting traffic"): Treiber's
-/// Intelligent Driver Model along the followed candidate's path, with the EV as the leader while
+/// Intelligent Driver Model along the followed candidate's path, with the EV as the vehicle ahead while
 /// the EV's footprint is in the TP's path ahead of it, and the followed candidate's speed as the
 /// desired speed v0:
 ///   a = a_max [1 − (v/v0)^δ − (s*/s)²],  s* = s0 + max(0, v T_gap + v Δv / (2 √(a_max b))),
 /// s the bumper gap to the EV along the path, Δv = v − v_EV (the EV's velocity along the path);
-/// without a leader the last term is absent (free road). The result is clipped at −max_decel.
+/// without one the last term is absent (free road). The result is clipped at −max_decel.
 /// The defaults are typical IDM values for city traffic (Treiber & Kesting, "Traffic Flow
 /// Dynamics", 2013) with a firm emergency braking limit; docs/scenarios.md gives the reasons.
 struct YieldSpec {

@@ -85,27 +85,27 @@ std::vector<planner::CandidatePrediction> predict_candidates(const TpSpec& tp, c
                                                              const TpModelSpec& model, Vec2 position_m,
                                                              Vec2 velocity_mps, double step_s, int steps);
 
-/// The leader of a yielding TP (YieldSpec): bumper gap along the TP's path (m; <= 0 when the
-/// footprints already overlap along it) and the leader's speed along the path (m/s; the IDM's
-/// approach rate is Δv = v_TP − leader_speed_mps).
-struct IdmLeader {
+/// What is ahead of a yielding TP (YieldSpec): bumper gap along the TP's path (m; <= 0 when the
+/// footprints already overlap along it) and the speed of the one ahead along the path (m/s; the IDM's
+/// approach rate is Δv = v_TP − ahead_speed_mps).
+struct IdmAhead {
   double gap_m = 0.0;
-  double leader_speed_mps = 0.0;
+  double ahead_speed_mps = 0.0;
 };
 
 /// Treiber's IDM acceleration (YieldSpec's equation) of a TP at speed `speed_mps` (>= 0) with
-/// desired speed `desired_speed_mps` (> 0, checked); `leader` absent: free road. A gap <= 0 gives
+/// desired speed `desired_speed_mps` (> 0, checked); `ahead` absent: free road. A gap <= 0 gives
 /// −max_decel; the result is clipped to [−max_decel, max_accel].
 double idm_acceleration(const YieldSpec& idm, double speed_mps, double desired_speed_mps,
-                        const std::optional<IdmLeader>& leader);
+                        const std::optional<IdmAhead>& ahead);
 
-/// The EV as the leader of a TP at arc length `tp_s_m` on `path` with footprint `tp_length_m` ×
+/// The EV as what is ahead of a TP at arc length `tp_s_m` on `path` with footprint `tp_length_m` ×
 /// `tp_width_m`: present when the EV's footprint `ev` (oriented rectangle, velocity `ev_velocity_mps`)
 /// is in the TP's corridor (|offset of the EV's centre| < the EV's half-extent across the path +
 /// tp_width_m / 2 + lateral_margin_m) and its centre is ahead of the TP's along the path. The gap is
 /// measured between the footprints' extents along the path's tangent at the EV; the EV's speed is
 /// its velocity along that tangent.
-std::optional<IdmLeader> ev_as_leader(const Path& path, double tp_s_m, double tp_length_m, double tp_width_m,
+std::optional<IdmAhead> ev_ahead_in_path(const Path& path, double tp_s_m, double tp_length_m, double tp_width_m,
                                       const OrientedRect& ev, Vec2 ev_velocity_mps, double lateral_margin_m);
 
 class World {
