@@ -36,7 +36,7 @@ target_compile_definitions(bftsmpc-sim PRIVATE
 
 bftsmpc_gtest(test_scenario_unit
   SOURCES tests/test_geometry.cpp tests/test_loader.cpp tests/test_world.cpp tests/test_pipeline.cpp
-          tests/test_criticality.cpp tests/test_campaign.cpp
+          tests/test_criticality.cpp tests/test_campaign.cpp tests/test_reacting.cpp
   LIBS bftsmpc_scenario)
 add_dependencies(test_scenario_unit bftsmpc-sim)
 target_compile_definitions(test_scenario_unit PRIVATE
@@ -63,3 +63,11 @@ bftsmpc_gtest(test_commonroad_import
 target_compile_definitions(test_commonroad_import PRIVATE
   BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
   BFTSMPC_COMMONROAD_TEST_DATA="${CMAKE_SOURCE_DIR}/libs/commonroad/tests/data")
+# The safety battery of issue 11 (scenarios/safety/, docs/scenarios.md "Safety battery").
+bftsmpc_gtest(test_scenario_safety
+  SOURCES tests/test_safety_battery.cpp
+  LIBS bftsmpc_scenario
+  TIMEOUT 300)
+target_compile_definitions(test_scenario_safety PRIVATE
+  BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+  BFTSMPC_SAFETY_TABLE_DIR="${CMAKE_BINARY_DIR}/safety-battery")
