@@ -1,5 +1,7 @@
 #include "bftsmpc/commonroad/lanelet_graph.hpp"
 
+#include "bftsmpc/common/polygon.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -51,13 +53,7 @@ Nearest nearest(const std::vector<Point>& line, Point p) {
 bool contains(const Lanelet& l, Point p) {
   std::vector<Point> poly = l.left;
   poly.insert(poly.end(), l.right.rbegin(), l.right.rend());
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    if ((poly[i].y > p.y) != (poly[j].y > p.y) &&
-        p.x < (poly[j].x - poly[i].x) * (p.y - poly[i].y) / (poly[j].y - poly[i].y) + poly[i].x)
-      in = !in;
-  }
-  return in;
+  return point_in_polygon(poly, p);
 }
 
 double centre_length(const Lanelet& l) {

@@ -2,19 +2,11 @@
 
 #include <cmath>
 
+#include "bftsmpc/common/polygon.hpp"
+
 namespace bftsmpc::scenario {
 
 namespace {
-
-bool inside(const std::vector<Vec2>& poly, Vec2 p) {
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    if ((poly[i].y > p.y) != (poly[j].y > p.y) &&
-        p.x < (poly[j].x - poly[i].x) * (p.y - poly[i].y) / (poly[j].y - poly[i].y) + poly[i].x)
-      in = !in;
-  }
-  return in;
-}
 
 bool within(const Bounds& b, double v) { return v >= b.lo - 1e-9 && v <= b.hi + 1e-9; }
 
@@ -34,7 +26,7 @@ bool goal_met(const GoalRegion& g, double t, const EgoState& ego, double time_to
   }
   if (g.polygons.empty() && g.circles.empty()) return true;
   for (const auto& poly : g.polygons)
-    if (inside(poly, p)) return true;
+    if (point_in_polygon(poly, p)) return true;
   for (const auto& c : g.circles)
     if (norm(p - c.centre_m) <= c.radius_m) return true;
   return false;
