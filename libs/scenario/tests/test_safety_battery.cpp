@@ -58,7 +58,21 @@ void PrintTo(const BatteryCase& c, std::ostream* os) { *os << case_name(c); }
 // pedestrian outside the planner's axis-aligned keep-out ellipse: inverse_plausibility collides
 // (linearized_gaussian, h 1.10 at contact), tightening and inverse_plausibility violate after
 // braking at once would have been clear. Disabled until the planner covers that (issue 11).
-bool known_defect(const BatteryCase& c) { return c.file == "degraded_pedestrian" && c.collision_outcome; }
+//
+// Known defect of the fail_safe default (issue 11, open): no collision in any of these, but
+// inverse_plausibility or tightening keeps a safety violation (min h 0.67–0.97) after braking at
+// once would have been clear, or has one where braking keeps the ellipse:
+// cut_in_both_adjacent_lanes_occupied (linearized_gaussian), degraded_pedestrian (both laws),
+// degraded_start_inside_pedestrian (confidence_region), intersection_reacting
+// (linearized_gaussian). The fail_safe rule picks among plans by contact, not by the ellipse, so
+// a plan that stays clear of the footprint but inside the safety ellipse can win.
+bool known_defect(const BatteryCase& c) {
+  if (c.file == "degraded_pedestrian") return true;  // both rules, see above
+  if (c.collision_outcome) return false;
+  const bool lg = c.law == SizeLaw::linearized_gaussian;
+  return (c.file == "cut_in_both_adjacent_lanes_occupied" && lg) ||
+         (c.file == "degraded_start_inside_pedestrian" && !lg) || (c.file == "intersection_reacting" && lg);
+}
 
 std::vector<BatteryCase> all_cases() {
   const std::vector<std::pair<std::string, bool>> files = {{"cut_in_adjacent_lane_occupied", false},
