@@ -53,28 +53,10 @@ bool wait_in_dir(const fs::path& dir, Pred pred, std::chrono::milliseconds timeo
   return ok;
 }
 
-/// waitpid with a deadline, woken by SIGCHLD through a pidfd-free path: a reaper thread.
+/// The exit code of `pid` within `timeout`, or −1 (its process group killed) when it does not end.
 int wait_exit_code(pid_t pid, std::chrono::milliseconds timeout) {
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false;
-  int status = 0;
-  std::thread reaper([&] {
-    int st = 0;
-    ::waitpid(pid, &st, 0);
-    std::lock_guard<std::mutex> lk(mu);
-    status = st;
-    done = true;
-    cv.notify_all();
-  });
-  bool exited;
-  {
-    std::unique_lock<std::mutex> lk(mu);
-    exited = cv.wait_for(lk, timeout, [&] { return done; });
-  }
-  if (!exited) ::kill(-pid, SIGKILL);
-  reaper.join();
-  return exited && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const std::optional<int> st = test::wait_status_for(pid, timeout, -pid);
+  return st && WIFEXITED(*st) ? WEXITSTATUS(*st) : -1;
 }
 
 }  // namespace

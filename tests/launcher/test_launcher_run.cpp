@@ -174,29 +174,11 @@ TEST(LauncherRun, SigintStopsThePlayerFirstAndReportsTheStep) {
   if (!running) ::kill(pid, SIGKILL);
   ASSERT_TRUE(running) << test::read_text(dir + "/launcher.log");
   ASSERT_EQ(::kill(-pid, SIGINT), 0);
-  // Wait for the exit with a deadline: a reaper thread blocks in waitpid (as test::Process does).
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false;
-  int status = 0;
-  std::thread reaper([&] {
-    int st = 0;
-    ::waitpid(pid, &st, 0);
-    std::lock_guard<std::mutex> lk(mu);
-    status = st;
-    done = true;
-    cv.notify_all();
-  });
-  bool exited;
-  {
-    std::unique_lock<std::mutex> lk(mu);
-    exited = cv.wait_for(lk, 60s, [&] { return done; });
-    if (!exited) ::kill(-pid, SIGKILL);
-  }
-  reaper.join();
+  const std::optional<int> status = test::wait_status_for(pid, 60s, -pid);
+  const bool exited = status.has_value();
   ASSERT_TRUE(exited) << "the launcher did not end after SIGINT";
   const std::string log = test::read_text(dir + "/launcher.log");
-  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 130) << log;
+  EXPECT_EQ(WIFEXITED(*status) ? WEXITSTATUS(*status) : -1, 130) << log;
   EXPECT_EQ(log.find("ended early"), std::string::npos) << "the stage services must outlive the player: " << log;
   std::smatch m;
   int k = -1;

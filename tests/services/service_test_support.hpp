@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -58,6 +59,33 @@ inline std::string service_block(int domain, const std::string& transport) {
   _exit(127);
 }
 
+/// waitpid(pid) with a deadline: a reaper thread blocks in waitpid. Returns the wait status, or
+/// nullopt when `pid` did not end in `timeout`; then `kill_on_timeout` (the pid, or −pgid for its
+/// group) gets SIGKILL and the child is reaped before returning.
+inline std::optional<int> wait_status_for(pid_t pid, std::chrono::milliseconds timeout, pid_t kill_on_timeout) {
+  std::mutex m;
+  std::condition_variable cv;
+  bool done = false;
+  int status = 0;
+  std::thread reaper([&] {
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+    std::lock_guard<std::mutex> lk(m);
+    status = st;
+    done = true;
+    cv.notify_all();
+  });
+  bool ok;
+  {
+    std::unique_lock<std::mutex> lk(m);
+    ok = cv.wait_for(lk, timeout, [&] { return done; });
+    if (!ok) ::kill(kill_on_timeout, SIGKILL);
+  }
+  reaper.join();
+  if (!ok) return std::nullopt;
+  return status;
+}
+
 /// A child process; killed (SIGKILL) by the destructor if still running.
 class Process {
  public:
@@ -81,29 +109,13 @@ class Process {
     }
     return !exited_;
   }
-  /// Waits for the exit up to `timeout` (a reaper thread blocks in waitpid). True if it exited.
+  /// Waits for the exit up to `timeout` (wait_status_for). True if it exited.
   bool wait_exit(std::chrono::milliseconds timeout) {
     if (!running()) return true;
-    std::mutex m;
-    std::condition_variable cv;
-    bool done = false;
-    std::thread reaper([&] {
-      int st = 0;
-      ::waitpid(pid_, &st, 0);
-      std::lock_guard<std::mutex> lk(m);
-      status_ = st;
-      done = true;
-      cv.notify_all();
-    });
-    bool ok;
-    {
-      std::unique_lock<std::mutex> lk(m);
-      ok = cv.wait_for(lk, timeout, [&] { return done; });
-      if (!ok) ::kill(pid_, SIGKILL);
-    }
-    reaper.join();
+    const std::optional<int> st = wait_status_for(pid_, timeout, pid_);
+    if (st) status_ = *st;
     exited_ = true;
-    return ok;
+    return st.has_value();
   }
   /// SIGTERM, then wait_exit. Returns the exit code, or -1 if it did not exit normally in time.
   int terminate(std::chrono::milliseconds timeout = std::chrono::milliseconds(10000)) {
