@@ -389,6 +389,9 @@ std::string describe_status(int status) {
     if (log_stdout) ::dup2(fd, STDOUT_FILENO);
     ::close(fd);
   }
+  // Nothing else of ours survives the exec: the launcher's DDS sockets (its domain watcher's
+  // unicast and multicast ports) would otherwise stay open in every service.
+  ::close_range(3, ~0U, 0);
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);

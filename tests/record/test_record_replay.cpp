@@ -100,11 +100,11 @@ Recording recording(int domain, bool require_summary = true) {
   return rec;
 }
 
-// Known defect (issue 13 follow-up): the services do not wait for the recorder, so on a loaded
-// host a recorder reader can match late and miss a topic: failed 1 of 3 clean-clone runs of
-// .ci/run (2026-12-17, "map::at": a topic absent), with the compose tests running beside it.
-// Disabled until the recorder is matched before the run starts (e.g. the launcher waiting for it).
-TEST(RecordReplay, DISABLED_RecordsEveryStepOfARunWithASummary) {
+// Every step of the run: the recorder joins the domain before the run's services and announces
+// itself every 100 ms (transport::kObserverAnnouncePeriod), so each service matches it before it
+// writes. With Fast DDS's default 3 s announcements a service that started after the recorder
+// could miss it for a whole lockstep run (one of three runs here).
+TEST(RecordReplay, RecordsEveryStepOfARunWithASummary) {
   const auto rec = recording(38);
   ASSERT_FALSE(rec.counts.empty()) << "nothing recorded";
   // The lockstep highway run: 75 steps, two TPs, one scripted evidence source per TP.

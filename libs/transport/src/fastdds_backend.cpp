@@ -412,6 +412,11 @@ Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, con
     pqos.transport().use_builtin_transports = false;
     pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }
+  if (options.announce_period) {
+    const auto ns = std::chrono::nanoseconds(*options.announce_period).count();
+    pqos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+        eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000));
+  }
   auto core = std::make_shared<Core>();
   core->domain_id = domain_id;
   core->participant = factory->create_participant(domain_id, pqos, &core->discovery, fdds::StatusMask::none());

@@ -52,7 +52,7 @@ int run_record(const RecordOptions& o, service::ShutdownWatcher& shutdown) {
   auto bag = Bag::create(o.out);
   if (!bag) return usage("record", bag.error().message);
 
-  auto part = transport::make_participant(setup->backend, o.domain, {.name = "bftsmpc-record"});
+  auto part = transport::make_participant(setup->backend, o.domain, {.name = "bftsmpc-record", .announce_period = transport::kObserverAnnouncePeriod});
   if (!part) return failure("record", part.error().message);
   Queue queue;
   std::vector<std::shared_ptr<void>> subscribers;

@@ -130,7 +130,16 @@ struct ParticipantOptions {
   /// Participant name shown in discovery (Fast DDS); any text.
   std::string name = "bftsmpc";
   FastddsTransport fastdds_transport = FastddsTransport::builtin;
+  /// How often the participant re-announces itself (SPDP), if not the middleware's default.
+  /// Fast DDS re-announces every 3 s and does not answer a new participant's announcement, so a
+  /// participant that starts after this one learns of it only at its next announcement: an
+  /// observer that joins first (recorder, monitor) and must match what starts later sets
+  /// 100 ms. Cyclone DDS answers a new participant's announcement at once; it ignores this.
+  std::optional<std::chrono::milliseconds> announce_period = std::nullopt;
 };
+
+/// ParticipantOptions::announce_period of the observers (recorder, monitor).
+inline constexpr std::chrono::milliseconds kObserverAnnouncePeriod{100};
 
 /// Lowest and highest accepted domain id (DDS_NOTES: keep ids in 0..101 so the RTPS port
 /// numbers stay valid for many participants per host).
