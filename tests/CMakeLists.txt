@@ -27,3 +27,6 @@ foreach(sub services e2e launcher campaign standalone multihost commonroad plots
     add_subdirectory(${sub})
   endif()
 endforeach()
+
+# Sharded stages (docs/services.md, "Shards").
+add_subdirectory(shards)

@@ -4,6 +4,10 @@
 // scenario file. Inputs, outputs, QoS and failure modes: docs/services.md.
 //
 //   bftsmpc-belief --config deploy/config/belief.yaml [--transport T] [--domain N] [--log-level L]
+//                  [--run-id ID]... [--shard K/N]
+//
+// With --shard K/N the process assesses only the TPs of shard K (docs/services.md, "Shards"); the
+// other shards' opinions are counted (opinions_other_shards) and dropped.
 
 #include <spdlog/spdlog.h>
 
@@ -11,6 +15,7 @@
 #include "bftsmpc/service/config.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/shard.hpp"
 #include "bftsmpc/service/stage_main.hpp"
 
 using namespace bftsmpc;
@@ -46,6 +51,7 @@ class BeliefService {
       : cfg_(cfg), health_(health), pub_(std::move(pub)), gate_(gate) {}
 
   planner::PlannerConfig solver_settings() const { return {}; }
+  void set_shard(const Shard& shard) { shard_ = shard; }
 
   Status configure(const scenario::RunSpec& spec) {
     method_ = spec.method;
@@ -55,7 +61,7 @@ class BeliefService {
       method_ = m.value();
     }
     spec_ = spec;
-    spdlog::info("run {}: method {}", spec.run_id, belief::to_string(method_));
+    spdlog::info("run {}: method {}, shard {}", spec.run_id, belief::to_string(method_), to_string(shard_));
     return Ok{};
   }
 
@@ -64,6 +70,7 @@ class BeliefService {
   void on_opinion(const msg::Opinion& o) {
     health_.add_counter("opinions_in");
     if (!gate_.admits(o.run_id)) return;
+    if (!serves(shard_, o.tp_id)) return health_.add_counter("opinions_other_shards");
     auto op = decode_opinion(o, &spec_);
     if (!op) {
       health_.add_counter("malformed_samples");
@@ -90,6 +97,7 @@ class BeliefService {
   HealthReporter& health_;
   std::unique_ptr<transport::Publisher<msg::RiskAssessment>> pub_;
   RunGate& gate_;
+  Shard shard_;
   belief::RiskMethod method_ = belief::RiskMethod::inverse_plausibility;
   scenario::RunSpec spec_;
 };

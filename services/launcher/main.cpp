@@ -5,6 +5,8 @@
 //   bftsmpc run SCENARIO [--method M] [--transport fastdds|cyclonedds] [--transport-of SVC=T]...
 //                        [--seed N] [--out DIR] [--realtime] [--domain N | --domain-range LO..HI]
 //                        [--no-plots] [--log-level L] [--step-timeout S]
+//                        [--fusion-shards N] [--belief-shards N]   N processes of the stage, each
+//                        serving the TPs of its shard (--shard K/N; docs/services.md "Shards")
 //   bftsmpc compare SCENARIO [same options but --method]
 //   bftsmpc domains [--range LO..HI] [--transport T]      which domains carry a live bftsmpc run
 //   bftsmpc campaign SCENARIO... --seeds N [--first-seed S] [--methods M,...] [--size-law L|both]
@@ -49,6 +51,7 @@
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/paths.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/shard.hpp"
 #include "bftsmpc/transport/transport.hpp"
 #include "domain_probe.hpp"
 #include "output_dir.hpp"
@@ -94,6 +97,8 @@ struct Options {
   bool no_plots = false;
   std::string log_level = "info";
   std::string step_timeout = "10";
+  std::string fusion_shards = "1";
+  std::string belief_shards = "1";
 };
 
 /// Everything validated: what the run will do.
@@ -114,6 +119,7 @@ struct Plan {
   int domain = 0;  // the one chosen
   std::map<std::string, std::string> transport;  // service -> backend
   std::string out;
+  std::map<std::string, int> shards = {{"fusion", 1}, {"belief", 1}};  // processes of a shardable stage
 };
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
@@ -205,6 +211,13 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
   else
     p.log_level = o.log_level;
 
+  for (const auto& [svc, text] : {std::pair{"fusion", o.fusion_shards}, std::pair{"belief", o.belief_shards}}) {
+    if (auto n = parse_integer(text, 1, service::kMaxShards))
+      p.shards[svc] = static_cast<int>(*n);
+    else
+      errors.push_back("--" + std::string(svc) + "-shards " + quoted(text) + ": expected a number of processes in 1.." +
+                       std::to_string(service::kMaxShards));
+  }
   if (!o.domain.empty()) {
     if (auto d = parse_integer(o.domain, transport::kMinDomainId, transport::kMaxDomainId))
       p.fixed_domain = static_cast<int>(*d);
@@ -531,20 +544,30 @@ class Session {
                                         "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: 16\n  solver: {}\n")})
       if (!st) return st;
     for (const auto& s : kStageServices) {
-      auto c = std::make_unique<Child>();
-      c->name = s;
-      std::vector<std::string> argv = {p_.exe_dir + "/bftsmpc-" + s, "--config", dir_ + "/config/" + s + ".yaml",
-                                       "--domain", std::to_string(p_.domain), "--transport", p_.transport.at(s)};
-      for (uint32_t id : run_ids_) {
-        argv.push_back("--run-id");
-        argv.push_back(std::to_string(id));
-      }
-      auto pid = spawn(argv, dir_ + "/logs/" + s + ".log");
-      if (!pid) return make_error(pid.error().message);
-      c->pid = pid.value();
-      guard_.allow_pid(static_cast<uint32_t>(c->pid));
-      children_.push_back(std::move(c));
+      const int n = p_.shards.count(s) ? p_.shards.at(s) : 1;
+      for (int k = 1; k <= n; ++k)
+        if (auto st = start_stage(s, {k, n}); !st) return st;
     }
+    return Ok{};
+  }
+
+  /// One stage process: shard `shard` of service `s` (1/1: unsharded), named "fusion" or
+  /// "fusion-2of3" (its log: logs/NAME.log).
+  Status start_stage(const std::string& s, const service::Shard& shard) {
+    auto c = std::make_unique<Child>();
+    c->name = shard.count == 1 ? s : s + "-" + std::to_string(shard.index) + "of" + std::to_string(shard.count);
+    std::vector<std::string> argv = {p_.exe_dir + "/bftsmpc-" + s, "--config", dir_ + "/config/" + s + ".yaml",
+                                     "--domain", std::to_string(p_.domain), "--transport", p_.transport.at(s)};
+    if (shard.count > 1) argv.insert(argv.end(), {"--shard", service::to_string(shard)});
+    for (uint32_t id : run_ids_) {
+      argv.push_back("--run-id");
+      argv.push_back(std::to_string(id));
+    }
+    auto pid = spawn(argv, dir_ + "/logs/" + c->name + ".log");
+    if (!pid) return make_error(pid.error().message);
+    c->pid = pid.value();
+    guard_.allow_pid(static_cast<uint32_t>(c->pid));
+    children_.push_back(std::move(c));
     return Ok{};
   }
 
@@ -847,6 +870,7 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
     s["wall_s"] = wall;  // the whole run: start-up, run, shutdown
     s["domain_check_s"] = probe_s;
     s["transports"] = plan.transport;
+    s["shards"] = plan.shards;
     s["service_exits"] = exits;
     if (!write_json(plan.out + "/summary.json", s)) return kExitFailed;
     print_summary(s, plan);
@@ -856,6 +880,7 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
               {"status", all_ok ? "completed" : interrupted ? "interrupted" : "failed"},
               {"runs", runs},
               {"transports", plan.transport},
+              {"shards", plan.shards},
               {"wall_s", wall},
               {"domain_check_s", probe_s},
               {"service_exits", exits}};
@@ -997,6 +1022,10 @@ void add_common(CLI::App* cmd, Options& o) {
   cmd->add_option("--log-level", o.log_level, "services' log level: trace, debug, info, warn, error, critical, off "
                                               "(logs in DIR/logs/)")
       ->capture_default_str();
+  cmd->add_option("--fusion-shards", o.fusion_shards,
+                  "perception_fusion processes, 1..64, each serving the TPs of its shard (default 1)");
+  cmd->add_option("--belief-shards", o.belief_shards,
+                  "belief processes, 1..64, each serving the TPs of its shard (default 1)");
   cmd->add_option("--step-timeout", o.step_timeout, "lockstep: seconds to wait for a step's command, 0.01..3600")
       ->capture_default_str();
 }

@@ -5,7 +5,11 @@
 // outputs, QoS and failure modes: docs/services.md.
 //
 //   bftsmpc-fusion --config deploy/config/fusion.yaml [--transport T] [--domain N] [--log-level L]
-//                  [--run-id ID]...
+//                  [--run-id ID]... [--shard K/N]
+//
+// With --shard K/N the process serves only the TPs of shard K (docs/services.md, "Shards"):
+// it waits for, fuses and publishes those TPs' evidence and opinions only; the other shards'
+// evidence is counted (evidence_other_shards) and dropped.
 
 #include <spdlog/spdlog.h>
 
@@ -16,6 +20,7 @@
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/config.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/shard.hpp"
 #include "bftsmpc/service/stage_main.hpp"
 #include "bftsmpc/service/step_assembler.hpp"
 
@@ -55,21 +60,26 @@ class FusionService {
       : cfg_(cfg), health_(health), pub_(std::move(pub)), gate_(gate) {}
 
   planner::PlannerConfig solver_settings() const { return {}; }
+  void set_shard(const Shard& shard) { shard_ = shard; }
 
   Status configure(const scenario::RunSpec& spec) {
-    auto stage = scenario::FusionStage::create(spec);
+    std::vector<bool> served(spec.tps.size());
+    for (std::size_t t = 0; t < served.size(); ++t) served[t] = serves(shard_, static_cast<int>(t));
+    auto stage = scenario::FusionStage::create(spec, served);
     if (!stage) return make_error(stage.error().message);
     spec_ = spec;
     stage_ = std::make_unique<scenario::FusionStage>(std::move(stage.value()));
     // One sample per (source, TP) pair; validate(spec) rules out a TP listed twice by a source,
     // and decode_evidence only admits pairs of the spec, so a step is complete at n samples.
     std::size_t n = 0;
-    for (const auto& src : spec.sources) n += src.tps.size();
+    for (const auto& src : spec.sources)
+      for (std::size_t t : src.tps) n += served[t] ? 1 : 0;
     steps_ = std::make_unique<StepAssembler<FusionStep>>(
         ServeRule::oldest_first, static_cast<std::size_t>(cfg_.max_pending_steps),
         [n](const FusionStep& p) { return p.tick && p.evidence.size() == n; });
     health_.set_counter("steps_fused", 0);
-    spdlog::info("run {}: {} evidence streams per step", spec.run_id, n);
+    spdlog::info("run {}: {} evidence streams per step, {} of {} TPs (shard {})", spec.run_id, n,
+                 stage_->served_tps().size(), spec.tps.size(), to_string(shard_));
     return Ok{};
   }
 
@@ -93,6 +103,7 @@ class FusionService {
       health_.report_error(d.error().message, e.step);
       return;
     }
+    if (!serves(shard_, static_cast<int>(d->tp))) return health_.add_counter("evidence_other_shards");
     if (auto* p = slot(e.step)) p->evidence[{d->source, d->tp}] = std::move(d.value());
     try_fuse();
   }
@@ -118,8 +129,9 @@ class FusionService {
         health_.report_error("step " + std::to_string(k) + ": " + fused.error().message, k);
         continue;
       }
-      for (std::size_t t = 0; t < fused->size(); ++t) {
-        msg::Opinion o = encode_opinion((*fused)[t], spec_.run_id, k, static_cast<int>(t));
+      const auto& tps = stage_->served_tps();
+      for (std::size_t i = 0; i < fused->size(); ++i) {
+        msg::Opinion o = encode_opinion((*fused)[i], spec_.run_id, k, static_cast<int>(tps[i]));
         o.source_timestamp_ns = wall_now_ns();
         if (auto st = pub_->write(o); !st) health_.report_error("opinion write: " + st.error().message, k);
       }
@@ -132,6 +144,7 @@ class FusionService {
   HealthReporter& health_;
   std::unique_ptr<transport::Publisher<msg::Opinion>> pub_;
   RunGate& gate_;
+  Shard shard_;
   scenario::RunSpec spec_;
   std::unique_ptr<scenario::FusionStage> stage_;
   std::unique_ptr<StepAssembler<FusionStep>> steps_;

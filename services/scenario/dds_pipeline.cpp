@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/shard.hpp"
 
 namespace bftsmpc::scenario_service {
 
@@ -90,6 +91,7 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
   auto hs = part.create_subscriber(topics::heartbeat, [self, run_id](const msg::Heartbeat& h, const transport::SampleInfo&) {
     std::lock_guard<std::mutex> lk(self->mutex_);
     self->heartbeats_[{h.service_name, h.pid}] = h;
+    self->heartbeat_rx_[{h.service_name, h.pid}] = steady_clock::now();
     if (h.run_id != 0 && h.run_id != run_id && h.state != "stopped" && !self->other_runs_.count(h.run_id))
       self->other_runs_[h.run_id] = "";
     self->cv_.notify_all();
@@ -124,21 +126,75 @@ Status DdsPipeline::publish_spec() {
 std::string DdsPipeline::services_state() const {
   std::lock_guard<std::mutex> lk(mutex_);
   std::string s;
+  auto describe = [](const msg::Heartbeat& h) {
+    std::string d = h.state + " at step " + std::to_string(h.step);
+    if (!h.last_error.empty()) d += " (last error: " + h.last_error + ")";
+    return d;
+  };
   for (const char* name : kStages) {
-    s += (s.empty() ? "" : "; ") + std::string(name) + ": ";
-    const msg::Heartbeat* mine = nullptr;
-    for (const auto& [key, h] : heartbeats_)
-      if (key.first == name && h.run_id == spec_->run_id) mine = &h;
-    if (!mine)
+    // Every process of the stage (one per shard) that serves this run, else the idle ones.
+    std::vector<const msg::Heartbeat*> mine;
+    for (uint32_t run : {spec_->run_id, 0u}) {
       for (const auto& [key, h] : heartbeats_)
-        if (key.first == name && h.run_id == 0) mine = &h;
-    if (!mine) {
-      s += "no heartbeat for this run";
+        if (key.first == name && h.run_id == run) mine.push_back(&h);
+      if (!mine.empty()) break;
+    }
+    if (mine.empty()) {
+      s += (s.empty() ? "" : "; ") + std::string(name) + ": no heartbeat for this run";
       continue;
     }
-    s += mine->state + " at step " + std::to_string(mine->step);
-    if (!mine->last_error.empty()) s += " (last error: " + mine->last_error + ")";
+    service::ShardSet shards(name);
+    for (const msg::Heartbeat* h : mine) {
+      shards.add(service::shard_of_heartbeat(*h), h->pid);
+      s += (s.empty() ? "" : "; ") + service::shard_name(name, service::shard_of_heartbeat(*h)) + ": " + describe(*h);
+    }
+    if (shards.conflicts().empty())
+      for (const auto& m : shards.missing()) s += "; " + m + ": no heartbeat for this run";
   }
+  return s;
+}
+
+std::string DdsPipeline::missing_tp_inputs_locked(int64_t k, int64_t t_pub, const std::vector<int>& tps) const {
+  // The shard count of a stage: what its processes serving this run announce (1 if unsharded).
+  auto shard_count = [&](const char* name) {
+    int n = 1;
+    for (const auto& [key, h] : heartbeats_)
+      if (key.first == name && h.run_id == spec_->run_id) n = std::max(n, service::shard_of_heartbeat(h).count);
+    return n;
+  };
+  auto it = rx_.find(k);
+  std::string s;
+  auto check = [&](const char* topic, const char* stage, const auto* samples) {
+    const int n = shard_count(stage);
+    for (int tp : tps) {
+      bool fresh = false;
+      if (samples)
+        if (auto m = samples->find(tp); m != samples->end()) fresh = m->second.source_timestamp_ns >= t_pub;
+      if (!fresh)
+        s += (s.empty() ? "" : "; ") + std::string("no ") + topic + " for TP " + std::to_string(tp) + " (" +
+             service::shard_name(stage, {service::shard_of_tp(tp, n), n}) + ")";
+    }
+  };
+  check("opinion", "perception_fusion", it == rx_.end() ? nullptr : &it->second.opinions);
+  check("risk_assessment", "belief", it == rx_.end() ? nullptr : &it->second.risks);
+  return s;
+}
+
+service::ShardSet DdsPipeline::live_shards_locked(const char* name) const {
+  service::ShardSet shards(name);
+  const auto now = steady_clock::now();
+  for (const auto& [key, h] : heartbeats_) {
+    if (key.first != name || h.run_id != spec_->run_id || !(h.state == "ready" || h.state == "running")) continue;
+    if (now - heartbeat_rx_.at(key) > kLiveHeartbeat) continue;
+    shards.add(service::shard_of_heartbeat(h), h.pid);
+  }
+  return shards;
+}
+
+std::string DdsPipeline::shard_conflicts_locked() const {
+  std::string s;
+  for (const char* name : kStages)
+    for (const auto& c : live_shards_locked(name).conflicts()) s += (s.empty() ? "" : "; ") + c;
   return s;
 }
 
@@ -163,21 +219,22 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
     {
       std::lock_guard<std::mutex> lk(mutex_);
       for (const char* name : kStages) {
-        bool ok = false;
+        // Every shard of the stage (an unsharded stage is shard 1/1), each served exactly once.
+        const service::ShardSet shards = live_shards_locked(name);
         std::string failed;
-        for (const auto& [key, h] : heartbeats_) {
-          if (key.first != name || h.run_id != run_id) continue;
-          if (h.state == "ready" || h.state == "running") ok = true;
-        }
+        for (const auto& c : shards.conflicts()) m += (m.empty() ? "" : ", ") + std::string("DUPLICATED: ") + c;
+        if (!shards.empty() && shards.conflicts().empty())
+          for (const auto& missing_shard : shards.missing()) m += (m.empty() ? "" : ", ") + missing_shard;
         // A stage that could not configure this run reports "failed" with run_id 0 and names the run.
         for (const auto& [key, h] : heartbeats_)
           if (key.first == name && h.state == "failed" &&
               h.last_error.rfind("run " + std::to_string(run_id) + ":", 0) == 0)
-            failed = h.last_error;
-        if (!ok) {
+            failed += (failed.empty() ? "" : ", ") + service::shard_name(name, service::shard_of_heartbeat(h)) +
+                      " FAILED: " + h.last_error;
+        if (!failed.empty())
+          m += (m.empty() ? "" : ", ") + failed;
+        else if (shards.empty())
           m += (m.empty() ? "" : ", ") + std::string(name);
-          if (!failed.empty()) m += " FAILED: " + failed;
-        }
       }
     }
     if (step_pub_->matched_count() < 2) m += (m.empty() ? "" : ", ") + std::string("scenario_step readers < 2");
@@ -191,7 +248,7 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
   for (;;) {
     m = missing();
     if (m.empty()) return Ok{};
-    if (m.find("FAILED") != std::string::npos) break;
+    if (m.find("FAILED") != std::string::npos || m.find("DUPLICATED") != std::string::npos) break;
     if (shutdown_->requested()) return make_error("interrupted while waiting for the services");
     if (steady_clock::now() >= deadline) break;
     std::unique_lock<std::mutex> lk(mutex_);
@@ -229,6 +286,9 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   {
     std::lock_guard<std::mutex> lk(mutex_);
     rx_.erase(rx_.begin(), rx_.lower_bound(k));
+    // A second process serving a shard (or a whole stage) this run: every output of it twice.
+    if (auto dup = shard_conflicts_locked(); !dup.empty())
+      return make_error("step " + std::to_string(k) + ": DUPLICATED: " + dup);
   }
 
   // Publish order = the order the stages need the data: the fusion's evidence and the tick first
@@ -290,9 +350,13 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   if (shutdown_->requested()) return make_error("interrupted by a signal");
   if (!have_command()) {
     if (!options_.realtime) {
+      std::vector<int> tp_ids;
+      for (const auto& tp : obs.tps) tp_ids.push_back(static_cast<int>(tp.tp));
+      std::string inputs = missing_tp_inputs_locked(k, t_pub, tp_ids);
       lk.unlock();
       return make_error("no control_command for step " + std::to_string(k) + " within step_timeout_s=" +
-                        std::to_string(options_.step_timeout_s) + " (" + services_state() + ")");
+                        std::to_string(options_.step_timeout_s) + (inputs.empty() ? "" : " (" + inputs + ")") + " (" +
+                        services_state() + ")");
     }
     // Real time: the planner is late; the last command is applied again.
     ++reused_;

@@ -21,6 +21,7 @@
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/scenario/run_spec.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/shard.hpp"
 
 namespace bftsmpc::scenario_service {
 
@@ -77,6 +78,18 @@ class DdsPipeline final : public scenario::DecisionPipeline {
 
  private:
   DdsPipeline() = default;
+  /// The TPs of step k without a fresh opinion or risk assessment (made at or after t_pub), each
+  /// with the stage shard that serves it: "no risk_assessment for TP 1 (belief shard 2/2)";
+  /// empty if none. mutex_ held.
+  std::string missing_tp_inputs_locked(int64_t k, int64_t t_pub, const std::vector<int>& tps) const;
+  /// The processes of stage `name` that serve this run (state ready or running, a heartbeat in
+  /// the last kLiveHeartbeat: a killed process's last heartbeat does not count), by shard.
+  /// mutex_ held.
+  service::ShardSet live_shards_locked(const char* name) const;
+  /// Every shard served twice among the live processes of the stages, "; "-joined; empty if
+  /// none. mutex_ held.
+  std::string shard_conflicts_locked() const;
+  static constexpr std::chrono::milliseconds kLiveHeartbeat{3000};
   struct Received {
     std::optional<msg::ControlCommand> command;
     int64_t command_rx_ns = 0;
@@ -103,6 +116,7 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   std::condition_variable cv_;
   std::map<int64_t, Received> rx_;
   std::map<std::pair<std::string, uint32_t>, msg::Heartbeat> heartbeats_;  // (service, pid)
+  std::map<std::pair<std::string, uint32_t>, std::chrono::steady_clock::time_point> heartbeat_rx_;
   std::map<uint32_t, std::string> other_runs_;                             // run id -> scenario
   int64_t foreign_ = 0;
 

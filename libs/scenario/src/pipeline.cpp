@@ -8,9 +8,13 @@
 
 namespace bftsmpc::scenario {
 
-Result<FusionStage> FusionStage::create(const RunSpec& spec) {
+Result<FusionStage> FusionStage::create(const RunSpec& spec, std::vector<bool> served) {
+  BFTSMPC_CHECK(served.empty() || served.size() == spec.tps.size(),
+                "served flags " << served.size() << " for " << spec.tps.size() << " TPs");
   FusionStage f;
   f.tps_ = spec.tps;
+  for (std::size_t t = 0; t < spec.tps.size(); ++t)
+    if (served.empty() || served[t]) f.served_.push_back(t);
   f.sources_ = spec.sources;
   f.time_update_ = spec.fusion_time_update;
   f.estimate_.resize(spec.tps.size());
@@ -44,6 +48,7 @@ Result<std::vector<FusedOpinion>> FusionStage::fuse(std::vector<EvidenceSample> 
   std::vector<std::vector<belief::Opinion>> per_tp(tps_.size());
   for (const auto& e : evidence) {
     BFTSMPC_CHECK(e.tp < tps_.size() && e.source < sources_.size(), "tp=" << e.tp << " source=" << e.source);
+    BFTSMPC_CHECK(std::binary_search(served_.begin(), served_.end(), e.tp), "tp=" << e.tp << " not served");
     const auto& src = sources_[e.source];
     BFTSMPC_CHECK(e.kind == src.kind, "source " << src.name << ": sample kind " << to_string(e.kind));
     const std::string where = "TP '" + tps_[e.tp].name + "', source '" + src.name + "': ";
@@ -62,7 +67,7 @@ Result<std::vector<FusedOpinion>> FusionStage::fuse(std::vector<EvidenceSample> 
     }
   }
   std::vector<FusedOpinion> out;
-  for (std::size_t t = 0; t < tps_.size(); ++t) {
+  for (std::size_t t : served_) {
     const auto& ops = per_tp[t];
     const std::string who = "TP '" + tps_[t].name + "': ";
     if (ops.empty()) return make_error(who + "no evidence this step");

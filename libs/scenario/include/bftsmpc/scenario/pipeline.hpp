@@ -45,18 +45,26 @@ Result<std::vector<double>> measurement_beliefs(const EvidenceSample& sample, co
 /// scenario player makes them, so the two compute the same opinions bit for bit.
 class FusionStage {
  public:
-  /// Errors: a perturbation config the belief library rejects (names the source).
-  static Result<FusionStage> create(const RunSpec& spec);
+  /// Errors: a perturbation config the belief library rejects (names the source). `served`
+  /// (one flag per TP of the spec; empty: every TP) limits the stage to some TPs (a shard of a
+  /// sharded fusion, docs/services.md "Shards"); each TP's fusion is independent of the others',
+  /// so a served TP's opinions are those of the unsharded stage. Precondition: served is empty or
+  /// has spec.tps.size() flags (checked).
+  static Result<FusionStage> create(const RunSpec& spec, std::vector<bool> served = {});
   /// One step: the samples in any order (processed by source, then TP: World::observe's order).
-  /// One result per TP, in TP order. Errors: a sample the belief library rejects (names the TP
-  /// and source); a TP without any sample this step. Precondition: tp/source indices in range
-  /// (checked; the wire decoder rejects others).
+  /// One result per served TP, in TP order (served_tps()). Errors: a sample the belief library
+  /// rejects (names the TP and source); a served TP without any sample this step.
+  /// Precondition: tp/source indices in range and the TP served (checked; the wire decoder
+  /// rejects others, the service drops other shards' samples).
   Result<std::vector<FusedOpinion>> fuse(std::vector<EvidenceSample> evidence);
+  /// The TP indices fuse() returns results for, ascending.
+  const std::vector<std::size_t>& served_tps() const { return served_; }
 
  private:
   FusionStage() = default;
   std::vector<RunTp> tps_;
   std::vector<SourceModel> sources_;
+  std::vector<std::size_t> served_;
   bool time_update_ = false;
   std::vector<std::vector<belief::PerturbationEstimator>> estimators_;  // [source][tp]
   std::vector<std::optional<belief::Opinion>> estimate_;               // [tp]

@@ -19,7 +19,9 @@
 //   planner::PlannerConfig solver_settings() const;   // planner settings under the run's problem
 //   Status configure(const scenario::RunSpec& spec);  // set up run spec.run_id (errors: reported)
 //   void unload();                                    // drop the run
-//   void (Service::*)(const T&) handlers, registered by the `wire` callback:
+//   void (Service::*)(const T&) handlers, registered by the `wire` callback;
+//   optionally void set_shard(const Shard&): the stage can be sharded (--shard K/N, shard.hpp;
+//   the shard goes out in every heartbeat):
 //   return run_stage_service<BeliefService>(argc, argv, spec, load_config, topics::risk_assessment,
 //       [](auto& in) { in(topics::opinion, &BeliefService::on_opinion); });
 
@@ -41,6 +43,7 @@
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/run_gate.hpp"
 #include "bftsmpc/service/runtime.hpp"
+#include "bftsmpc/service/shard.hpp"
 #include "bftsmpc/transport/topics.hpp"
 #include "bftsmpc/transport/transport.hpp"
 
@@ -198,10 +201,20 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
   app.add_option("--run-id", serve_runs,
                  "serve only these run ids (repeatable; default: any run, one at a time)")
       ->check(CLI::Range(1u, 0xffffffffu));
+  constexpr bool kShardable = requires(Service& s, const Shard& k) { s.set_shard(k); };
+  std::string shard_text = "1/1";
+  if constexpr (kShardable)
+    app.add_option("--shard", shard_text, "K/N: serve only the TPs of shard K of N (tp_id mod N = K - 1)")
+        ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitConfig;  // --help: 0; every bad command line: 2
+  }
+  auto shard = parse_shard(shard_text);
+  if (!shard) {
+    std::fprintf(stderr, "%s: %s\n", spec.executable, shard.error().message.c_str());
+    return kExitConfig;
   }
   auto cfg = load(args.config_path);
   if (!cfg) {
@@ -228,6 +241,11 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
   }
   RunGate gate(*health.value(), serve_runs);
   Service svc(cfg.value(), *health.value(), std::move(pub.value()), gate);
+  if constexpr (kShardable) {
+    svc.set_shard(shard.value());
+    health.value()->set_counter(kShardIndexCounter, shard->index);
+    health.value()->set_counter(kShardCountCounter, shard->count);
+  }
   StageRuns<Service> runs(svc, gate, *health.value(), shutdown);
   EventQueue queue;
   shutdown.on_signal([&](int sig) {
@@ -236,7 +254,8 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
   });
   // Before the subscribers: with direct dispatch a latched run spec can start the run (state
   // "ready") inside the first create_subscriber call.
-  spdlog::info("up on {} domain {}; waiting for a run_spec", transport::to_string(conn->backend), conn->domain_id);
+  spdlog::info("up on {} domain {}{}; waiting for a run_spec", transport::to_string(conn->backend), conn->domain_id,
+               shard->count > 1 ? ", shard " + to_string(shard.value()) : std::string());
   health.value()->set_state("idle");
   std::mutex core_mutex;
   StageInputs<Service> inputs(part, queue, core_mutex, spec.dispatch, svc);
