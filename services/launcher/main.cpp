@@ -23,6 +23,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -342,7 +343,13 @@ struct Child {
   pid_t pid = -1;
   bool exited = false;
   int status = 0;
+  double cpu_s = 0.0;  ///< user + system CPU seconds, known once it exited (wait4)
 };
+
+double cpu_seconds(const rusage& ru) {
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
 
 /// The running scenario player, shared with the signal callback (watcher thread): the callback
 /// sends it SIGTERM first and gives it kPlayerGrace to write its partial summary; the stage
@@ -442,7 +449,8 @@ Result<pid_t> spawn_scenario(const std::vector<std::string>& argv, const std::st
 bool wait_for(Child& target, std::vector<Child*>& all, Child** other) {
   while (!target.exited) {
     int status = 0;
-    pid_t p = ::waitpid(-1, &status, 0);
+    rusage ru{};
+    pid_t p = ::wait4(-1, &status, 0, &ru);
     if (p < 0) {
       if (errno == EINTR) continue;
       return target.exited;
@@ -451,6 +459,7 @@ bool wait_for(Child& target, std::vector<Child*>& all, Child** other) {
       if (c->pid == p) {
         c->exited = true;
         c->status = status;
+        c->cpu_s = cpu_seconds(ru);
         if (c != &target && other) {
           *other = c;
           return false;
@@ -468,12 +477,15 @@ void stop_child(Child& c, std::chrono::milliseconds grace, bool signal_first = t
   std::condition_variable cv;
   bool done = false;
   int status = 0;
+  rusage usage{};
   std::thread reaper([&] {
     int st = 0;
-    while (::waitpid(c.pid, &st, 0) < 0 && errno == EINTR) {
+    rusage ru{};
+    while (::wait4(c.pid, &st, 0, &ru) < 0 && errno == EINTR) {
     }
     std::lock_guard<std::mutex> lk(m);
     status = st;
+    usage = ru;
     done = true;
     cv.notify_all();
   });
@@ -484,6 +496,7 @@ void stop_child(Child& c, std::chrono::milliseconds grace, bool signal_first = t
   reaper.join();
   c.exited = true;
   c.status = status;
+  c.cpu_s = cpu_seconds(usage);
 }
 
 std::string tail_of(const std::string& path, int lines) {
@@ -673,7 +686,16 @@ class Session {
                 << "\n  scenario log " << log << " ends with:\n"
                 << tail_of(log, 8);
     s["scenario_exit"] = describe_status(sc.status);
+    s["scenario_cpu_s"] = sc.cpu_s;
     return s;
+  }
+
+  /// CPU seconds (user + system) of every stage process that exited, by name.
+  json cpu_seconds_of_services() const {
+    json cpu = json::object();
+    for (const auto& c : children_)
+      if (c->exited) cpu[c->name] = c->cpu_s;
+    return cpu;
   }
 
   /// SIGTERM to every stage service, then wait (5 s grace, then SIGKILL). Returns their exit states.
@@ -872,6 +894,7 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
     s["transports"] = plan.transport;
     s["shards"] = plan.shards;
     s["service_exits"] = exits;
+    s["service_cpu_s"] = session.cpu_seconds_of_services();
     if (!write_json(plan.out + "/summary.json", s)) return kExitFailed;
     print_summary(s, plan);
     return code;
