@@ -70,7 +70,8 @@ class BeliefService {
   void on_opinion(const msg::Opinion& o) {
     health_.add_counter("opinions_in");
     if (!gate_.admits(o.run_id)) return;
-    if (!serves(shard_, o.tp_id)) return health_.add_counter("opinions_other_shards");
+    // Another shard's TP: dropped undecoded (a negative id goes on to be reported as malformed).
+    if (o.tp_id >= 0 && !serves(shard_, o.tp_id)) return health_.add_counter("opinions_other_shards");
     auto op = decode_opinion(o, &spec_);
     if (!op) {
       health_.add_counter("malformed_samples");

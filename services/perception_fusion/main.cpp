@@ -97,13 +97,14 @@ class FusionService {
   void on_evidence(const msg::Evidence& e) {
     health_.add_counter("evidence_in");
     if (!gate_.admits(e.run_id)) return;
+    // Another shard's TP: dropped undecoded (a negative id goes on to be reported as malformed).
+    if (e.tp_id >= 0 && !serves(shard_, e.tp_id)) return health_.add_counter("evidence_other_shards");
     auto d = decode_evidence(e, spec_);
     if (!d) {
       health_.add_counter("malformed_samples");
       health_.report_error(d.error().message, e.step);
       return;
     }
-    if (!serves(shard_, static_cast<int>(d->tp))) return health_.add_counter("evidence_other_shards");
     if (auto* p = slot(e.step)) p->evidence[{d->source, d->tp}] = std::move(d.value());
     try_fuse();
   }

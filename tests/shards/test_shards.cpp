@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -319,6 +320,7 @@ std::string play(const std::string& dir, int domain, uint32_t run_id) {
   EXPECT_TRUE(player.wait_exit(120s)) << "player did not finish; " << dir;
   const json s = read_json(dir + "/out-" + std::to_string(run_id) + "/summary.json");
   EXPECT_NE(player.exit_code(), 0) << s.dump(2);
+  std::cout << "run " << run_id << ": " << s.value("reason", "") << "\n";  // the text docs/services.md shows
   return s.value("reason", "");
 }
 
