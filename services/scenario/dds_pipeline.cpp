@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <spdlog/spdlog.h>
 
@@ -180,12 +181,12 @@ std::string DdsPipeline::missing_tp_inputs_locked(int64_t k, int64_t t_pub, cons
   return s;
 }
 
-service::ShardSet DdsPipeline::live_shards_locked(const char* name) const {
+service::ShardSet DdsPipeline::live_shards_locked(const char* name, bool recent_only) const {
   service::ShardSet shards(name);
   const auto now = steady_clock::now();
   for (const auto& [key, h] : heartbeats_) {
     if (key.first != name || h.run_id != spec_->run_id || !(h.state == "ready" || h.state == "running")) continue;
-    if (now - heartbeat_rx_.at(key) > kLiveHeartbeat) continue;
+    if (recent_only && now - heartbeat_rx_.at(key) > kLiveHeartbeat) continue;
     shards.add(service::shard_of_heartbeat(h), h.pid);
   }
   return shards;
@@ -194,7 +195,7 @@ service::ShardSet DdsPipeline::live_shards_locked(const char* name) const {
 std::string DdsPipeline::shard_conflicts_locked() const {
   std::string s;
   for (const char* name : kStages)
-    for (const auto& c : live_shards_locked(name).conflicts()) s += (s.empty() ? "" : "; ") + c;
+    for (const auto& c : live_shards_locked(name, true).conflicts()) s += (s.empty() ? "" : "; ") + c;
   return s;
 }
 
@@ -220,17 +221,22 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
       std::lock_guard<std::mutex> lk(mutex_);
       for (const char* name : kStages) {
         // Every shard of the stage (an unsharded stage is shard 1/1), each served exactly once.
-        const service::ShardSet shards = live_shards_locked(name);
+        const service::ShardSet shards = live_shards_locked(name, false);
         std::string failed;
-        for (const auto& c : shards.conflicts()) m += (m.empty() ? "" : ", ") + std::string("DUPLICATED: ") + c;
-        if (!shards.empty() && shards.conflicts().empty())
-          for (const auto& missing_shard : shards.missing()) m += (m.empty() ? "" : ", ") + missing_shard;
+        for (const auto& c : live_shards_locked(name, true).conflicts())
+          m += (m.empty() ? "" : ", ") + std::string("DUPLICATED: ") + c;
+        std::vector<std::string> missing_shards;
+        if (shards.conflicts().empty()) missing_shards = shards.missing();
+        for (const auto& missing_shard : missing_shards) m += (m.empty() ? "" : ", ") + missing_shard;
         // A stage that could not configure this run reports "failed" with run_id 0 and names the run.
-        for (const auto& [key, h] : heartbeats_)
-          if (key.first == name && h.state == "failed" &&
-              h.last_error.rfind("run " + std::to_string(run_id) + ":", 0) == 0)
-            failed += (failed.empty() ? "" : ", ") + service::shard_name(name, service::shard_of_heartbeat(h)) +
-                      " FAILED: " + h.last_error;
+        // Only where no other process serves that shard.
+        for (const auto& [key, h] : heartbeats_) {
+          if (key.first != name || h.state != "failed" || h.last_error.rfind("run " + std::to_string(run_id) + ":", 0) != 0)
+            continue;
+          const std::string who = service::shard_name(name, service::shard_of_heartbeat(h));
+          if (shards.empty() || std::find(missing_shards.begin(), missing_shards.end(), who) != missing_shards.end())
+            failed += (failed.empty() ? "" : ", ") + who + " FAILED: " + h.last_error;
+        }
         if (!failed.empty())
           m += (m.empty() ? "" : ", ") + failed;
         else if (shards.empty())

@@ -82,12 +82,12 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   /// with the stage shard that serves it: "no risk_assessment for TP 1 (belief shard 2/2)";
   /// empty if none. mutex_ held.
   std::string missing_tp_inputs_locked(int64_t k, int64_t t_pub, const std::vector<int>& tps) const;
-  /// The processes of stage `name` that serve this run (state ready or running, a heartbeat in
-  /// the last kLiveHeartbeat: a killed process's last heartbeat does not count), by shard.
-  /// mutex_ held.
-  service::ShardSet live_shards_locked(const char* name) const;
-  /// Every shard served twice among the live processes of the stages, "; "-joined; empty if
-  /// none. mutex_ held.
+  /// The processes of stage `name` that serve this run (state ready or running), by shard; with
+  /// `recent_only` only those with a heartbeat in the last kLiveHeartbeat (so that the last
+  /// heartbeat of a killed process is no duplicate of its restarted successor). mutex_ held.
+  service::ShardSet live_shards_locked(const char* name, bool recent_only) const;
+  /// Every shard served twice among the recently heard processes of the stages, "; "-joined;
+  /// empty if none. mutex_ held.
   std::string shard_conflicts_locked() const;
   static constexpr std::chrono::milliseconds kLiveHeartbeat{3000};
   struct Received {

@@ -96,6 +96,30 @@ TEST(ShardSpec, ShardSetNamesMissingAndDuplicatedShards) {
   EXPECT_EQ(mixed.conflicts()[0], "belief announced as 1/1 and 1/2 (every shard of a stage must have the same N)");
 }
 
+TEST(ShardSpec, ABadShardOrShardCountIsRefusedNamingTheValue) {
+  const std::string dir = test::temp_dir("shard-bad-input");
+  // The stage exits before it touches DDS (config exit code 2).
+  test::write_file(dir + "/fusion.yaml", test::service_block(29, "fastdds") + "fusion:\n  max_pending_steps: 16\n");
+  test::Process fusion({test::bin("bftsmpc-fusion"), "--config", dir + "/fusion.yaml", "--shard", "3/2"},
+                       dir + "/fusion.log");
+  ASSERT_TRUE(fusion.wait_exit(30s));
+  EXPECT_EQ(fusion.exit_code(), 2);
+  std::ifstream fl(dir + "/fusion.log");
+  const std::string flog((std::istreambuf_iterator<char>(fl)), std::istreambuf_iterator<char>());
+  EXPECT_NE(flog.find("bftsmpc-fusion: --shard '3/2': expected K/N with 1 <= K <= N <= 64"), std::string::npos) << flog;
+  // The launcher refuses before it starts anything (and before the domain check).
+  test::Process launcher({test::bin("bftsmpc"), "run", "highway", "--fusion-shards", "0", "--belief-shards", "x",
+                          "--out", dir + "/out"},
+                         dir + "/launcher.log");
+  ASSERT_TRUE(launcher.wait_exit(30s));
+  EXPECT_EQ(launcher.exit_code(), 2);
+  std::ifstream ll(dir + "/launcher.log");
+  const std::string llog((std::istreambuf_iterator<char>(ll)), std::istreambuf_iterator<char>());
+  EXPECT_NE(llog.find("--fusion-shards '0': expected a number of processes in 1..64"), std::string::npos) << llog;
+  EXPECT_NE(llog.find("--belief-shards 'x': expected a number of processes in 1..64"), std::string::npos) << llog;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out/logs")) << "nothing may start on a refused command line";
+}
+
 // ---------------------------------------------------------------------------------------------
 // Sharded runs against the in-process run
 
@@ -333,7 +357,7 @@ TEST(ShardMissing, APlayerRefusesARunWithAMissingOrDuplicatedShardNamingIt) {
   ASSERT_TRUE(hb.ok());
   {
     // perception_fusion 1/2 alone: shard 2/2 is missing.
-    Stages st{dir};
+    Stages st{dir, {}, {}};
     st.start("bftsmpc-fusion", "fusion.yaml", "1/2", domain);
     st.start("bftsmpc-belief", "belief.yaml", "", domain);
     st.start("bftsmpc-planner", "planner.yaml", "", domain);
@@ -346,7 +370,7 @@ TEST(ShardMissing, APlayerRefusesARunWithAMissingOrDuplicatedShardNamingIt) {
   }
   {
     // perception_fusion 1/2 twice (and 2/2): every opinion of shard 1 would go out twice.
-    Stages st{dir};
+    Stages st{dir, {}, {}};
     st.start("bftsmpc-fusion", "fusion.yaml", "1/2", domain);
     st.start("bftsmpc-fusion", "fusion.yaml", "1/2", domain);
     st.start("bftsmpc-fusion", "fusion.yaml", "2/2", domain);
