@@ -294,7 +294,7 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     rx_.erase(rx_.begin(), rx_.lower_bound(k));
     // A second process serving a shard (or a whole stage) this run: every output of it twice.
     if (auto dup = shard_conflicts_locked(); !dup.empty())
-      return make_error("step " + std::to_string(k) + ": DUPLICATED: " + dup);
+      return make_error("DUPLICATED: " + dup);
   }
 
   // Publish order = the order the stages need the data: the fusion's evidence and the tick first
