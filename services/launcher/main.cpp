@@ -4,7 +4,7 @@
 //
 //   bftsmpc run SCENARIO [--method M] [--transport fastdds|cyclonedds] [--transport-of SVC=T]...
 //                        [--seed N] [--out DIR] [--realtime] [--domain N | --domain-range LO..HI]
-//                        [--no-plots] [--log-level L] [--step-timeout S]
+//                        [--no-plots] [--log-level L] [--step-timeout S] [--restart-on-failure]
 //   bftsmpc compare SCENARIO [same options but --method]
 //   bftsmpc domains [--range LO..HI] [--transport T]      which domains carry a live bftsmpc run
 //   bftsmpc campaign SCENARIO... --seeds N [--first-seed S] [--methods M,...] [--size-law L|both]
@@ -76,6 +76,8 @@ constexpr std::size_t kListBatch = 34;
 /// After SIGTERM, how long the scenario player may take to write its partial outputs.
 constexpr std::chrono::milliseconds kPlayerGrace{20000};
 constexpr std::chrono::milliseconds kServiceGrace{5000};
+/// --restart-on-failure: how often one stage service is started again before the run fails.
+constexpr int kMaxRestarts = 3;
 
 const std::vector<std::string> kStageServices = {"fusion", "belief", "planner"};
 const std::vector<std::string> kLogLevels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
@@ -94,6 +96,7 @@ struct Options {
   bool no_plots = false;
   std::string log_level = "info";
   std::string step_timeout = "10";
+  bool restart_on_failure = false;
 };
 
 /// Everything validated: what the run will do.
@@ -109,6 +112,7 @@ struct Plan {
   std::string log_level = "info";
   bool realtime = false;
   bool no_plots = false;
+  bool restart_on_failure = false;  // a stage service that dies is started again (kMaxRestarts)
   std::optional<int> fixed_domain;
   int domain_lo = 1, domain_hi = 101;
   int domain = 0;  // the one chosen
@@ -154,6 +158,7 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
   p.methods = methods;
   p.realtime = o.realtime;
   p.no_plots = o.no_plots;
+  p.restart_on_failure = o.restart_on_failure;
 
   for (const auto& m : methods)
     if (auto r = belief::parse_risk_method(m); !r) errors.push_back("--method: " + r.error().message);
@@ -329,6 +334,8 @@ struct Child {
   pid_t pid = -1;
   bool exited = false;
   int status = 0;
+  std::vector<std::string> argv;  // to start it again (--restart-on-failure)
+  int restarts = 0;
 };
 
 /// The running scenario player, shared with the signal callback (watcher thread): the callback
@@ -542,6 +549,7 @@ class Session {
       auto pid = spawn(argv, dir_ + "/logs/" + s + ".log");
       if (!pid) return make_error(pid.error().message);
       c->pid = pid.value();
+      c->argv = argv;
       guard_.allow_pid(static_cast<uint32_t>(c->pid));
       children_.push_back(std::move(c));
     }
@@ -599,7 +607,10 @@ class Session {
     for (auto& c : children_) all.push_back(c.get());
     all.push_back(&sc);
     Child* other = nullptr;
-    const bool player_first = wait_for(sc, all, &other);
+    const auto t_run = std::chrono::steady_clock::now();
+    json restarts = json::array();
+    bool player_first = wait_for(sc, all, &other);
+    while (!player_first && restart(*other, t_run, restarts)) player_first = wait_for(sc, all, &other);
     if (!player_first) {
       std::cerr << "\nbftsmpc: service " << other->name << " ended early (" << describe_status(other->status)
                 << "); its log " << dir_ << "/logs/" << other->name << ".log ends with:\n"
@@ -617,7 +628,9 @@ class Session {
       g_player.exited_cv.notify_all();
     }
     if (!player_first) {
-      failure["reason"] = "service " + other->name + " ended early (" + describe_status(other->status) + ")";
+      failure["reason"] = "service " + other->name + " ended early (" + describe_status(other->status) + ")" +
+                          (p_.restart_on_failure ? " after " + std::to_string(other->restarts) + " restarts" : "");
+      failure["restarts"] = restarts;
       return failure;
     }
     json s;
@@ -650,7 +663,37 @@ class Session {
                 << "\n  scenario log " << log << " ends with:\n"
                 << tail_of(log, 8);
     s["scenario_exit"] = describe_status(sc.status);
+    s["restarts"] = restarts;
     return s;
+  }
+
+  /// --restart-on-failure: starts the ended stage service `c` again (same command line, a new log
+  /// DIR/logs/NAME-restartN.log) and records it in `restarts`; false when restarting is off or
+  /// `c` has used up kMaxRestarts. The new process receives the run spec (keyed_latest,
+  /// transient-local) and the newest inputs of the current step and rejoins the run.
+  bool restart(Child& c, std::chrono::steady_clock::time_point t_run, json& restarts) {
+    if (!p_.restart_on_failure || c.restarts >= kMaxRestarts) return false;
+    ++c.restarts;
+    const std::string log = dir_ + "/logs/" + c.name + "-restart" + std::to_string(c.restarts) + ".log";
+    auto pid = spawn(c.argv, log);
+    if (!pid) {
+      std::cerr << "\nbftsmpc: cannot restart service " << c.name << ": " << pid.error().message << "\n";
+      return false;
+    }
+    const std::string ended = describe_status(c.status);
+    std::cerr << "\nbftsmpc: service " << c.name << " (pid " << c.pid << ") ended (" << ended << "); restarted it as pid "
+              << pid.value() << " (restart " << c.restarts << " of " << kMaxRestarts << ", log " << log << ")\n";
+    restarts.push_back({{"service", c.name},
+                        {"ended", ended},
+                        {"pid", c.pid},
+                        {"new_pid", pid.value()},
+                        {"at_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count()},
+                        {"log", log}});
+    c.pid = pid.value();
+    c.exited = false;
+    c.status = 0;
+    guard_.allow_pid(static_cast<uint32_t>(c.pid));
+    return true;
   }
 
   /// SIGTERM to every stage service, then wait (5 s grace, then SIGKILL). Returns their exit states.
@@ -731,7 +774,15 @@ void print_summary(const json& s, const Plan& p) {
             << sub(s, "dds_overhead_ms", "median", 2) << " ms)\n";
   if (auto r = scenario::summary_from_json(s); r.ok() && r->goal)
     std::cout << "  goal               " << scenario::describe_goal(*r->goal) << "\n";
-  if (p.realtime) std::cout << "  reused commands    " << s.value("reused_commands", 0) << "   (planner late)\n";
+  if (p.realtime)
+    std::cout << "  reused commands    " << s.value("reused_commands", 0) << "   (planner late)\n"
+              << "  emergency braking  " << s.value("emergency_commands", 0) << " steps   (no command for "
+              << "emergency_after_s)\n";
+  if (s.contains("restarts") && !s["restarts"].empty()) {
+    std::cout << "  restarts          ";
+    for (const auto& r : s["restarts"]) std::cout << " " << r.value("service", "") << " (" << r.value("ended", "") << ")";
+    std::cout << "\n";
+  }
   std::cout << "  output             " << dir << "/summary.json, record.jsonl"
             << (p.no_plots ? "" : ", *.png") << "; logs in " << dir << "/logs/\n";
 }
@@ -999,6 +1050,9 @@ void add_common(CLI::App* cmd, Options& o) {
       ->capture_default_str();
   cmd->add_option("--step-timeout", o.step_timeout, "lockstep: seconds to wait for a step's command, 0.01..3600")
       ->capture_default_str();
+  cmd->add_flag("--restart-on-failure", o.restart_on_failure,
+                "start a stage service that dies again (up to 3 times each) and go on with the run; off: the run "
+                "fails naming the service");
 }
 
 int launcher_main(int argc, char** argv) {

@@ -9,6 +9,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include <map>
 
 #include "bftsmpc/scenario/pipeline.hpp"
@@ -69,6 +71,7 @@ class FusionService {
         ServeRule::oldest_first, static_cast<std::size_t>(cfg_.max_pending_steps),
         [n](const FusionStep& p) { return p.tick && p.evidence.size() == n; });
     health_.set_counter("steps_fused", 0);
+    newest_evidence_step_ = -1;
     spdlog::info("run {}: {} evidence streams per step", spec.run_id, n);
     return Ok{};
   }
@@ -81,6 +84,7 @@ class FusionService {
   void on_step(const msg::ScenarioStep& s) {
     if (!gate_.admits(s.run_id)) return;
     if (auto* p = slot(s.step)) p->tick = true;
+    drop_unfillable();
     try_fuse();
   }
 
@@ -93,11 +97,30 @@ class FusionService {
       health_.report_error(d.error().message, e.step);
       return;
     }
-    if (auto* p = slot(e.step)) p->evidence[{d->source, d->tp}] = std::move(d.value());
+    if (auto* p = slot(e.step)) {
+      p->evidence[{d->source, d->tp}] = std::move(d.value());
+      newest_evidence_step_ = std::max(newest_evidence_step_, e.step);
+    }
+    drop_unfillable();
     try_fuse();
   }
 
  private:
+  /// A tick older than step k that has no evidence at all once evidence of step k has arrived can
+  /// never be fused: the player writes a step's evidence before the next step's on the same
+  /// writers, so it either arrived first or was replaced (keyed_latest) before this service joined
+  /// — a service restarted mid-run. Such steps are dropped so that the oldest-first order does not
+  /// stall on them.
+  void drop_unfillable() {
+    const int64_t step = newest_evidence_step_;
+    if (step < 0) return;
+    const auto dropped = steps_->drop_pending_before(step, [](const FusionStep& p) { return p.evidence.empty(); });
+    if (dropped.empty()) return;
+    health_.set_counter("steps_dropped_on_rejoin", steps_->counts().dropped_on_rejoin);
+    spdlog::warn("steps {}..{}: ticks without evidence (joined mid-run); continuing at step {}", dropped.front(),
+                 dropped.back(), step);
+  }
+
   FusionStep* slot(int64_t step) {
     FusionStep* p = steps_->slot(step);
     for (int64_t k : steps_->take_overflowed())
@@ -135,6 +158,7 @@ class FusionService {
   scenario::RunSpec spec_;
   std::unique_ptr<scenario::FusionStage> stage_;
   std::unique_ptr<StepAssembler<FusionStep>> steps_;
+  int64_t newest_evidence_step_ = -1;  ///< the newest step with evidence of this run
 };
 
 }  // namespace

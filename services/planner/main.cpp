@@ -12,7 +12,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <map>
+#include <set>
+
+#include "bftsmpc/belief/risk.hpp"
+#include "bftsmpc/common/check.hpp"
 
 #include "bftsmpc/planner/config_yaml.hpp"
 #include "bftsmpc/scenario/pipeline.hpp"
@@ -35,6 +40,10 @@ struct PlannerServiceConfig {
   /// A solve longer than this is counted (deadline_misses) and reported; the command is still sent.
   double deadline_s = 0.2;
   int max_pending_steps = 16;
+  /// Real-time runs: a step whose tick, EV state and candidates are all there but the risk of some
+  /// TP is not, this long after the step's first sample, is planned with that TP as total
+  /// ignorance (belief::ignorance_risk). Optional key; lockstep runs always wait for the risk.
+  double input_timeout_s = 0.05;
   /// Solver settings under the run's problem (planner.solver: every key of a planner settings
   /// file is allowed except the problem's, which come from the run spec; {} = the library's).
   planner::PlannerConfig solver;
@@ -50,6 +59,7 @@ Result<PlannerServiceConfig> load_config(const std::string& path) {
   c.size_law = r.string("size_law", {"from_run", "confidence_region", "linearized_gaussian"});
   c.deadline_s = r.number("deadline_s", 0.001, 60.0);
   c.max_pending_steps = static_cast<int>(r.integer("max_pending_steps", 1, 1000));
+  if (auto t = r.optional_number("input_timeout_s", 0.001, 60.0)) c.input_timeout_s = *t;
   if (auto solver = planner::read_planner_config(r, "solver")) {
     c.solver = solver.value();
     for (const auto& key : scenario::problem_fields_differing(c.solver, planner::PlannerConfig{}))
@@ -67,12 +77,23 @@ struct PlannerStep {
   std::optional<std::pair<scenario::EgoState, msg::EgoState>> ego;
   std::map<int, scenario::TpObservation> candidates;
   std::map<int, std::vector<belief::CandidateRisk>> risk;
+  /// Set by the input timeout (real time): a missing risk is taken as total ignorance.
+  bool risk_timed_out = false;
 };
 
-bool complete(const PlannerStep& p) {
+/// Everything but (possibly) the risk is there.
+bool complete_but_risk(const PlannerStep& p) {
   if (!p.tick || !p.ego) return false;
   for (int32_t t : p.tick->tp_ids)
-    if (!p.candidates.count(t) || !p.risk.count(t)) return false;
+    if (!p.candidates.count(t)) return false;
+  return true;
+}
+
+bool complete(const PlannerStep& p) {
+  if (!complete_but_risk(p)) return false;
+  if (p.risk_timed_out) return true;
+  for (int32_t t : p.tick->tp_ids)
+    if (!p.risk.count(t)) return false;
   return true;
 }
 
@@ -95,6 +116,8 @@ class PlannerService {
     auto stage = scenario::PlanningStage::create(spec_);
     if (!stage) return make_error(stage.error().message);
     stage_ = std::make_unique<scenario::PlanningStage>(std::move(stage.value()));
+    first_seen_.clear();
+    ignorant_.clear();
     steps_ = std::make_unique<StepAssembler<PlannerStep>>(
         ServeRule::newest_only, static_cast<std::size_t>(cfg_.max_pending_steps), complete);
     const auto& c = spec_.planner;
@@ -107,6 +130,22 @@ class PlannerService {
   void unload() {
     stage_.reset();
     steps_.reset();
+    first_seen_.clear();
+    ignorant_.clear();
+  }
+
+  /// Called every 10 ms (stage_main.hpp): in real time, plans the newest pending step with total
+  /// ignorance for the TPs whose risk is still missing input_timeout_s after its first sample.
+  void poll() {
+    if (!steps_ || spec_.mode != scenario::RunMode::realtime) return;
+    first_seen_.erase(first_seen_.begin(), first_seen_.upper_bound(steps_->last_served()));
+    if (first_seen_.empty()) return;
+    const auto [k, since] = *first_seen_.rbegin();
+    if (std::chrono::steady_clock::now() - since < std::chrono::duration<double>(cfg_.input_timeout_s)) return;
+    PlannerStep* p = steps_->slot(k);
+    if (!p || !complete_but_risk(*p)) return;
+    p->risk_timed_out = true;
+    try_plan();
   }
 
   void on_step(const msg::ScenarioStep& s) {
@@ -150,6 +189,7 @@ class PlannerService {
 
   PlannerStep* slot(int64_t step) {
     PlannerStep* p = steps_->slot(step);
+    if (p) first_seen_.try_emplace(step, std::chrono::steady_clock::now());
     (void)steps_->take_overflowed();  // newest_only: a backlog is expected in real time; counted
     const auto& n = steps_->counts();
     health_.set_counter("stale_samples", n.stale);
@@ -170,11 +210,15 @@ class PlannerService {
     obs.ego = p.ego->first;
     obs.last_applied = {p.ego->second.ax_mps2, p.ego->second.ay_mps2};  // finite: checked by decode_ego
     std::vector<std::vector<belief::CandidateRisk>> risk;
+    std::string ignorance;
     for (int32_t t : p.tick->tp_ids) {
       obs.tps.push_back(p.candidates.at(t));
-      risk.push_back(p.risk.at(t));
+      risk.push_back(risk_of(p, t, k, ignorance));
     }
     planner::PlanResult pr = stage_->plan(obs, risk);
+    if (!ignorance.empty())
+      pr.reason += std::string(pr.reason.empty() ? "" : "; ") + "total ignorance for TP " + ignorance + " (no risk within input_timeout_s=" +
+                   std::to_string(cfg_.input_timeout_s) + ")";
     msg::ControlCommand c = encode_command(pr, spec_.run_id, k, p.ego->second.step, p.ego->second.source_timestamp_ns,
                                            spec_.step_s);
     c.source_timestamp_ns = wall_now_ns();
@@ -192,6 +236,32 @@ class PlannerService {
     health_.set_state("running", k);
   }
 
+  /// The risk of TP `t` for step k: received, or (input timeout) total ignorance, counted and
+  /// logged on each change; `ignorance` collects the TPs that took it ("0, 2").
+  std::vector<belief::CandidateRisk> risk_of(const PlannerStep& p, int32_t t, int64_t k, std::string& ignorance) {
+    if (auto it = p.risk.find(t); it != p.risk.end()) {
+      if (ignorant_.erase(t)) {
+        spdlog::info("step {}: TP {} risk received again; planning with it", k, t);
+        health_.set_counter("ignorance_tps", static_cast<int64_t>(ignorant_.size()));
+      }
+      return it->second;
+    }
+    const auto& tp = spec_.tps.at(static_cast<std::size_t>(t));
+    auto r = belief::ignorance_risk(static_cast<int>(tp.candidates.size()), spec_.method, spec_.risk);
+    BFTSMPC_CHECK(r.ok(), "ignorance_risk of a validated run spec: " << r.error().message);
+    if (ignorant_.insert(t).second) {
+      spdlog::warn("step {}: no risk for TP {} within input_timeout_s={} s: planning it as total ignorance", k, t,
+                   cfg_.input_timeout_s);
+      health_.report_error("step " + std::to_string(k) + ": no risk for TP " + std::to_string(t) +
+                               " within input_timeout_s: planned as total ignorance",
+                           k);
+    }
+    health_.add_counter("ignorance_tp_steps");
+    health_.set_counter("ignorance_tps", static_cast<int64_t>(ignorant_.size()));
+    ignorance += (ignorance.empty() ? "" : ", ") + std::to_string(t);
+    return r.value();
+  }
+
   const PlannerServiceConfig& cfg_;
   HealthReporter& health_;
   std::unique_ptr<transport::Publisher<msg::ControlCommand>> pub_;
@@ -199,6 +269,8 @@ class PlannerService {
   scenario::RunSpec spec_;
   std::unique_ptr<scenario::PlanningStage> stage_;
   std::unique_ptr<StepAssembler<PlannerStep>> steps_;
+  std::map<int64_t, std::chrono::steady_clock::time_point> first_seen_;  ///< pending step -> first sample
+  std::set<int32_t> ignorant_;  ///< TPs planned as total ignorance at the last step
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <spdlog/spdlog.h>
 
+#include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/service/codec.hpp"
 
 namespace bftsmpc::scenario_service {
@@ -209,11 +210,30 @@ void DdsPipeline::clear() {
   rx_.clear();
 }
 
+scenario::Decision DdsPipeline::emergency(const scenario::Observation& obs, double silent_s) {
+  ++emergency_;
+  health_->add_counter("emergency_commands");
+  if (emergency_ == 1)
+    spdlog::warn("step {}: no control_command for {:.2f} s (emergency_after_s={}): emergency braking until one arrives",
+                 obs.step, silent_s, options_.emergency_after_s);
+  const planner::EgoState ego{obs.ego.x_m, obs.ego.vx_mps, obs.ego.y_m, obs.ego.vy_mps};
+  const Eigen::Vector2d u = planner::emergency_brake_input(spec_->planner, ego);
+  scenario::Decision d;
+  d.command = {u(0), u(1)};
+  d.status = planner::PlanStatus::fallback_brake;
+  char why[160];
+  std::snprintf(why, sizeof why, "no control_command for %.2f s (emergency_after_s=%g): emergency braking", silent_s,
+                options_.emergency_after_s);
+  d.reason = why;
+  last_command_ = d.command;
+  return d;
+}
+
 Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs) {
   const scenario::RunSpec& spec = *spec_;
   const int64_t k = obs.step;
   const auto period = duration<double>(spec.step_s);
-  if (k == 0) t0_ = steady_clock::now();
+  if (k == 0) t0_ = last_command_at_ = steady_clock::now();
   steady_clock::time_point deadline;
   if (options_.realtime) {
     const auto start = t0_ + duration_cast<steady_clock::duration>(period * static_cast<double>(k));
@@ -294,6 +314,8 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
       return make_error("no control_command for step " + std::to_string(k) + " within step_timeout_s=" +
                         std::to_string(options_.step_timeout_s) + " (" + services_state() + ")");
     }
+    const double silent_s = duration<double>(steady_clock::now() - last_command_at_).count();
+    if (silent_s >= options_.emergency_after_s) return emergency(obs, silent_s);
     // Real time: the planner is late; the last command is applied again.
     ++reused_;
     health_->add_counter("reused_commands");
@@ -343,6 +365,7 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
 
   last_command_ = d->command;
   last_decision_ = d.value();
+  last_command_at_ = steady_clock::now();
   if (options_.progress) {
     const int n = spec.total_steps;
     if (isatty(STDOUT_FILENO)) {

@@ -7,7 +7,9 @@
 //  - lockstep (default): waits up to step_timeout_s; a missing command fails the run with an
 //    error naming the step and the last heartbeat state of each stage service.
 //  - realtime: step k is published at t0 + k T (wall clock, T = the scenario's step); the command
-//    must arrive before t0 + (k+1) T, else the previous command is reused and counted.
+//    must arrive before t0 + (k+1) T, else the previous command is reused and counted; once no
+//    command has arrived for emergency_after_s, the EV gets the emergency braking input
+//    (planner::emergency_brake_input) instead, recorded as fallback_brake and counted.
 //
 // Thread-safety: decide() runs on one thread; the subscriber callbacks run on DDS threads and only
 // store samples under the mutex.
@@ -41,6 +43,7 @@ class DdsPipeline final : public scenario::DecisionPipeline {
     double step_timeout_s = 10.0;
     bool progress = false;
     std::string method;  ///< for ScenarioStep.method
+    double emergency_after_s = 0.5;  ///< realtime: no command this long -> emergency braking
   };
   /// Creates the endpoints. `spec` (the run's specification, published by publish_spec) must
   /// outlive the pipeline. Errors: a publisher/subscriber could not be created.
@@ -68,6 +71,7 @@ class DdsPipeline final : public scenario::DecisionPipeline {
 
   const std::vector<StepTiming>& timings() const { return timings_; }
   int reused_commands() const { return reused_; }
+  int emergency_commands() const { return emergency_; }
   /// Snapshot of the last heartbeat of every stage service of this run, "name: state (last error)".
   std::string services_state() const;
   /// Other runs seen on the domain (their run specs or heartbeats), "run N (scenario S)"; empty if none.
@@ -77,6 +81,8 @@ class DdsPipeline final : public scenario::DecisionPipeline {
 
  private:
   DdsPipeline() = default;
+  /// Real time, no command for `silent_s` >= emergency_after_s: the emergency braking decision.
+  scenario::Decision emergency(const scenario::Observation& obs, double silent_s);
   struct Received {
     std::optional<msg::ControlCommand> command;
     int64_t command_rx_ns = 0;
@@ -112,6 +118,8 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   std::chrono::steady_clock::time_point t0_;
   std::vector<StepTiming> timings_;
   int reused_ = 0;
+  int emergency_ = 0;
+  std::chrono::steady_clock::time_point last_command_at_;  ///< realtime: receipt of the last applied command
 };
 
 }  // namespace bftsmpc::scenario_service

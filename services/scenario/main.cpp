@@ -33,6 +33,8 @@ struct ScenarioServiceConfig {
   std::string mode;      ///< lockstep | realtime
   double step_timeout_s = 10.0;
   double startup_timeout_s = 30.0;
+  /// Real time: no control_command for this long -> emergency braking (optional key).
+  double emergency_after_s = 0.5;
   bool record = true;
   bool plots = true;
 };
@@ -52,6 +54,7 @@ Result<ScenarioServiceConfig> load_config(const std::string& path) {
   c.mode = r.string("mode", {"lockstep", "realtime"});
   c.step_timeout_s = r.number("step_timeout_s", 0.01, 3600.0);
   c.startup_timeout_s = r.number("startup_timeout_s", 0.1, 3600.0);
+  if (auto t = r.optional_number("emergency_after_s", 0.01, 3600.0)) c.emergency_after_s = *t;
   c.record = r.boolean("record");
   c.plots = r.boolean("plots");
   r.pop();
@@ -153,6 +156,7 @@ int main(int argc, char** argv) {
   popt.step_timeout_s = cfg->step_timeout_s;
   popt.progress = progress;
   popt.method = std::string(belief::to_string(opt.method));
+  popt.emergency_after_s = cfg->emergency_after_s;
   auto pipeline = scenario_service::DdsPipeline::create(part, spec, popt, shutdown, *health.value());
   if (!pipeline) {
     spdlog::error("{}", pipeline.error().message);
@@ -249,6 +253,7 @@ int main(int argc, char** argv) {
                                      {"solve", ms_stats(solve)},
                                      {"command_to_scenario", ms_stats(hop_c)}};
   summary["reused_commands"] = pl.reused_commands();
+  summary["emergency_commands"] = pl.emergency_commands();
   summary["startup_wait_s"] = ready_wait_s;
   summary["loop_wall_s"] = completed ? rs.wall_s : 0.0;
   summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

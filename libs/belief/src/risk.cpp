@@ -114,4 +114,14 @@ Result<std::vector<CandidateRisk>> compute_risk(const MassFunction& opinion, Ris
   return out;
 }
 
+Result<std::vector<CandidateRisk>> ignorance_risk(int frame_size, RiskMethod method, const RiskParams& params) {
+  if (auto s = params.validate(); !s) return s.error();
+  if (frame_size < 1 || frame_size > kMaxFrameSize)
+    return make_error("ignorance_risk: frame_size=" + std::to_string(frame_size) + " must be in [1, " +
+                      std::to_string(kMaxFrameSize) + "]");
+  if (method == RiskMethod::tightening) return compute_risk(MassFunction::vacuous(frame_size), method, params);
+  const double beta = std::max(params.beta_all, params.beta_most_likely);
+  return std::vector<CandidateRisk>(static_cast<std::size_t>(frame_size), CandidateRisk{beta, 1.0, true});
+}
+
 }  // namespace bftsmpc::belief

@@ -204,11 +204,7 @@ struct Planner::Impl {
     std::vector<Eigen::Vector2d> u;
     Eigen::Vector4d s = xi0;
     for (int k = 0; k < n; ++k) {
-      double ax = std::clamp(std::max(cfg.ax_min_mps2, (cfg.vx_min_mps - s(1)) / cfg.sample_time_s), cfg.ax_min_mps2,
-                             cfg.ax_max_mps2);
-      if (s(1) <= cfg.vx_min_mps) ax = std::clamp(0.0, cfg.ax_min_mps2, cfg.ax_max_mps2);
-      double ay = std::clamp(-2.0 * s(3), cfg.ay_min_mps2, cfg.ay_max_mps2);
-      u.emplace_back(ax, ay);
+      u.push_back(emergency_brake_input(cfg, EgoState::from_vector(s)));
       s = internal::rollout(s, {u.back()}, cfg.sample_time_s).back();
     }
     return u;
@@ -936,5 +932,15 @@ void Planner::reset() {
 const PlannerConfig& Planner::config() const { return impl_->cfg; }
 
 LinearSolver Planner::linear_solver() const { return impl_->solver->linear_solver(); }
+
+Eigen::Vector2d emergency_brake_input(const PlannerConfig& cfg, const EgoState& ego) {
+  const double vx = std::isfinite(ego.vx_mps) ? ego.vx_mps : 0.0;
+  const double vy = std::isfinite(ego.vy_mps) ? ego.vy_mps : 0.0;
+  double ax = std::clamp(std::max(cfg.ax_min_mps2, (cfg.vx_min_mps - vx) / cfg.sample_time_s), cfg.ax_min_mps2,
+                         cfg.ax_max_mps2);
+  if (vx <= cfg.vx_min_mps) ax = std::clamp(0.0, cfg.ax_min_mps2, cfg.ax_max_mps2);
+  const double ay = std::clamp(-2.0 * vy, cfg.ay_min_mps2, cfg.ay_max_mps2);
+  return {ax, ay};
+}
 
 }  // namespace bftsmpc::planner

@@ -66,4 +66,11 @@ struct CandidateRisk {
 Result<std::vector<CandidateRisk>> compute_risk(const MassFunction& opinion, RiskMethod method,
                                                 const RiskParams& params = {});
 
+/// The risk of a TP whose opinion is stale or missing, treated as total ignorance, conservatively:
+/// every one of `frame_size` candidates active; tightening: compute_risk of the vacuous opinion
+/// (the tightening maximum, scale γ, for every candidate); every other method: β =
+/// max(beta_all, beta_most_likely) for every candidate (the high β of the baselines), scale 1.
+/// Errors: params.validate() errors; frame_size outside the MassFunction's frame sizes.
+Result<std::vector<CandidateRisk>> ignorance_risk(int frame_size, RiskMethod method, const RiskParams& params = {});
+
 }  // namespace bftsmpc::belief

@@ -64,4 +64,10 @@ class Planner {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The first input of the planner's emergency braking (the fallback_brake plan): decelerate at
+/// up to ax_min_mps2 towards vx_min_mps (0 once there), damp the lateral velocity (a_y = -2 v_y),
+/// both within the input bounds of `cfg`. Used by the planner's fallback and by the scenario
+/// player when no command arrives in time. Non-finite state components count as 0.
+Eigen::Vector2d emergency_brake_input(const PlannerConfig& cfg, const EgoState& ego);
+
 }  // namespace bftsmpc::planner

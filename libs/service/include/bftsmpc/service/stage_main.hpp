@@ -249,7 +249,18 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
     spdlog::error("{}", inputs.error());
     return kExitTransport;
   }
-  if (spec.dispatch == StageDispatch::direct) {
+  if constexpr (requires(Service& s) { s.poll(); }) {
+    // A service with deadlines of its own (the planner's input timeout): poll() every 10 ms
+    // under the service's lock, between the queued handlers.
+    while (!shutdown.requested()) {
+      if (spec.dispatch == StageDispatch::direct)
+        (void)shutdown.wait_for(std::chrono::milliseconds(10));
+      else
+        queue.run_pending(std::chrono::milliseconds(10));
+      std::lock_guard<std::mutex> lk(core_mutex);
+      svc.poll();
+    }
+  } else if (spec.dispatch == StageDispatch::direct) {
     while (!shutdown.wait_for(std::chrono::milliseconds(200))) {
     }
   } else {

@@ -34,6 +34,7 @@ struct StepAssemblerCounts {
   int64_t overflow_dropped = 0;    ///< pending steps dropped because max_pending was exceeded
   int64_t skipped = 0;             ///< newest_only: complete steps passed over for a newer one
   int64_t dropped_incomplete = 0;  ///< newest_only: incomplete steps older than the served one
+  int64_t dropped_on_rejoin = 0;   ///< drop_pending_before: steps that could never complete
 };
 
 template <typename Parts>
@@ -86,6 +87,23 @@ class StepAssembler {
     return out;
   }
 
+  /// Drops every pending step older than `step` whose parts satisfy `never_complete` (a service
+  /// that joined mid-run holds ticks whose other samples were replaced before it joined); the
+  /// dropped steps count as served. Returns their numbers, oldest first.
+  std::vector<int64_t> drop_pending_before(int64_t step, const std::function<bool(const Parts&)>& never_complete) {
+    std::vector<int64_t> dropped;
+    for (auto it = pending_.begin(); it != pending_.end() && it->first < step;) {
+      if (!never_complete(it->second)) {
+        ++it;
+        continue;
+      }
+      dropped.push_back(it->first);
+      last_served_ = std::max(last_served_, it->first);
+      it = pending_.erase(it);
+    }
+    counts_.dropped_on_rejoin += static_cast<int64_t>(dropped.size());
+    return dropped;
+  }
   /// Steps dropped by overflow since the last call (oldest first).
   std::vector<int64_t> take_overflowed() { return std::exchange(overflowed_, {}); }
   /// Forgets every pending step and the served position (a new run).
