@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/scenario/world.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "service_test_support.hpp"
@@ -165,10 +166,27 @@ TEST(ScenarioService, RealtimeReusesTheLastCommandWhenThePlannerIsLate) {
   ASSERT_TRUE(cmd_pub->write(c).ok());
   ASSERT_TRUE(egos.wait_count([](const msg::EgoState& e) { return e.step == 2; }, 1, 3s));
   EXPECT_EQ(egos.matching([](const msg::EgoState& e) { return e.step == 2; }).back().ax_mps2, -0.5);
+  // Nothing answers after that: 0.5 s (emergency_after_s) after the last command, the player
+  // applies the emergency braking input of the planner's fallback, computed from the EV state.
+  EXPECT_TRUE(hb.wait(
+      "scenario", [](const msg::Heartbeat& h) { return test::HeartbeatWatch::counter(h, "emergency_commands") >= 1; },
+      10s));
+  const auto cfg = test::run_spec_of(std::string(BFTSMPC_SCENARIOS_DIR) + "/highway.yaml", "tightening", run_id).planner;
+  bool braked = false;
+  for (int64_t j = 2; j < 12 && !braked; ++j) {
+    if (!egos.wait_count([j](const msg::EgoState& e) { return e.step == j + 1; }, 1, 5s)) break;
+    const msg::EgoState ej = egos.matching([j](const msg::EgoState& e) { return e.step == j; }).back();
+    const msg::EgoState next = egos.matching([j](const msg::EgoState& e) { return e.step == j + 1; }).back();
+    const auto x = service::decode_ego(ej).value();
+    const Eigen::Vector2d u = planner::emergency_brake_input(cfg, {x.x_m, x.vx_mps, x.y_m, x.vy_mps});
+    braked = next.ax_mps2 == u(0) && next.ay_mps2 == u(1) && next.ax_mps2 != -0.5;
+  }
+  EXPECT_TRUE(braked) << "an EV state after the timeout carries the emergency input as the last applied one";
   EXPECT_EQ(proc.terminate(), 3);
   std::ifstream in(dir + "/out/summary.json");
   nlohmann::json s;
   in >> s;
   EXPECT_EQ(s["mode"], "realtime");
   EXPECT_GE(s["reused_commands"].get<int>(), 1);
+  EXPECT_GE(s["emergency_commands"].get<int>(), 1);
 }

@@ -306,3 +306,21 @@ TEST(ServiceStepAssembler, NewestOnlyServesTheNewestCompleteAndCountsWhatItDrops
   EXPECT_FALSE(a.next());
   EXPECT_EQ(a.last_served(), 5);
 }
+
+TEST(ServiceStepAssembler, DropPendingBeforeDropsOnlyWhatCanNeverComplete) {
+  // A service that joined mid-run: ticks 0..2 (no evidence: value 0), step 3 with evidence (1).
+  StepAssembler<int> a(ServeRule::oldest_first, 8, [](const int& n) { return n >= 2; });
+  a.slot(0);
+  *a.slot(1) = 1;  // has evidence: kept
+  a.slot(2);
+  *a.slot(3) = 2;  // complete
+  EXPECT_FALSE(a.next()) << "oldest first: step 0 blocks";
+  EXPECT_EQ(a.drop_pending_before(3, [](const int& n) { return n == 0; }), (std::vector<int64_t>{0, 2}));
+  EXPECT_EQ(a.counts().dropped_on_rejoin, 2);
+  EXPECT_EQ(a.pending(), 2u);
+  EXPECT_FALSE(a.next()) << "step 1 (with evidence) still waits";
+  *a.slot(1) = 2;
+  EXPECT_EQ(a.next()->first, 1);
+  EXPECT_EQ(a.next()->first, 3);
+  EXPECT_EQ(a.slot(2), nullptr) << "a dropped step counts as served";
+}

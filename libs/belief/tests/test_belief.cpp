@@ -854,3 +854,32 @@ TEST(BeliefCombination, LargeFramesGiveTheSameAnswers) {
     EXPECT_NEAR(s, 1.0, 1e-12);
   }
 }
+
+TEST(IgnoranceRisk, EveryCandidateActiveAtHighBetaOrTheTighteningMaximum) {
+  RiskParams p;
+  p.beta_all = 0.8;
+  p.beta_most_likely = 0.9;
+  p.gamma = 0.5;
+  for (RiskMethod m : {RiskMethod::most_likely, RiskMethod::all, RiskMethod::probability,
+                       RiskMethod::inverse_plausibility}) {
+    auto r = ignorance_risk(3, m, p);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_EQ(r->size(), 3u);
+    for (const auto& c : r.value()) {
+      EXPECT_TRUE(c.active) << to_string(m);
+      EXPECT_EQ(c.beta, 0.9) << to_string(m);
+      EXPECT_EQ(c.scale, 1.0) << to_string(m);
+    }
+  }
+  // Tightening: total ignorance (Pl = μ = 1) gives λ = 1, the strongest factor γ.
+  auto t = ignorance_risk(2, RiskMethod::tightening, p);
+  ASSERT_TRUE(t.ok()) << t.error().message;
+  for (const auto& c : t.value()) {
+    EXPECT_TRUE(c.active);
+    EXPECT_DOUBLE_EQ(c.scale, 0.5);
+  }
+  expect_error_contains(ignorance_risk(0, RiskMethod::all, p), "frame_size=0");
+  RiskParams bad;
+  bad.gamma = 1.5;
+  expect_error_contains(ignorance_risk(2, RiskMethod::all, bad), "gamma=1.5");
+}

@@ -411,3 +411,19 @@ TEST(Planner, IpoptOptionsFileIsIgnored) {
   EXPECT_EQ(r.status, PlanStatus::optimal) << r.reason;
   EXPECT_GT(r.iterations, 0);
 }
+
+TEST(EmergencyBrakeInput, FullBrakingTowardsVxMinWithLateralDamping) {
+  bftsmpc::planner::PlannerConfig cfg;  // ax in [-9, 5], ay in [-4, 4], vx_min 0, T = 0.2 s
+  const auto u = bftsmpc::planner::emergency_brake_input(cfg, {10.0, 27.0, 1.75, 0.5});
+  EXPECT_EQ(u(0), -9.0);
+  EXPECT_EQ(u(1), -1.0);
+  // Slow: only what stops it within one step; stopped: no braking; lateral damping is clamped.
+  const auto slow = bftsmpc::planner::emergency_brake_input(cfg, {0.0, 1.0, 1.75, -3.0});
+  EXPECT_DOUBLE_EQ(slow(0), -5.0);
+  EXPECT_EQ(slow(1), 4.0);
+  const auto stopped = bftsmpc::planner::emergency_brake_input(cfg, {0.0, 0.0, 1.75, 0.0});
+  EXPECT_EQ(stopped(0), 0.0);
+  const auto nan = bftsmpc::planner::emergency_brake_input(cfg, {0.0, std::nan(""), 1.75, std::nan("")});
+  EXPECT_EQ(nan(0), 0.0);
+  EXPECT_EQ(nan(1), 0.0);
+}
