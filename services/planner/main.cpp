@@ -217,8 +217,9 @@ class PlannerService {
     }
     planner::PlanResult pr = stage_->plan(obs, risk);
     if (!ignorance.empty())
-      pr.reason += std::string(pr.reason.empty() ? "" : "; ") + "total ignorance for TP " + ignorance + " (no risk within input_timeout_s=" +
-                   std::to_string(cfg_.input_timeout_s) + ")";
+      pr.reason += std::string(pr.reason.empty() ? "" : "; ") +
+                   fmt::format("total ignorance for TP {} (no risk within input_timeout_s={} s)", ignorance,
+                               cfg_.input_timeout_s);
     msg::ControlCommand c = encode_command(pr, spec_.run_id, k, p.ego->second.step, p.ego->second.source_timestamp_ns,
                                            spec_.step_s);
     c.source_timestamp_ns = wall_now_ns();
@@ -249,9 +250,7 @@ class PlannerService {
     const auto& tp = spec_.tps.at(static_cast<std::size_t>(t));
     auto r = belief::ignorance_risk(static_cast<int>(tp.candidates.size()), spec_.method, spec_.risk);
     BFTSMPC_CHECK(r.ok(), "ignorance_risk of a validated run spec: " << r.error().message);
-    if (ignorant_.insert(t).second) {
-      spdlog::warn("step {}: no risk for TP {} within input_timeout_s={} s: planning it as total ignorance", k, t,
-                   cfg_.input_timeout_s);
+    if (ignorant_.insert(t).second) {  // logged (as a warning) by report_error
       health_.report_error("step " + std::to_string(k) + ": no risk for TP " + std::to_string(t) +
                                " within input_timeout_s: planned as total ignorance",
                            k);

@@ -90,6 +90,10 @@ class LauncherRun {
     start(args);
   }
   ~LauncherRun() {
+    // A failed assertion may leave a service stopped: continue it, so that it can end with the
+    // launcher (parent-death signal).
+    for (pid_t p : pids_)
+      if (alive(p)) ::kill(p, SIGCONT);
     if (pid_ > 0 && !status_) {
       ::kill(-pid_, SIGKILL);
       test::wait_status_for(pid_, 10s, -pid_);
@@ -112,11 +116,15 @@ class LauncherRun {
 
   /// Waits until the scenario player of this launcher reports step >= k.
   bool wait_step(int64_t k, std::chrono::milliseconds timeout = 60s) {
-    return watch_->wait("scenario",
-                        [&](const msg::Heartbeat& h) {
-                          return parent_of(static_cast<pid_t>(h.pid)) == pid_ && h.state == "running" && h.step >= k;
-                        },
-                        timeout);
+    msg::Heartbeat h;
+    const bool ok = watch_->wait("scenario",
+                                 [&](const msg::Heartbeat& x) {
+                                   return parent_of(static_cast<pid_t>(x.pid)) == pid_ && x.state == "running" &&
+                                          x.step >= k;
+                                 },
+                                 timeout, &h);
+    if (ok) pids_.insert(static_cast<pid_t>(h.pid));
+    return ok;
   }
 
   /// The pid of the live `service` (heartbeat name) started by this launcher, other than `not_pid`;
@@ -315,7 +323,7 @@ TEST(FaultRealtime, KilledStagesAreRestartedTheLostStepsAreDegraded) {
 }
 
 TEST(FaultRealtime, StoppedPlannerBrakesStoppedBeliefIsIgnorance) {
-  LauncherRun run("fault-rt-sigstop", 15, {data("highway_short.yaml"), "--realtime"});
+  LauncherRun run("fault-rt-sigstop", 15, {"highway", "--realtime"});
   ASSERT_TRUE(run.wait_step(5)) << run.output();
   for (const auto& [l, h] : kStages) ASSERT_GT(run.stage_pid(h, -1, 10s), 0) << h;
   const pid_t planner = run.stage_pid("planner");
@@ -346,7 +354,7 @@ TEST(FaultRealtime, StoppedPlannerBrakesStoppedBeliefIsIgnorance) {
   EXPECT_EQ(code, 0) << run.output();
   const json s = run.summary();
   EXPECT_EQ(s.value("status", ""), "completed") << s.dump(2);
-  EXPECT_EQ(s.value("steps", 0), 50) << s.dump(2);
+  EXPECT_EQ(s.value("steps", 0), 75) << s.dump(2);
   EXPECT_GE(s.value("emergency_commands", 0), 1) << s.dump(2);
   EXPECT_GE(s.value("reused_commands", 0), 1) << s.dump(2);
   const msg::Heartbeat p = run.last_heartbeat("planner", planner);
@@ -354,7 +362,7 @@ TEST(FaultRealtime, StoppedPlannerBrakesStoppedBeliefIsIgnorance) {
   EXPECT_EQ(test::HeartbeatWatch::counter(p, "ignorance_tps"), 0) << "recovered once belief answered again";
   // Recovered: the last steps are planned again, not braked blindly.
   const auto steps = record_steps(run.out() + "/record.jsonl");
-  ASSERT_EQ(steps.size(), 50u);
+  ASSERT_EQ(steps.size(), 75u);
   EXPECT_EQ(steps.back().value("reason", "").find("emergency braking"), std::string::npos) << steps.back().dump();
   bool any_ignorance = false;
   for (const auto& st : steps) any_ignorance |= st.value("reason", "").find("total ignorance") != std::string::npos;
@@ -410,7 +418,8 @@ TEST(FaultStartup, MissingServiceIsNamedAndASecondPlayerStopsTheRun) {
   const int code = run.wait_exit();
   const std::string out = run.output();
   EXPECT_EQ(code, 1) << out;
-  EXPECT_NE(out.find("another bftsmpc run is on DDS domain 16 too: run 62"), std::string::npos) << out;
+  EXPECT_NE(out.find("another bftsmpc run is on DDS domain 16 too: "), std::string::npos) << out;
+  EXPECT_NE(out.find("scenario pid " + std::to_string(second.pid())), std::string::npos) << "names the other player: " << out;
   EXPECT_EQ(run.summary().value("status", ""), "failed") << run.summary().dump(2);
   ASSERT_TRUE(second.wait_exit(60s)) << "the second player hangs";
   EXPECT_EQ(second.exit_code(), service::kExitRunFailed) << test::read_text(dir + "/player2.log");
