@@ -282,6 +282,7 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   ego.source_timestamp_ns = service::wall_now_ns();
   if (auto st = ego_pub_->write(ego); !st) return make_error("ego_state write: " + st.error().message);
 
+  health_->set_state("running", k);  // also for the steps that end without a command (real time)
   const std::size_t n_tps = obs.tps.size();
   auto have_command = [&] {
     auto it = rx_.find(k);
@@ -378,7 +379,6 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
       std::fflush(stdout);
     }
   }
-  health_->set_state("running", k);
   return d;
 }
 

@@ -12,8 +12,11 @@
 #include <signal.h>
 
 #include <nlohmann/json.hpp>
+#include <filesystem>
+#include <regex>
 #include <set>
 
+#include "bftsmpc/service/app.hpp"
 #include "launcher_test_support.hpp"
 
 using namespace bftsmpc;
@@ -46,6 +49,28 @@ pid_t parent_of(pid_t pid) {
   pid_t ppid = -1;
   rest >> state >> ppid;
   return ppid;
+}
+
+/// The command name of `pid` (/proc/PID/comm), empty if it is gone.
+std::string comm_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/comm");
+  std::string name;
+  std::getline(in, name);
+  return name;
+}
+
+/// The live children of `parent` running `exe` (by /proc, no DDS: a fault test must not depend on
+/// discovery being quicker than a 2 s lockstep run).
+std::vector<pid_t> children_named(pid_t parent, const std::string& exe) {
+  std::vector<pid_t> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t p = static_cast<pid_t>(std::stol(n));
+    if (parent_of(p) == parent && comm_of(p) == exe.substr(0, 15)) out.push_back(p);
+  }
+  return out;
 }
 
 /// True while `pid` exists and is not a zombie.
@@ -112,6 +137,41 @@ class LauncherRun {
     ++starts_;
     status_.reset();
     pid_ = test::start_group_leader(argv, log());
+  }
+
+  /// Waits until the launcher's log shows the player's progress line of a step >= k ("  step 7/75").
+  bool wait_progress(int k, std::chrono::milliseconds timeout = 60s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    const std::regex line("step ([0-9]+)/[0-9]+");
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = output();
+      for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it)
+        if (std::stoi((*it)[1]) >= k) return true;
+      if (!alive(pid_)) return false;
+      pause_50ms();
+    }
+    return false;
+  }
+
+  /// The launcher's live child running bftsmpc-`service` other than `not_pid` (/proc); -1 if none
+  /// appears within `timeout`. Remembered for the orphan check.
+  pid_t child(const std::string& service, pid_t not_pid = -1, std::chrono::milliseconds timeout = 60s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      for (pid_t p : children_named(pid_, "bftsmpc-" + service))
+        if (p != not_pid) {
+          pids_.insert(p);
+          return p;
+        }
+      pause_50ms();
+    }
+    return -1;
+  }
+
+  /// Remembers every live child of the launcher (services and player) for the orphan check.
+  void note_children() {
+    for (const char* s : {"fusion", "belief", "planner", "scenario"})
+      for (pid_t p : children_named(pid_, std::string("bftsmpc-") + s)) pids_.insert(p);
   }
 
   /// Waits until the scenario player of this launcher reports step >= k.
@@ -223,9 +283,9 @@ void kill_each_without_restart(const std::string& name, int domain, const std::v
     LauncherRun run(name + "-" + launcher_name, domain, args);
     // The previous run's killed service may still look live: retry until the domain is free.
     ASSERT_TRUE(run.started_when_domain_free(args)) << run.output();
-    ASSERT_TRUE(run.wait_step(at_step)) << run.output();
-    for (const auto& [l, h] : kStages) run.stage_pid(h, -1, 10s);
-    const pid_t victim = run.stage_pid(heartbeat_name);
+    ASSERT_TRUE(run.wait_progress(at_step)) << run.output();
+    run.note_children();
+    const pid_t victim = run.child(launcher_name);
     ASSERT_GT(victim, 0) << run.output();
     ASSERT_EQ(::kill(victim, SIGKILL), 0);
     const int code = run.wait_exit();
@@ -248,16 +308,18 @@ void kill_each_without_restart(const std::string& name, int domain, const std::v
 /// heartbeat (of its replacement, which lived through the fusion and belief faults).
 msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
   msg::Heartbeat planner_hb;
-  EXPECT_TRUE(run.wait_step(at_step)) << run.output();
-  for (const auto& [l, h] : kStages) run.stage_pid(h, -1, 10s);
+  EXPECT_TRUE(run.wait_progress(at_step)) << run.output();
+  run.note_children();
   pid_t new_planner = -1;
-  for (const std::string svc : {"planner", "perception_fusion", "belief"}) {
-    const pid_t victim = run.stage_pid(svc);
+  for (const auto& [svc, heartbeat_name] : {kStages[2], kStages[0], kStages[1]}) {
+    const pid_t victim = run.child(svc);
     EXPECT_GT(victim, 0) << svc << ": " << run.output();
     if (victim <= 0) return planner_hb;
     EXPECT_EQ(::kill(victim, SIGKILL), 0);
-    const pid_t replacement = run.stage_pid(svc, victim);
+    const pid_t replacement = run.child(svc, victim);
     EXPECT_GT(replacement, 0) << svc << " was not restarted: " << run.output();
+    // Up again (configured for the run) before the next fault.
+    EXPECT_EQ(run.stage_pid(heartbeat_name, victim), replacement) << svc << ": " << run.output();
     if (svc == "planner") new_planner = replacement;
   }
   const int code = run.wait_exit();
@@ -325,9 +387,11 @@ TEST(FaultRealtime, KilledStagesAreRestartedTheLostStepsAreDegraded) {
 TEST(FaultRealtime, StoppedPlannerBrakesStoppedBeliefIsIgnorance) {
   LauncherRun run("fault-rt-sigstop", 15, {"highway", "--realtime"});
   ASSERT_TRUE(run.wait_step(5)) << run.output();
-  for (const auto& [l, h] : kStages) ASSERT_GT(run.stage_pid(h, -1, 10s), 0) << h;
-  const pid_t planner = run.stage_pid("planner");
-  const pid_t belief = run.stage_pid("belief");
+  run.note_children();
+  const pid_t planner = run.child("planner");
+  const pid_t belief = run.child("belief");
+  ASSERT_GT(planner, 0);
+  ASSERT_GT(belief, 0);
   // Planner stopped for 2 s: no command, so reused commands and then emergency braking.
   ASSERT_EQ(::kill(planner, SIGSTOP), 0);
   const bool braked = run.watch().wait(
@@ -407,7 +471,7 @@ TEST(FaultStartup, MissingServiceIsNamedAndASecondPlayerStopsTheRun) {
   LauncherRun run("fault-second-player", kDomain, {data("highway_short.yaml"), "--realtime"});
   ASSERT_TRUE(run.started_when_domain_free({data("highway_short.yaml"), "--realtime"})) << run.output();
   ASSERT_TRUE(run.wait_step(3)) << run.output();
-  for (const auto& [l, h] : kStages) run.stage_pid(h, -1, 10s);
+  run.note_children();
   const std::string cfg = dir + "/scenario2.yaml";
   test::write_file(cfg, test::service_block(kDomain, "fastdds") + "scenario:\n  scenario: " +
                             std::string(BFTSMPC_SCENARIOS_DIR) +
