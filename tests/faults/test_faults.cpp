@@ -349,7 +349,10 @@ TEST(FaultLockstep, KillingEachStageWithoutRestartFailsNamingIt) {
 }
 
 TEST(FaultLockstep, KilledStagesAreRestartedAndTheRunCompletes) {
-  LauncherRun run("fault-ls-restart", 12, {"highway", "--restart-on-failure"});
+  // A restarted Fast DDS participant learns of the player at its next announcement (every 3 s)
+  // and only then gets the run spec; on a loaded host (load 20) that took more than the default
+  // 10 s step timeout, so the step may wait up to 60 s for the replacement.
+  LauncherRun run("fault-ls-restart", 12, {"highway", "--restart-on-failure", "--step-timeout", "60"});
   kill_each_with_restart(run, 5);
   const json s = run.summary();
   EXPECT_EQ(s.value("steps", 0), 75) << s.dump(2);
