@@ -82,12 +82,13 @@ bool alive(pid_t pid) {
 }
 
 /// A short timed wait between polls of /proc or a log file (a condition variable nobody notifies).
-void pause_50ms() {
+void pause_for(std::chrono::milliseconds d) {
   std::mutex m;
   std::condition_variable cv;
   std::unique_lock<std::mutex> lk(m);
-  cv.wait_for(lk, 50ms);
+  cv.wait_for(lk, d);
 }
+void pause_50ms() { pause_for(50ms); }
 
 /// Waits (deadline) until none of `pids` is alive: no service outlives its launcher.
 ::testing::AssertionResult no_orphans(const std::set<pid_t>& pids) {
@@ -148,7 +149,7 @@ class LauncherRun {
       for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it)
         if (std::stoi((*it)[1]) >= k) return true;
       if (!alive(pid_)) return false;
-      pause_50ms();
+      pause_for(2ms);  // a lockstep step takes ~10 ms: act within a step or two of step k
     }
     return false;
   }
@@ -283,11 +284,12 @@ void kill_each_without_restart(const std::string& name, int domain, const std::v
     LauncherRun run(name + "-" + launcher_name, domain, args);
     // The previous run's killed service may still look live: retry until the domain is free.
     ASSERT_TRUE(run.started_when_domain_free(args)) << run.output();
-    ASSERT_TRUE(run.wait_progress(at_step)) << run.output();
-    run.note_children();
+    // The victim's pid first (a /proc scan takes long on a busy host), then the step.
     const pid_t victim = run.child(launcher_name);
     ASSERT_GT(victim, 0) << run.output();
+    ASSERT_TRUE(run.wait_progress(at_step)) << run.output();
     ASSERT_EQ(::kill(victim, SIGKILL), 0);
+    run.note_children();
     const int code = run.wait_exit();
     const std::string out = run.output();
     EXPECT_EQ(code, 1) << out;
@@ -308,14 +310,16 @@ void kill_each_without_restart(const std::string& name, int domain, const std::v
 /// heartbeat (of its replacement, which lived through the fusion and belief faults).
 msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
   msg::Heartbeat planner_hb;
+  const pid_t first = run.child(kStages[2].first);
   EXPECT_TRUE(run.wait_progress(at_step)) << run.output();
-  run.note_children();
   pid_t new_planner = -1;
   for (const auto& [svc, heartbeat_name] : {kStages[2], kStages[0], kStages[1]}) {
-    const pid_t victim = run.child(svc);
+    // The first victim's pid was found before the step (a /proc scan is slow on a busy host).
+    const pid_t victim = svc == kStages[2].first ? first : run.child(svc);
     EXPECT_GT(victim, 0) << svc << ": " << run.output();
     if (victim <= 0) return planner_hb;
     EXPECT_EQ(::kill(victim, SIGKILL), 0);
+    run.note_children();
     const pid_t replacement = run.child(svc, victim);
     EXPECT_GT(replacement, 0) << svc << " was not restarted: " << run.output();
     // Up again (configured for the run) before the next fault.
