@@ -38,10 +38,20 @@ json read_json(const std::string& path) {
   return j;
 }
 
+/// /proc/PID/NAME, empty if the process is gone (reading a file of a process that ends meanwhile
+/// fails with ESRCH, which libstdc++ throws as an exception).
+std::string read_proc(pid_t pid, const char* name) {
+  try {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/" + name);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
 /// The parent pid of `pid` (/proc/PID/stat), -1 if it is gone.
 pid_t parent_of(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = read_proc(pid, "stat");
   const auto close = text.rfind(')');
   if (close == std::string::npos) return -1;
   std::istringstream rest(text.substr(close + 2));
@@ -53,9 +63,8 @@ pid_t parent_of(pid_t pid) {
 
 /// The command name of `pid` (/proc/PID/comm), empty if it is gone.
 std::string comm_of(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/comm");
-  std::string name;
-  std::getline(in, name);
+  std::string name = read_proc(pid, "comm");
+  if (!name.empty() && name.back() == '\n') name.pop_back();
   return name;
 }
 
@@ -75,8 +84,7 @@ std::vector<pid_t> children_named(pid_t parent, const std::string& exe) {
 
 /// True while `pid` exists and is not a zombie.
 bool alive(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = read_proc(pid, "stat");
   const auto close = text.rfind(')');
   return close != std::string::npos && close + 2 < text.size() && text[close + 2] != 'Z';
 }
