@@ -319,8 +319,14 @@ TEST(ServiceStepAssembler, DropPendingBeforeDropsOnlyWhatCanNeverComplete) {
   EXPECT_EQ(a.counts().dropped_on_rejoin, 2);
   EXPECT_EQ(a.pending(), 2u);
   EXPECT_FALSE(a.next()) << "step 1 (with evidence) still waits";
-  *a.slot(1) = 2;
-  EXPECT_EQ(a.next()->first, 1);
-  EXPECT_EQ(a.next()->first, 3);
-  EXPECT_EQ(a.slot(2), nullptr) << "a dropped step counts as served";
+  int* one = a.slot(1);
+  ASSERT_NE(one, nullptr) << "a pending step older than a dropped one is not stale";
+  *one = 2;
+  auto s1 = a.next();
+  ASSERT_TRUE(s1);
+  EXPECT_EQ(s1->first, 1);
+  auto s3 = a.next();
+  ASSERT_TRUE(s3);
+  EXPECT_EQ(s3->first, 3);
+  EXPECT_EQ(a.slot(0), nullptr) << "a dropped step older than every pending one counts as served";
 }

@@ -98,9 +98,12 @@ class StepAssembler {
         continue;
       }
       dropped.push_back(it->first);
-      last_served_ = std::max(last_served_, it->first);
       it = pending_.erase(it);
     }
+    // Served up to the newest dropped step older than every step still pending (a pending step
+    // must not become stale).
+    for (int64_t d : dropped)
+      if (pending_.empty() || d < pending_.begin()->first) last_served_ = std::max(last_served_, d);
     counts_.dropped_on_rejoin += static_cast<int64_t>(dropped.size());
     return dropped;
   }
