@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <spdlog/spdlog.h>
 
+#include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/shard.hpp"
 
@@ -272,11 +273,30 @@ void DdsPipeline::clear() {
   rx_.clear();
 }
 
+scenario::Decision DdsPipeline::emergency(const scenario::Observation& obs, double silent_s) {
+  ++emergency_;
+  health_->add_counter("emergency_commands");
+  if (emergency_ == 1)
+    spdlog::warn("step {}: no control_command for {:.2f} s (emergency_after_s={}): emergency braking until one arrives",
+                 obs.step, silent_s, options_.emergency_after_s);
+  const planner::EgoState ego{obs.ego.x_m, obs.ego.vx_mps, obs.ego.y_m, obs.ego.vy_mps};
+  const Eigen::Vector2d u = planner::emergency_brake_input(spec_->planner, ego);
+  scenario::Decision d;
+  d.command = {u(0), u(1)};
+  d.status = planner::PlanStatus::fallback_brake;
+  char why[160];
+  std::snprintf(why, sizeof why, "no control_command for %.2f s (emergency_after_s=%g): emergency braking", silent_s,
+                options_.emergency_after_s);
+  d.reason = why;
+  last_command_ = d.command;
+  return d;
+}
+
 Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs) {
   const scenario::RunSpec& spec = *spec_;
   const int64_t k = obs.step;
   const auto period = duration<double>(spec.step_s);
-  if (k == 0) t0_ = steady_clock::now();
+  if (k == 0) t0_ = last_command_at_ = steady_clock::now();
   steady_clock::time_point deadline;
   if (options_.realtime) {
     const auto start = t0_ + duration_cast<steady_clock::duration>(period * static_cast<double>(k));
@@ -328,6 +348,7 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
   ego.source_timestamp_ns = service::wall_now_ns();
   if (auto st = ego_pub_->write(ego); !st) return make_error("ego_state write: " + st.error().message);
 
+  health_->set_state("running", k);  // also for the steps that end without a command (real time)
   const std::size_t n_tps = obs.tps.size();
   auto have_command = [&] {
     auto it = rx_.find(k);
@@ -364,6 +385,8 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
                         std::to_string(options_.step_timeout_s) + (inputs.empty() ? "" : " (" + inputs + ")") + " (" +
                         services_state() + ")");
     }
+    const double silent_s = duration<double>(steady_clock::now() - last_command_at_).count();
+    if (silent_s >= options_.emergency_after_s) return emergency(obs, silent_s);
     // Real time: the planner is late; the last command is applied again.
     ++reused_;
     health_->add_counter("reused_commands");
@@ -413,6 +436,7 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
 
   last_command_ = d->command;
   last_decision_ = d.value();
+  last_command_at_ = steady_clock::now();
   if (options_.progress) {
     const int n = spec.total_steps;
     if (isatty(STDOUT_FILENO)) {
@@ -425,7 +449,6 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
       std::fflush(stdout);
     }
   }
-  health_->set_state("running", k);
   return d;
 }
 
