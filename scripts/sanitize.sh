@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Sanitizer builds of the whole project (docs/testing.md "Sanitizers"):
+#   scripts/sanitize.sh [asan|tsan|all] [ctest args...]
+#   asan  build-asan/: everything with AddressSanitizer + UndefinedBehaviorSanitizer (gcc), then
+#         the whole ctest suite (unit, service, launcher, end-to-end tests)
+#   tsan  build-tsan/: everything with ThreadSanitizer, then the transport and service tests
+#         (the code with threads: DDS listeners, service loops, the launcher)
+#   all   (default) asan, then tsan
+# The DDS libraries (Fast DDS, Cyclone DDS) and Ipopt come from Debian and are NOT instrumented;
+# what is reported inside them is filtered by the suppression files in scripts/sanitizers/, each
+# entry with its reason. Any other report fails the test that produced it (halt_on_error).
+# Exit status: 0 when every selected suite passed, 1 otherwise. Slow: about an hour on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+which=${1:-all}
+[ $# -gt 0 ] && shift
+case "$which" in
+  asan|tsan|all) ;;
+  *) echo "sanitize: unknown mode '$which' (expected asan, tsan or all)" >&2; exit 2 ;;
+esac
+./scripts/install_deps.sh --build-only
+supp=$root/scripts/sanitizers
+jobs=${JOBS:-2}
+
+configure_build() {  # dir, flags
+  local dir=$1 flags=$2 launcher=()
+  # ccache (not a dependency) when the machine has it: a rebuild is then mostly cache hits.
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
+    -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
+    -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
+  cmake --build "$dir" -j"$jobs"
+}
+
+run_suite() {  # dir, ctest args...
+  local dir=$1; shift
+  fastdds shm clean >/dev/null 2>&1 || true
+  local t0=$SECONDS rc=0
+  ctest --test-dir "$dir" --output-on-failure -j"$jobs" "$@" || rc=$?
+  echo "sanitize: $dir: ctest exit $rc after $((SECONDS - t0)) s"
+  return $rc
+}
+
+status=0
+if [ "$which" = asan ] || [ "$which" = all ]; then
+  export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=0:suppressions=$supp/asan.supp"
+  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
+  configure_build build-asan "-fsanitize=address,undefined -fno-omit-frame-pointer -g"
+  run_suite build-asan "$@" || status=1
+  unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
+fi
+if [ "$which" = tsan ] || [ "$which" = all ]; then
+  TSAN_TESTS='^(Transport|FusionService|BeliefService|PlannerService|ScenarioService|Service|Launcher|BftsmpcRun|BftsmpcCompare|ConcurrentRuns|E2e)'
+  export TSAN_OPTIONS="halt_on_error=0:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+  configure_build build-tsan "-fsanitize=thread -fno-omit-frame-pointer -g"
+  # The code with threads: transport (DDS listeners), the services and their library, the launcher.
+  run_suite build-tsan -R "$TSAN_TESTS" "$@" || status=1
+  unset TSAN_OPTIONS
+fi
+exit $status
