@@ -47,3 +47,9 @@ endforeach()
 
 # Configure-time guard: a core library that links a DDS package (directly or transitively) fails here.
 bftsmpc_check_core_libraries_are_dds_free()
+
+# libFuzzer targets (fuzz/, docs/testing.md): a clang build directory of their own, scripts/fuzz.sh.
+option(BFTSMPC_FUZZ "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
+if(BFTSMPC_FUZZ)
+  add_subdirectory(fuzz)
+endif()

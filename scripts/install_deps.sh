@@ -21,6 +21,8 @@ PKGS=(
   docker-compose iproute2 util-linux mount strace
   # the compose test (tests/deploy/): rootful podman + runc behind docker-compose v1, base image by debootstrap
   podman runc conmon catatonit containernetworking-plugins fuse-overlayfs slirp4netns uidmap iptables debootstrap
+  # the libFuzzer targets (fuzz/, scripts/fuzz.sh): clang, libFuzzer and clang's sanitizer runtimes
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )
 if [ "${1:-}" = "--build-only" ]; then
   PKGS=("${BUILD_PKGS[@]}")

@@ -6,12 +6,23 @@
 
 namespace bftsmpc::service {
 
-Result<YAML::Node> load_yaml_file(const std::string& path) {
-  auto root = yaml::load_file(path, "config file");
+namespace {
+
+Result<YAML::Node> top_level_map(Result<YAML::Node> root, const std::string& file_name) {
   if (!root) return root;
   if (!root.value().IsMap())
-    return make_error(path + ": the top level must be a map of keys, got " + yaml::describe(root.value()));
+    return make_error(file_name + ": the top level must be a map of keys, got " + yaml::describe(root.value()));
   return root;
+}
+
+}  // namespace
+
+Result<YAML::Node> load_yaml_file(const std::string& path) {
+  return top_level_map(yaml::load_file(path, "config file"), path);
+}
+
+Result<YAML::Node> parse_yaml_config(const std::string& text, const std::string& file_name) {
+  return top_level_map(yaml::parse(text, file_name), file_name);
 }
 
 CommonConfig read_common_config(ConfigReader& r, const std::string& key) {

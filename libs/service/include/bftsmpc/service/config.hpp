@@ -27,6 +27,9 @@ namespace bftsmpc::service {
 /// parser's line), a top-level value that is not a map.
 Result<YAML::Node> load_yaml_file(const std::string& path);
 
+/// As load_yaml_file, from text; `file_name` is used in the messages (the fuzz target's entry).
+Result<YAML::Node> parse_yaml_config(const std::string& text, const std::string& file_name);
+
 /// The project's strict reader over nested maps (bftsmpc/common/yaml_reader.hpp: its rules and
 /// every message are documented there, shared with the scenario loader and the planner settings).
 using ConfigReader = yaml::KeyReader;

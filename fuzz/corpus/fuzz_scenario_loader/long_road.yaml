@@ -1,0 +1,108 @@
+# A 2 km straight 3-lane road: the highway's traffic at the start, and a slow vehicle (TP3) the EV
+# reaches after about a minute. It exists to exercise the plots' layout on a long, narrow region
+# (tests/plots); its numbers are the highway's (docs/scenarios.md, "highway") unless stated in
+# docs/scenarios.md, "The long road".
+name: long_road
+description: >-
+  2 km straight 3-lane road. The highway's opening (TP1 slower ahead on the right lane, TP2 cutting
+  from the left into the middle lane from t = 4 s), then a slow TP3 on the right lane that the EV
+  overtakes at about t = 60 s, x = 1.8 km.
+seed: 1
+simulation:
+  step_s: 0.2
+  steps: 350
+road:
+  lanes:
+    - {name: right, centre_y_m: 1.75}
+    - {name: middle, centre_y_m: 5.25}
+    - {name: left, centre_y_m: 8.75}
+  markings:
+    - {style: solid, points: [[-20, 0.0], [2000, 0.0]]}
+    - {style: dashed, points: [[-20, 3.5], [2000, 3.5]]}
+    - {style: dashed, points: [[-20, 7.0], [2000, 7.0]]}
+    - {style: solid, points: [[-20, 10.5], [2000, 10.5]]}
+ego:
+  length_m: 5.0
+  width_m: 2.0
+  initial_state: {x_m: 0.0, vx_mps: 27.0, y_m: 1.75, vy_mps: 0.0}
+  v_ref_mps: 30.0
+  reference_lane: right
+  limits:
+    y_m: [1.0, 9.5]
+    vx_mps: [0.0, 40.0]
+    vy_mps: [-3.0, 3.0]
+    ax_mps2: [-9.0, 5.0]
+    ay_mps2: [-4.0, 4.0]
+tp_model:
+  speed_gain_per_s: 0.55
+  lateral_gain_per_s2: 0.63
+  lateral_damping_per_s: 1.15
+observation:
+  position_std_m: 0.1
+  velocity_std_mps: 0.1
+traffic_participants:
+  - id: TP1
+    type: vehicle
+    length_m: 5.0
+    width_m: 2.0
+    initial_state: {x_m: 40.0, y_m: 1.75, speed_mps: 20.0}
+    candidates:
+      - {name: keep, anchor: path, speed_mps: 20.0, path: [[-100, 1.75], [3000, 1.75]]}
+      - {name: change, anchor: measured, speed_mps: 20.0, path: [[-100, 5.25], [3000, 5.25]]}
+    behaviour:
+      - {from_s: 0.0, candidate: keep}
+    motion_noise_std_mps2: [0.3, 0.1]
+  - id: TP2
+    type: vehicle
+    length_m: 5.0
+    width_m: 2.0
+    initial_state: {x_m: 15.0, y_m: 8.75, speed_mps: 27.0}
+    candidates:
+      - {name: keep, anchor: path, speed_mps: 27.0, path: [[-100, 8.75], [3000, 8.75]]}
+      - {name: change, anchor: measured, speed_mps: 27.0, path: [[-100, 5.25], [3000, 5.25]]}
+    behaviour:
+      - {from_s: 0.0, candidate: keep}
+      - {from_s: 4.0, candidate: change}
+    motion_noise_std_mps2: [0.3, 0.1]
+  - id: TP3
+    type: vehicle
+    length_m: 5.0
+    width_m: 2.0
+    initial_state: {x_m: 600.0, y_m: 1.75, speed_mps: 20.0}
+    candidates:
+      - {name: keep, anchor: path, speed_mps: 20.0, path: [[-100, 1.75], [3000, 1.75]]}
+      - {name: change, anchor: measured, speed_mps: 20.0, path: [[-100, 5.25], [3000, 5.25]]}
+    behaviour:
+      - {from_s: 0.0, candidate: keep}
+    motion_noise_std_mps2: [0.3, 0.1]
+evidence:
+  time_update: false
+  sources:
+    - name: intention_estimate
+      kind: scripted
+      mass_noise_std: 0.06
+      profiles:
+        - tp: TP1
+          keyframes:
+            - {t_s: 0.0, masses: {keep: 0.55, change: 0.10}, uncertainty: 0.35}
+            - {t_s: 3.0, masses: {keep: 0.86, change: 0.04}, uncertainty: 0.10}
+        - tp: TP2
+          keyframes:
+            - {t_s: 0.0, masses: {keep: 0.40, change: 0.15}, uncertainty: 0.45}
+            - {t_s: 5.6, masses: {keep: 0.35, change: 0.20}, uncertainty: 0.45}
+            - {t_s: 7.0, masses: {keep: 0.05, change: 0.85}, uncertainty: 0.10}
+        - tp: TP3
+          keyframes:
+            - {t_s: 0.0, masses: {keep: 0.50, change: 0.10}, uncertainty: 0.40}
+            - {t_s: 50.0, masses: {keep: 0.50, change: 0.10}, uncertainty: 0.40}
+            - {t_s: 58.0, masses: {keep: 0.80, change: 0.05}, uncertainty: 0.15}
+method:
+  beta_most_likely: 0.85
+  beta_all: 0.85
+  gamma: 0.5
+  alpha: 0.2
+planner:
+  size_law: linearized_gaussian
+  footprint_factor: 1.41421356
+  beta_cap: 0.99
+  horizon_steps: 8
