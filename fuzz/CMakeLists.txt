@@ -9,6 +9,11 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "BFTSMPC_FUZZ=ON needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ "
                       "-DCMAKE_C_COMPILER=clang (scripts/fuzz.sh does), got ${CMAKE_CXX_COMPILER_ID}")
 endif()
+# libpardiso.so (libs/planner) is a shared library linked with --no-undefined; clang puts the
+# sanitizer and coverage runtimes in executables only, so it stays uninstrumented (it is Ipopt's
+# linear solver, no input of a fuzz target reaches it).
+target_compile_options(bftsmpc_kkt_ldlt PRIVATE -fno-sanitize=all)
+target_link_options(bftsmpc_kkt_ldlt PRIVATE -fno-sanitize=all)
 set(BFTSMPC_FUZZ_SECONDS 5 CACHE STRING "Duration of each fuzz.<target> CTest run (s)")
 set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 

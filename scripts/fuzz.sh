@@ -3,7 +3,8 @@
 #   scripts/fuzz.sh [ci]        build, then `ctest -R '^fuzz\.'`: each target a few seconds
 #                               (FUZZ_SECONDS, default 5) from its seed corpus, and every saved
 #                               crash input of fuzz/regressions/ once (the .ci/run step)
-#   scripts/fuzz.sh bench [S]   build, then each target S seconds (default 60) from its seed
+#   scripts/fuzz.sh bench [S [TARGET...]]
+#                               build, then each target (default all four) S seconds (default 60) from its seed
 #                               corpus; prints execs/s, coverage, corpus size, duration per target
 #                               (the docs/BENCHMARKS.md figures). New inputs: build-fuzz/fuzz-bench/.
 # The whole project is compiled with -fsanitize=fuzzer-no-link,address,undefined (coverage for the
@@ -23,7 +24,14 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DBFTSMPC_FUZZ=ON "${launcher[@]}" \
   -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" -DBFTSMPC_FUZZ_SECONDS="${FUZZ_SECONDS:-5}" >/dev/null
-cmake --build build-fuzz -j"${JOBS:-2}" --target fuzz_targets
+seconds=${2:-60}
+targets=(fuzz_scenario_loader fuzz_tool_protocol fuzz_codec fuzz_service_config)
+[ "$mode" = bench ] && [ $# -gt 2 ] && targets=("${@:3}")
+if [ "$mode" = ci ]; then
+  cmake --build build-fuzz -j"${JOBS:-2}" --target fuzz_targets
+else
+  cmake --build build-fuzz -j"${JOBS:-2}" --target "${targets[@]}"
+fi
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 
@@ -31,8 +39,6 @@ if [ "$mode" = ci ]; then
   exec ctest --test-dir build-fuzz --output-on-failure -j"${JOBS:-2}" -R '^fuzz\.'
 fi
 
-seconds=${2:-60}
-targets=(fuzz_scenario_loader fuzz_tool_protocol fuzz_codec fuzz_service_config)
 echo "fuzz bench: ${seconds} s per target, $(nproc) cores, load: $(uptime | sed 's/.*load average: //')"
 printf '%-22s %8s %10s %8s %8s %12s %8s %s\n' target seconds execs execs/s cov features corpus "seed->final files"
 status=0

@@ -6,6 +6,8 @@
 #   tsan  build-tsan/: everything with ThreadSanitizer, then the transport and service tests
 #         (the code with threads: DDS listeners, service loops, the launcher)
 #   all   (default) asan, then tsan
+# SANITIZE_TARGETS="t1 t2 ..." builds only those targets (then pass -R to select their tests), for
+# a quicker look at one part: SANITIZE_TARGETS=test_belief scripts/sanitize.sh asan -R '^Belief'
 # The DDS libraries (Fast DDS, Cyclone DDS) and Ipopt come from Debian and are NOT instrumented;
 # what is reported inside them is filtered by the suppression files in scripts/sanitizers/, each
 # entry with its reason. Any other report fails the test that produced it (halt_on_error).
@@ -30,7 +32,9 @@ configure_build() {  # dir, flags
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
     -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
-  cmake --build "$dir" -j"$jobs"
+  local targets=()
+  [ -n "${SANITIZE_TARGETS:-}" ] && targets=(--target ${SANITIZE_TARGETS})
+  cmake --build "$dir" -j"$jobs" "${targets[@]}"
 }
 
 run_suite() {  # dir, ctest args...

@@ -302,12 +302,14 @@ class CycParticipant final : public Participant {
     if (!st.ok()) return st.error();
     for (auto [reader, kind, what] : {std::tuple{core_->builtin_publications, EndpointKind::publisher, "DCPSPublication"},
                                       std::tuple{core_->builtin_subscriptions, EndpointKind::subscriber, "DCPSSubscription"}}) {
+      const EndpointKind endpoint_kind = kind;  // clang 14 (the fuzz build) cannot capture a structured binding
       auto r = read_builtin<dds_builtintopic_endpoint_t>(reader, what, [&](const dds_builtintopic_endpoint_t& e) {
         const std::string pg = to_text(e.participant_key);
         auto it = index.find(pg);
         if (it == index.end()) return;  // own endpoint, or its participant not (yet / any more) known
-        out[it->second].endpoints.push_back(DiscoveredEndpoint{to_text(e.key), pg, kind, e.topic_name ? e.topic_name : "",
-                                                               e.type_name ? e.type_name : "", announced_qos(e.qos, kind)});
+        out[it->second].endpoints.push_back(DiscoveredEndpoint{to_text(e.key), pg, endpoint_kind,
+                                                               e.topic_name ? e.topic_name : "", e.type_name ? e.type_name : "",
+                                                               announced_qos(e.qos, endpoint_kind)});
       });
       if (!r.ok()) return r.error();
     }
