@@ -2,8 +2,9 @@
 # in a build directory of their own (scripts/fuzz.sh: build-fuzz/); the whole project is then
 # compiled with -fsanitize=fuzzer-no-link,address,undefined so the fuzzers see its coverage.
 # CTest entries (run with `ctest -R '^fuzz\.'`):
-#   fuzz.<target>              a bounded run (BFTSMPC_FUZZ_SECONDS, default 5 s) from fuzz/corpus/<target>
-#   fuzz.<target>.regressions  every input of fuzz/regressions/<target>/ (each one crashed once) and
+# (<name> = the target without its fuzz_ prefix, e.g. fuzz.codec)
+#   fuzz.<name>                a bounded run (BFTSMPC_FUZZ_SECONDS, default 5 s) from fuzz/corpus/<target>
+#   fuzz.<name>.regressions    every input of fuzz/regressions/<target>/ (each one crashed once) and
 #                              of the seed corpus, run once
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "BFTSMPC_FUZZ=ON needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ "
@@ -33,14 +34,15 @@ function(bftsmpc_fuzz_target name)
   if(NOT EXISTS ${_dict})
     set(_dict "")
   endif()
-  add_test(NAME fuzz.${name}
+  string(REGEX REPLACE "^fuzz_" "" _short ${name})
+  add_test(NAME fuzz.${_short}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run.sh $<TARGET_FILE:${name}> ${_corpus}
                    ${CMAKE_BINARY_DIR}/fuzz-work/${name} ${BFTSMPC_FUZZ_SECONDS} ${_dict})
-  add_test(NAME fuzz.${name}.regressions
+  add_test(NAME fuzz.${_short}.regressions
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run.sh --once $<TARGET_FILE:${name}>
                    ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name} ${_corpus})
   # A run of a few seconds plus libFuzzer's start-up and the final merge; generous on a loaded machine.
-  set_tests_properties(fuzz.${name} fuzz.${name}.regressions PROPERTIES TIMEOUT 300 LABELS fuzz)
+  set_tests_properties(fuzz.${_short} fuzz.${_short}.regressions PROPERTIES TIMEOUT 300 LABELS fuzz)
 endfunction()
 
 bftsmpc_fuzz_target(fuzz_scenario_loader SOURCES fuzz_scenario_loader.cpp LIBS bftsmpc_scenario)

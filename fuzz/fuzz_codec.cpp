@@ -22,6 +22,7 @@
 
 #include "bftsmpc/belief/risk.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
+#include "bftsmpc/scenario/runner.hpp"
 #include "bftsmpc/scenario/world.hpp"
 #include "bftsmpc/service/codec.hpp"
 
@@ -191,7 +192,7 @@ Base make_base() {
   }
   b.ego = service::encode_ego(world.ego(), scenario::Command{}, b.spec, 0, 0.0);
   planner::PlanResult plan;
-  plan.states.assign(3, world.ego());
+  plan.states.assign(3, planner::EgoState{});
   plan.inputs.assign(2, Eigen::Vector2d::Zero());
   plan.status = planner::PlanStatus::optimal;
   b.command = service::encode_command(plan, 7, 0, 0, 0, 0.2);

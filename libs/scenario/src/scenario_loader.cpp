@@ -259,7 +259,7 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
               seg.candidate = c;
               found = true;
             }
-          if (!found && b["candidate"].IsScalar())
+          if (!found && r.value(b, "candidate").IsScalar())
             r.error(b["candidate"], bp + ".candidate", "unknown candidate '" + cname + "' (not in " + p + ".candidates)");
           if (i == 0 && seg.from_s != 0.0) r.error(b["from_s"], bp + ".from_s", "the first segment must start at 0, got " + fmt(seg.from_s));
           if (i > 0 && !tp.behaviour.empty() && seg.from_s <= tp.behaviour.back().from_s)
@@ -300,7 +300,7 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
     sc.fusion.time_update = r.boolean(n, "evidence", "time_update");
     r.sequence(n, "evidence", "sources", 1, 64, [&](const YAML::Node& s, const std::string& p, std::size_t) {
       EvidenceSource src;
-      if (!s.IsMap() || !s["kind"].IsScalar()) {
+      if (!s.IsMap() || !r.value(s, "kind").IsScalar()) {
         r.error(s, p, "expected a map with a 'kind' (scripted or measurement)");
         sc.evidence.push_back(src);
         return;
@@ -316,7 +316,7 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
           if (r.map(pr, pp, {"tp", "keyframes"})) {
             std::string id = r.string(pr, pp, "tp");
             auto ti = tp_index(id);
-            if (!ti && pr["tp"].IsScalar()) r.error(pr["tp"], pp + ".tp", "unknown TP '" + id + "'");
+            if (!ti && r.value(pr, "tp").IsScalar()) r.error(pr["tp"], pp + ".tp", "unknown TP '" + id + "'");
             prof.tp = ti.value_or(0);
             const TpSpec* tp = ti ? &sc.tps[*ti] : nullptr;
             r.sequence(pr, pp, "keyframes", 1, 100000, [&](const YAML::Node& k, const std::string& kp, std::size_t i) {

@@ -233,3 +233,20 @@ TEST(ScenarioLoader, DuplicateKeyAndEmptyValue) {
   EXPECT_NE(e.find("dup.yaml:67: seed: duplicate key"), std::string::npos) << e;
   EXPECT_EQ(e.find("missing key"), std::string::npos) << e;
 }
+
+// Inputs the scenario loader fuzz target (fuzz/) found: a list item whose key another check reads
+// directly was missing, and yaml-cpp threw InvalidNode out of the loader (std::terminate in
+// bftsmpc-sim). Each must be a clear error naming the missing key.
+TEST(ScenarioLoader, FuzzFoundMissingKeysInListItemsAreErrors) {
+  const std::string dir = std::string(BFTSMPC_SCENARIOS_DIR) + "/../fuzz/regressions/fuzz_scenario_loader/";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"behaviour_segment_without_candidate.yaml", "tps[1].behaviour[1].candidate: missing key"},
+      {"source_without_kind.yaml", "evidence.sources[0]: expected a map with a 'kind'"},
+      {"profile_without_tp.yaml", "evidence.sources[0].profiles[0].tp: missing key"},
+  };
+  for (const auto& [file, message] : cases) {
+    auto r = load_scenario(dir + file);
+    ASSERT_FALSE(r.ok()) << file;
+    EXPECT_NE(r.error().message.find(message), std::string::npos) << file << ":\n" << r.error().message;
+  }
+}
