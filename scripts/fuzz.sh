@@ -40,7 +40,7 @@ if [ "$mode" = ci ]; then
 fi
 
 echo "fuzz bench: ${seconds} s per target, $(nproc) cores, load: $(uptime | sed 's/.*load average: //')"
-printf '%-22s %8s %10s %8s %8s %12s %8s %s\n' target seconds execs execs/s cov features corpus "seed->final files"
+printf '%-22s %8s %10s %8s %8s %12s %12s %s\n' target seconds execs execs/s cov features "corpus" seeds
 status=0
 for t in "${targets[@]}"; do
   work=build-fuzz/fuzz-bench/$t log=build-fuzz/fuzz-bench/$t.log
@@ -60,7 +60,7 @@ for t in "${targets[@]}"; do
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")
   corp=$(sed -n 's/.* corp: \([0-9]*\/[0-9a-zA-Z]*\).*/\1/p' <<<"$last")
-  printf '%-22s %8.1f %10s %8s %8s %12s %8s %s\n' "$t" "$(awk "BEGIN{print $t1 - $t0}")" "$execs" "$eps" "$cov" "$ft" "$corp" \
-    "$seeds->$(( $(ls "$work" | wc -l) + seeds ))"
+  printf '%-22s %8.1f %10s %8s %8s %12s %12s %s\n' "$t" "$(awk "BEGIN{print $t1 - $t0}")" "$execs" "$eps" "$cov" "$ft" "$corp" \
+    "$seeds"
 done
 exit $status
