@@ -240,7 +240,7 @@ TEST(ScenarioLoader, DuplicateKeyAndEmptyValue) {
 TEST(ScenarioLoader, FuzzFoundMissingKeysInListItemsAreErrors) {
   const std::string dir = std::string(BFTSMPC_SCENARIOS_DIR) + "/../fuzz/regressions/fuzz_scenario_loader/";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"behaviour_segment_without_candidate.yaml", "tps[1].behaviour[1].candidate: missing key"},
+      {"behaviour_segment_without_candidate.yaml", "traffic_participants[1].behaviour[1].candidate: missing key"},
       {"source_without_kind.yaml", "evidence.sources[0]: expected a map with a 'kind'"},
       {"profile_without_tp.yaml", "evidence.sources[0].profiles[0].tp: missing key"},
   };
