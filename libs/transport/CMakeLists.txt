@@ -11,6 +11,12 @@ target_include_directories(bftsmpc_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(bftsmpc_transport
   PUBLIC bftsmpc_common bftsmpc_msg Threads::Threads
   PRIVATE bftsmpc_wire_fastdds bftsmpc_wire_cyclone)
+# Debian's Cyclone DDS keeps its DDS Security plugins outside the loader's path
+# (/usr/lib/<arch>/libddsc0debian/): the backend names them by absolute path.
+target_compile_definitions(bftsmpc_transport PRIVATE
+  BFTSMPC_CYCLONE_SECURITY_AUTH="$<TARGET_FILE:CycloneDDS::dds_security_auth>"
+  BFTSMPC_CYCLONE_SECURITY_AC="$<TARGET_FILE:CycloneDDS::dds_security_ac>"
+  BFTSMPC_CYCLONE_SECURITY_CRYPTO="$<TARGET_FILE:CycloneDDS::dds_security_crypto>")
 
 add_subdirectory(tests)
 add_subdirectory(bench)

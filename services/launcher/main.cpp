@@ -94,6 +94,7 @@ struct Options {
   bool no_plots = false;
   std::string log_level = "info";
   std::string step_timeout = "10";
+  std::string secure;  // empty: no DDS Security; else the directory of scripts/make_security.sh
 };
 
 /// Everything validated: what the run will do.
@@ -114,7 +115,11 @@ struct Plan {
   int domain = 0;  // the one chosen
   std::map<std::string, std::string> transport;  // service -> backend
   std::string out;
+  std::string secure_dir;  // absolute; empty: no DDS Security
 };
+
+/// The DDS Security identity (NAME_cert.pem in --secure DIR) of each service.
+std::string security_identity(const std::string& service) { return service; }
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
@@ -217,6 +222,20 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
   } else {
     errors.push_back("--domain-range " + quoted(o.domain_range) + ": expected LO..HI with " + range_text() +
                      " and LO <= HI");
+  }
+
+  if (!o.secure.empty()) {
+    std::error_code ec;
+    const std::string dir = fs::absolute(o.secure, ec).lexically_normal().string();
+    if (ec || !fs::is_directory(dir, ec)) {
+      errors.push_back("--secure " + quoted(o.secure) + ": not a directory (make one with scripts/make_security.sh DIR)");
+    } else {
+      for (const auto& s : {"scenario", "fusion", "belief", "planner"})
+        if (auto st = transport::check_security_files(transport::security_files_in(dir, security_identity(s))); !st)
+          errors.push_back("--secure " + quoted(o.secure) + ": " + s + ": " + st.error().message +
+                           " (make the directory with scripts/make_security.sh DIR)");
+      p.secure_dir = dir;
+    }
   }
 
   if (auto sp = service::resolve_scenario(o.scenario); !sp) {
@@ -493,12 +512,13 @@ Status write_config(const std::string& path, const std::string& service_block, c
 }
 
 std::string transports_text(const Plan& p) {
+  const std::string secured = p.secure_dir.empty() ? "" : " with DDS Security";
   bool same = true;
   for (const auto& [s, t] : p.transport) same = same && t == p.transport.at("scenario");
-  if (same) return p.transport.at("scenario") + " (all services)";
+  if (same) return p.transport.at("scenario") + " (all services)" + secured;
   std::string s;
   for (const auto& [svc, t] : p.transport) s += (s.empty() ? "" : ", ") + svc + "=" + t;
-  return "mixed: " + s;
+  return "mixed: " + s + secured;
 }
 
 class Session {
@@ -510,6 +530,12 @@ class Session {
     std::ostringstream os;
     os << "service:\n  domain_id: " << p_.domain << "\n  transport: " << p_.transport.at(svc)
        << "\n  log_level: " << p_.log_level << "\n  heartbeat_period_s: " << kHeartbeatPeriodS << "\n";
+    if (!p_.secure_dir.empty()) {
+      const auto f = transport::security_files_in(p_.secure_dir, security_identity(svc));
+      os << "  security:\n    identity_ca: " << f.identity_ca << "\n    identity_certificate: " << f.identity_certificate
+         << "\n    private_key: " << f.private_key << "\n    permissions_ca: " << f.permissions_ca
+         << "\n    governance: " << f.governance << "\n    permissions: " << f.permissions << "\n";
+    }
     return os.str();
   }
 
@@ -847,6 +873,7 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
     s["wall_s"] = wall;  // the whole run: start-up, run, shutdown
     s["domain_check_s"] = probe_s;
     s["transports"] = plan.transport;
+    s["dds_security"] = !plan.secure_dir.empty();
     s["service_exits"] = exits;
     if (!write_json(plan.out + "/summary.json", s)) return kExitFailed;
     print_summary(s, plan);
@@ -856,6 +883,7 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
               {"status", all_ok ? "completed" : interrupted ? "interrupted" : "failed"},
               {"runs", runs},
               {"transports", plan.transport},
+              {"dds_security", !plan.secure_dir.empty()},
               {"wall_s", wall},
               {"domain_check_s", probe_s},
               {"service_exits", exits}};
@@ -999,6 +1027,8 @@ void add_common(CLI::App* cmd, Options& o) {
       ->capture_default_str();
   cmd->add_option("--step-timeout", o.step_timeout, "lockstep: seconds to wait for a step's command, 0.01..3600")
       ->capture_default_str();
+  cmd->add_option("--secure", o.secure, "DIR: DDS Security (authenticated, encrypted, access-controlled) with the "
+                                        "CA, identities and signed documents that scripts/make_security.sh DIR makes");
 }
 
 int launcher_main(int argc, char** argv) {

@@ -14,6 +14,28 @@ Result<YAML::Node> load_yaml_file(const std::string& path) {
   return root;
 }
 
+namespace {
+/// The optional `security:` map of the service block; every file must exist.
+std::optional<transport::SecurityFiles> read_security_files(ConfigReader& r) {
+  if (!r.push_optional("security")) return std::nullopt;
+  transport::SecurityFiles f;
+  const auto file = [&](const std::string& key) {
+    std::string path = r.string(key);
+    if (!path.empty())
+      if (auto st = transport::check_security_file("file", path); !st) r.error(key, st.error().message);
+    return path;
+  };
+  f.identity_ca = file("identity_ca");
+  f.identity_certificate = file("identity_certificate");
+  f.private_key = file("private_key");
+  f.permissions_ca = file("permissions_ca");
+  f.governance = file("governance");
+  f.permissions = file("permissions");
+  r.pop();
+  return f;
+}
+}  // namespace
+
 CommonConfig read_common_config(ConfigReader& r, const std::string& key) {
   CommonConfig c;
   r.push(key);
@@ -21,6 +43,7 @@ CommonConfig read_common_config(ConfigReader& r, const std::string& key) {
   c.transport = r.string("transport", transport::available_backends());
   c.log_level = r.string("log_level", {"trace", "debug", "info", "warn", "error", "critical", "off"});
   c.heartbeat_period_s = r.number("heartbeat_period_s", 0.05, 60.0);
+  c.security = read_security_files(r);
   r.pop();
   return c;
 }

@@ -89,6 +89,7 @@ Result<Connection> connect(const CommonConfig& config, const std::optional<std::
   c.domain_id = domain.value();
   transport::ParticipantOptions opt;
   opt.name = participant_name;
+  opt.security = config.security;
   auto p = transport::make_participant(c.backend, c.domain_id, opt);
   if (!p) return make_error(p.error().message);
   c.participant = std::move(p.value());

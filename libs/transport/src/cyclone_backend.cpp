@@ -332,19 +332,46 @@ class CycParticipant final : public Participant {
 
 }  // namespace
 
+namespace {
+/// The builtin DDS Security plugins (Debian's cyclonedds ships them in a private directory, so
+/// they are named by the absolute paths CMake found) and their files, as participant properties.
+void add_security_properties(const SecurityFiles& f, dds_qos_t* qos) {
+  const auto url = [](const std::string& path) { return "file:" + path; };
+  dds_qset_prop(qos, "dds.sec.auth.library.path", BFTSMPC_CYCLONE_SECURITY_AUTH);
+  dds_qset_prop(qos, "dds.sec.auth.library.init", "init_authentication");
+  dds_qset_prop(qos, "dds.sec.auth.library.finalize", "finalize_authentication");
+  dds_qset_prop(qos, "dds.sec.access.library.path", BFTSMPC_CYCLONE_SECURITY_AC);
+  dds_qset_prop(qos, "dds.sec.access.library.init", "init_access_control");
+  dds_qset_prop(qos, "dds.sec.access.library.finalize", "finalize_access_control");
+  dds_qset_prop(qos, "dds.sec.crypto.library.path", BFTSMPC_CYCLONE_SECURITY_CRYPTO);
+  dds_qset_prop(qos, "dds.sec.crypto.library.init", "init_crypto");
+  dds_qset_prop(qos, "dds.sec.crypto.library.finalize", "finalize_crypto");
+  dds_qset_prop(qos, "dds.sec.auth.identity_ca", url(f.identity_ca).c_str());
+  dds_qset_prop(qos, "dds.sec.auth.identity_certificate", url(f.identity_certificate).c_str());
+  dds_qset_prop(qos, "dds.sec.auth.private_key", url(f.private_key).c_str());
+  dds_qset_prop(qos, "dds.sec.access.permissions_ca", url(f.permissions_ca).c_str());
+  dds_qset_prop(qos, "dds.sec.access.governance", url(f.governance).c_str());
+  dds_qset_prop(qos, "dds.sec.access.permissions", url(f.permissions).c_str());
+}
+}  // namespace
+
 Result<std::unique_ptr<Participant>> make_cyclone_participant(int domain_id, const ParticipantOptions& options) {
   auto core = std::make_shared<Core>();
   core->domain_id = domain_id;
   dds_qos_t* pqos = dds_create_qos();
   const std::string ud = participant_user_data(options.name, local_host_name(), static_cast<uint32_t>(getpid()));
   dds_qset_userdata(pqos, ud.data(), ud.size());
+  if (options.security) add_security_properties(*options.security, pqos);
   core->participant = dds_create_participant(static_cast<dds_domainid_t>(domain_id), pqos, nullptr);
   dds_delete_qos(pqos);
   if (core->participant < 0) {
     const dds_return_t rc = core->participant;
     core->participant = 0;
     return make_error("cyclonedds: dds_create_participant failed for domain " + std::to_string(domain_id) + ": " +
-                      dds_strretcode(rc));
+                      dds_strretcode(rc) +
+                      (options.security ? " (DDS Security: a certificate, key or signed document was refused, e.g. "
+                                          "signed by another CA or no grant for the certificate's subject)"
+                                        : ""));
   }
   // Builtin-topic readers from the start, so that discovered() sees what was announced before it
   // was first called.

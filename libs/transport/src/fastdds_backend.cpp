@@ -168,6 +168,7 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
 /// participant is deleted after the last endpoint whatever the destruction order.
 struct Core {
   int domain_id = 0;
+  bool secured = false;  // DDS Security on: data sharing off, refusals may be access control
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
@@ -258,9 +259,13 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
     // that misses a sample gets it at the next heartbeat (<= 100 ms). Measured on the lockstep
     // pipeline: DDS overhead per step -12..16 % (docs/BENCHMARKS.md, "DDS overhead per step").
     q.reliable_writer_qos().disable_heartbeat_piggyback = true;
+    if (core_->secured) q.data_sharing().off();
     std::lock_guard<std::mutex> lk(core_->mutex);
     writer_ = core_->publisher->create_datawriter(t, q, this, fdds::StatusMask::publication_matched());
-    if (!writer_) return fail(topic_, "create_datawriter failed (QoS rejected or out of resources)");
+    if (!writer_)
+      return fail(topic_, core_->secured ? "create_datawriter refused: not permitted to publish this topic by the "
+                                           "DDS Security permissions (or QoS rejected)"
+                                         : "create_datawriter failed (QoS rejected or out of resources)");
     return Ok{};
   }
 
@@ -314,12 +319,16 @@ class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
   Status create(fdds::Topic* t, const Qos& qos) {
     fdds::DataReaderQos q = core_->subscriber->get_default_datareader_qos();
     apply_qos(q, qos);
+    if (core_->secured) q.data_sharing().off();
     {
       std::lock_guard<std::mutex> lk(core_->mutex);
       reader_ = core_->subscriber->create_datareader(
           t, q, this,
           fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched() << fdds::StatusMask::sample_lost());
-      if (!reader_) return fail(topic_, "create_datareader failed (QoS rejected or out of resources)");
+      if (!reader_)
+        return fail(topic_, core_->secured ? "create_datareader refused: not permitted to subscribe to this topic by "
+                                             "the DDS Security permissions (or QoS rejected)"
+                                           : "create_datareader failed (QoS rejected or out of resources)");
     }
     gate_.open(*this);
     return Ok{};
@@ -397,6 +406,21 @@ class FastParticipant final : public Participant {
   std::shared_ptr<Core> core_;
 };
 
+/// The builtin DDS Security plugins and their files, as participant properties.
+void add_security_properties(const SecurityFiles& f, fdds::DomainParticipantQos& pqos) {
+  auto& p = pqos.properties().properties();
+  const auto url = [](const std::string& path) { return "file://" + path; };
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", url(f.identity_ca));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", url(f.identity_certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", url(f.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", url(f.permissions_ca));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", url(f.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", url(f.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 }  // namespace
 
 Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, const ParticipantOptions& options) {
@@ -417,11 +441,16 @@ Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, con
     pqos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
         eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000));
   }
+  if (options.security) add_security_properties(*options.security, pqos);
   auto core = std::make_shared<Core>();
   core->domain_id = domain_id;
+  core->secured = options.security.has_value();
   core->participant = factory->create_participant(domain_id, pqos, &core->discovery, fdds::StatusMask::none());
   if (!core->participant)
-    return make_error("fastdds: create_participant failed for domain " + std::to_string(domain_id));
+    return make_error("fastdds: create_participant failed for domain " + std::to_string(domain_id) +
+                      (options.security ? " (DDS Security: a certificate, key or signed document was refused, e.g. "
+                                          "signed by another CA or no grant for the certificate's subject)"
+                                        : ""));
   core->publisher = core->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   core->subscriber = core->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!core->publisher || !core->subscriber)

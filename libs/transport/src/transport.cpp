@@ -4,6 +4,8 @@
 #include <charconv>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <tuple>
 
 #include <unistd.h>
@@ -293,11 +295,50 @@ bool wait_until(const std::function<bool()>& pred, std::chrono::steady_clock::ti
   }
 }
 
+SecurityFiles security_files_in(const std::string& dir, std::string_view identity) {
+  const std::string d = dir.empty() || dir.back() == '/' ? dir : dir + "/";
+  const std::string id(identity);
+  return SecurityFiles{d + "ca_cert.pem", d + id + "_cert.pem", d + id + "_key.pem",
+                       d + "ca_cert.pem", d + "governance.smime", d + "permissions.smime"};
+}
+
+Status check_security_file(std::string_view role, const std::string& path) {
+  std::error_code ec;
+  std::string why;
+  if (path.empty())
+    why = "is empty";
+  else if (!std::filesystem::exists(path, ec))
+    why = "does not exist";
+  else if (!std::filesystem::is_regular_file(path, ec))
+    why = "is not a regular file";
+  else if (!std::ifstream(path).good())
+    why = "cannot be read";
+  if (why.empty()) return Ok{};
+  return make_error(std::string(role) + " '" + path + "' " + why);
+}
+
+Status check_security_files(const SecurityFiles& f) {
+  std::string problems;
+  for (const auto& [role, path] : {std::pair<const char*, const std::string&>{"identity_ca", f.identity_ca},
+                                   {"identity_certificate", f.identity_certificate},
+                                   {"private_key", f.private_key},
+                                   {"permissions_ca", f.permissions_ca},
+                                   {"governance", f.governance},
+                                   {"permissions", f.permissions}})
+    if (auto st = check_security_file(role, path); !st)
+      problems += std::string(problems.empty() ? "" : "; ") + st.error().message;
+  if (!problems.empty()) return make_error("security: " + problems);
+  return Ok{};
+}
+
 Result<std::unique_ptr<Participant>> make_participant(Backend backend, int domain_id,
                                                       const ParticipantOptions& options) {
   if (domain_id < kMinDomainId || domain_id > kMaxDomainId)
     return make_error(std::string(to_string(backend)) + ": domain id " + std::to_string(domain_id) + " outside " +
                       std::to_string(kMinDomainId) + ".." + std::to_string(kMaxDomainId));
+  if (options.security)
+    if (auto st = check_security_files(*options.security); !st)
+      return make_error(std::string(to_string(backend)) + ": " + st.error().message);
   switch (backend) {
     case Backend::fastdds: return detail::make_fastdds_participant(domain_id, options);
     case Backend::cyclonedds: return detail::make_cyclone_participant(domain_id, options);

@@ -20,6 +20,7 @@
 
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/common/yaml_reader.hpp"
+#include "bftsmpc/transport/transport.hpp"
 
 namespace bftsmpc::service {
 
@@ -41,9 +42,14 @@ struct CommonConfig {
   std::string log_level = "info";
   /// Period of the heartbeat topic (s), 0.05..60.
   double heartbeat_period_s = 1.0;
+  /// DDS Security (optional `security:` map with the keys identity_ca, identity_certificate,
+  /// private_key, permissions_ca, governance, permissions: paths of existing files, see
+  /// docs/security.md); absent = unsecured participant.
+  std::optional<transport::SecurityFiles> security;
 };
 
-/// Reads the `service:` block (keys domain_id, transport, log_level, heartbeat_period_s).
+/// Reads the `service:` block (keys domain_id, transport, log_level, heartbeat_period_s, and the
+/// optional security map).
 CommonConfig read_common_config(ConfigReader& reader, const std::string& key = "service");
 
 /// Name of the environment variable with the domain id: "BFTSMPC_DOMAIN_ID".

@@ -126,6 +126,35 @@ Qos qos_of(QosProfile profile);
 /// configured through $CYCLONEDDS_URI).
 enum class FastddsTransport { builtin, udp_only };
 
+/// DDS Security (OMG DDS-Security 1.1 builtin plugins: PKI-DH authentication, Access-Permissions
+/// with a signed governance and a signed permissions document, AES-GCM-GMAC encryption), on both
+/// backends. Every member is the path of an existing file; docs/security.md shows how
+/// scripts/make_security.sh makes them.
+struct SecurityFiles {
+  std::string identity_ca;           ///< CA certificate (PEM) that signed every identity
+  std::string identity_certificate;  ///< this participant's certificate (PEM), signed by identity_ca
+  std::string private_key;           ///< its private key (PEM)
+  std::string permissions_ca;        ///< CA certificate that signed governance and permissions
+  std::string governance;            ///< S/MIME-signed governance document
+  std::string permissions;           ///< S/MIME-signed permissions document (one grant per subject)
+
+  bool operator==(const SecurityFiles&) const = default;
+};
+
+/// The files of `identity` in a directory laid out by scripts/make_security.sh: ca_cert.pem
+/// (identity and permissions CA), IDENTITY_cert.pem, IDENTITY_key.pem, governance.smime,
+/// permissions.smime. Nothing is checked here (check_security_files does).
+SecurityFiles security_files_in(const std::string& dir, std::string_view identity);
+
+/// Ok if `path` names an existing, readable regular file; else "ROLE 'PATH' does not exist" (or
+/// "is empty", "is not a regular file", "cannot be read").
+Status check_security_file(std::string_view role, const std::string& path);
+
+/// Ok if every file exists and is a readable regular file; otherwise the error names each
+/// missing or unreadable one with its role, e.g. "security: private_key '/x/planner_key.pem' does
+/// not exist".
+Status check_security_files(const SecurityFiles& files);
+
 struct ParticipantOptions {
   /// Participant name shown in discovery (Fast DDS); any text.
   std::string name = "bftsmpc";
@@ -136,6 +165,12 @@ struct ParticipantOptions {
   /// observer that joins first (recorder, monitor) and must match what starts later sets
   /// 100 ms. Cyclone DDS answers a new participant's announcement at once; it ignores this.
   std::optional<std::chrono::milliseconds> announce_period = std::nullopt;
+  /// DDS Security files; nullopt = an unsecured participant. A secured participant talks only to
+  /// participants authenticated by the same CA, with what the permissions grant its certificate's
+  /// subject (a writer or reader on a topic it may not use is refused at creation with an error
+  /// naming the topic). Fast DDS data-sharing delivery is switched off for it (incompatible with
+  /// security).
+  std::optional<SecurityFiles> security = std::nullopt;
 };
 
 /// ParticipantOptions::announce_period of the observers (recorder, monitor).
@@ -498,8 +533,9 @@ class Participant {
 };
 
 /// Creates a participant of `backend` in DDS domain `domain_id`. Errors: domain id outside
-/// kMinDomainId..kMaxDomainId (names the value), or the middleware failed to create the
-/// participant (message from the backend).
+/// kMinDomainId..kMaxDomainId (names the value), a security file missing (check_security_files),
+/// or the middleware failed to create the participant (message from the backend; with security
+/// also a certificate or signed document it refused).
 Result<std::unique_ptr<Participant>> make_participant(Backend backend, int domain_id,
                                                       const ParticipantOptions& options = {});
 

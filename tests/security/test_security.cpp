@@ -1,0 +1,230 @@
+// DDS Security: only participants with an identity from the deployment's CA join, and each
+// writes only what its grant allows (docs/security.md). Certificates are made at test time by
+// scripts/make_security.sh (openssl) into a temp dir. Domain ids 20..23, one per DDS test.
+//
+// Every "receives nothing / injects nothing" check runs next to a positive control on the same
+// domain: the secured pair exchanges samples (so discovery and the handshake had their chance),
+// and the intruder's own counterpart receives the intruder's samples (so the intruder is alive
+// and would have been heard by anyone accepting it).
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "bftsmpc/service/config.hpp"
+#include "launcher_test_support.hpp"
+#include "service_test_support.hpp"
+
+namespace bftsmpc::test {
+namespace {
+
+using namespace std::chrono_literals;
+using transport::Backend;
+using transport::ParticipantOptions;
+
+/// Runs scripts/make_security.sh DIR CA_NAME; fails the test with the script's output if it fails.
+void make_security(const std::string& dir, const std::string& ca_name) {
+  const std::string log = dir + ".log";
+  Process p({"/bin/bash", BFTSMPC_MAKE_SECURITY, dir, ca_name}, log);
+  ASSERT_TRUE(p.wait_exit(120s)) << "make_security.sh did not finish in 120 s";
+  ASSERT_EQ(p.exit_code(), 0) << "make_security.sh failed:\n" << read_text(log);
+}
+
+std::unique_ptr<transport::Participant> participant(Backend b, int domain, const std::string& name,
+                                                    std::optional<transport::SecurityFiles> security) {
+  ParticipantOptions o;
+  o.name = name;
+  o.security = std::move(security);
+  auto p = transport::make_participant(b, domain, o);
+  if (!p) ADD_FAILURE() << name << ": " << p.error().message;
+  return p ? std::move(p.value()) : nullptr;
+}
+
+msg::ControlCommand command(const std::string& from, double ax) {
+  msg::ControlCommand c;
+  c.source_timestamp_ns = service::wall_now_ns();
+  c.run_id = 7;
+  c.ax_mps2 = ax;
+  c.solver_status = "optimal";
+  c.reason = from;
+  return c;
+}
+
+auto from(const std::string& who) {
+  return [who](const msg::ControlCommand& c) { return c.reason == who; };
+}
+
+/// The secured planner and scenario player (the EV's only command path), and an intruder with
+/// its own counterpart (`witness`, which accepts it). Both writers write in turn until the player
+/// has 20 planner commands and the witness 20 intruder commands; then the intruder's samples must
+/// not have reached the player and the planner's must not have reached the intruder or witness.
+void expect_isolated(Backend b, int domain, const std::string& secure_dir,
+                     const std::function<std::unique_ptr<transport::Participant>(const std::string&)>& intruder_of) {
+  auto planner = participant(b, domain, "planner", transport::security_files_in(secure_dir, "planner"));
+  auto player = participant(b, domain, "scenario", transport::security_files_in(secure_dir, "scenario"));
+  auto intruder = intruder_of("intruder");
+  auto witness = intruder_of("witness");
+  ASSERT_TRUE(planner && player && intruder && witness);
+  auto planner_pub = planner->create_publisher(topics::control_command);
+  ASSERT_TRUE(planner_pub) << planner_pub.error().message;
+  auto intruder_pub = intruder->create_publisher(topics::control_command);
+  ASSERT_TRUE(intruder_pub) << intruder_pub.error().message;
+  Collector<msg::ControlCommand> at_player(*player, topics::control_command);
+  Collector<msg::ControlCommand> at_intruder(*intruder, topics::control_command);
+  Collector<msg::ControlCommand> at_witness(*witness, topics::control_command);
+  ASSERT_TRUE(at_player.ok() && at_intruder.ok() && at_witness.ok());
+
+  // Both write one command per poll until both positive controls have 20 samples (or 60 s).
+  const bool exchanged = transport::wait_until(
+      [&] {
+        (void)(*planner_pub)->write(command("planner", 0.5));
+        (void)(*intruder_pub)->write(command("intruder", 9.0));
+        return at_player.matching(from("planner")).size() >= 20 && at_witness.matching(from("intruder")).size() >= 20;
+      },
+      std::chrono::steady_clock::now() + 60s, nullptr, 20ms);
+  ASSERT_TRUE(exchanged) << "positive controls: player got " << at_player.matching(from("planner")).size()
+                         << " planner commands, witness got " << at_witness.matching(from("intruder")).size()
+                         << " intruder commands in 60 s";
+  EXPECT_TRUE(at_player.matching(from("intruder")).empty())
+      << at_player.matching(from("intruder")).size() << " intruder commands reached the secured player";
+  EXPECT_TRUE(at_intruder.matching(from("planner")).empty())
+      << at_intruder.matching(from("planner")).size() << " planner commands reached the intruder";
+  EXPECT_TRUE(at_witness.matching(from("planner")).empty())
+      << at_witness.matching(from("planner")).size() << " planner commands reached the intruder's counterpart";
+  EXPECT_EQ(at_player.subscriber().matched_count(), 1) << "the player's reader matched a writer besides the planner's";
+  EXPECT_EQ((*planner_pub)->matched_count(), 1) << "the planner's writer matched a reader besides the player's";
+}
+
+TEST(Security, SecuredRunCompletes) {
+  const std::string dir = temp_dir("security-run");
+  make_security(dir + "/sec", "bftsmpc CA");
+  const std::string out = dir + "/out";
+  auto r = run_launcher({"run", "highway", "--secure", dir + "/sec", "--domain", "20", "--out", out, "--no-plots"},
+                        dir + "/launcher.log", 150s);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("with DDS Security"), std::string::npos) << r.output;
+  auto summary = nlohmann::json::parse(read_text(out + "/summary.json"));
+  EXPECT_EQ(summary["status"], "completed");
+  EXPECT_EQ(summary["dds_security"], true);
+  EXPECT_EQ(summary["steps"], 75);
+  // Each service ran with its own identity from the config the launcher wrote.
+  for (const std::string svc : {"scenario", "fusion", "belief", "planner"})
+    EXPECT_NE(read_text(out + "/config/" + svc + ".yaml").find("identity_certificate: " + dir + "/sec/" + svc + "_cert.pem"),
+              std::string::npos)
+        << svc;
+}
+
+TEST(Security, UnauthenticatedParticipantReceivesNothingAndInjectsNothing) {
+  const std::string dir = temp_dir("security-unauth");
+  make_security(dir + "/sec", "bftsmpc CA");
+  expect_isolated(Backend::fastdds, 21, dir + "/sec",
+                  [](const std::string& name) { return participant(Backend::fastdds, 21, name, std::nullopt); });
+}
+
+TEST(Security, ForeignCaParticipantReceivesNothingAndInjectsNothing) {
+  const std::string dir = temp_dir("security-foreign");
+  make_security(dir + "/sec", "bftsmpc CA");
+  make_security(dir + "/foreign", "foreign CA");
+  // The foreign set is complete and self-consistent: its planner identity may write
+  // control_command under its own (foreign-signed) permissions.
+  expect_isolated(Backend::fastdds, 22, dir + "/sec", [&](const std::string& name) {
+    return participant(Backend::fastdds, 22, name,
+                       transport::security_files_in(dir + "/foreign", name == "intruder" ? "planner" : "scenario"));
+  });
+}
+
+TEST(Security, IdentityWithoutWritePermissionCannotMoveTheEv) {
+  const std::string dir = temp_dir("security-unpermitted");
+  make_security(dir + "/sec", "bftsmpc CA");
+  const std::string sec = dir + "/sec";
+  auto planner = participant(Backend::fastdds, 23, "planner", transport::security_files_in(sec, "planner"));
+  auto player = participant(Backend::fastdds, 23, "scenario", transport::security_files_in(sec, "scenario"));
+  auto monitor = participant(Backend::fastdds, 23, "monitor", transport::security_files_in(sec, "monitor"));
+  auto fusion = participant(Backend::fastdds, 23, "fusion", transport::security_files_in(sec, "fusion"));
+  ASSERT_TRUE(planner && player && monitor && fusion);
+
+  // Neither the read-only monitor nor fusion may write control_command: refused at creation,
+  // with the topic named.
+  for (auto* p : {monitor.get(), fusion.get()}) {
+    auto pub = p->create_publisher(topics::control_command);
+    ASSERT_FALSE(pub) << "an identity without the grant created a control_command writer";
+    EXPECT_NE(pub.error().message.find("bftsmpc/control_command"), std::string::npos) << pub.error().message;
+    EXPECT_NE(pub.error().message.find("not permitted"), std::string::npos) << pub.error().message;
+  }
+  // Each grant is per topic: fusion may write opinion, the monitor may not.
+  EXPECT_TRUE(fusion->create_publisher(topics::opinion));
+  EXPECT_FALSE(monitor->create_publisher(topics::opinion));
+
+  // The identities are valid: the monitor reads the planner's commands; the player gets exactly
+  // the planner's, nothing else.
+  auto planner_pub = planner->create_publisher(topics::control_command);
+  ASSERT_TRUE(planner_pub) << planner_pub.error().message;
+  Collector<msg::ControlCommand> at_player(*player, topics::control_command);
+  Collector<msg::ControlCommand> at_monitor(*monitor, topics::control_command);
+  ASSERT_TRUE(at_player.ok() && at_monitor.ok());
+  const bool exchanged = transport::wait_until(
+      [&] {
+        (void)(*planner_pub)->write(command("planner", 0.5));
+        return at_player.size() >= 10 && at_monitor.size() >= 10;
+      },
+      std::chrono::steady_clock::now() + 60s, nullptr, 20ms);
+  ASSERT_TRUE(exchanged) << "player got " << at_player.size() << ", monitor " << at_monitor.size()
+                         << " planner commands in 60 s";
+  EXPECT_EQ(at_player.matching(from("planner")).size(), at_player.size());
+  EXPECT_EQ(at_player.subscriber().matched_count(), 1);
+}
+
+TEST(Security, ConfigRefusesAMissingSecurityFileNamingIt) {
+  const std::string dir = temp_dir("security-config");
+  make_security(dir + "/sec", "bftsmpc CA");
+  const auto f = transport::security_files_in(dir + "/sec", "planner");
+  const std::string path = dir + "/planner.yaml";
+  write_file(path, service_block(20, "fastdds") + "  security:\n    identity_ca: " + f.identity_ca +
+                       "\n    identity_certificate: " + f.identity_certificate + "\n    private_key: " + dir +
+                       "/sec/nobody_key.pem\n    permissions_ca: " + f.permissions_ca + "\n    governance: " +
+                       f.governance + "\n    permissions: " + f.permissions + "\n    passphrase: x\n");
+  auto doc = service::load_yaml_file(path);
+  ASSERT_TRUE(doc) << doc.error().message;
+  service::ConfigReader r(path, doc.value());
+  (void)service::read_common_config(r);
+  auto st = r.finish();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("service.security.private_key: file '" + dir + "/sec/nobody_key.pem' does not exist"),
+            std::string::npos)
+      << st.error().message;
+  EXPECT_NE(st.error().message.find("passphrase"), std::string::npos) << st.error().message;
+
+  // The same block with every file present is accepted and carried to the participant options.
+  write_file(path, service_block(20, "fastdds") + "  security:\n    identity_ca: " + f.identity_ca +
+                       "\n    identity_certificate: " + f.identity_certificate + "\n    private_key: " + f.private_key +
+                       "\n    permissions_ca: " + f.permissions_ca + "\n    governance: " + f.governance +
+                       "\n    permissions: " + f.permissions + "\n");
+  auto ok_doc = service::load_yaml_file(path);
+  ASSERT_TRUE(ok_doc);
+  service::ConfigReader ok_reader(path, ok_doc.value());
+  auto c = service::read_common_config(ok_reader);
+  ASSERT_TRUE(ok_reader.finish());
+  ASSERT_TRUE(c.security.has_value());
+  EXPECT_EQ(*c.security, f);
+}
+
+TEST(Security, LauncherRefusesAnIncompleteSecureDirNamingTheFile) {
+  const std::string dir = temp_dir("security-launcher-bad");
+  make_security(dir + "/sec", "bftsmpc CA");
+  std::filesystem::remove(dir + "/sec/belief_key.pem");
+  const std::string out = dir + "/out";
+  auto r = run_launcher({"run", "highway", "--secure", dir + "/sec", "--domain-range", "20..20", "--out", out},
+                        dir + "/launcher.log", 60s);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("belief: security: private_key '" + dir + "/sec/belief_key.pem' does not exist"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(started_services(r, out)) << r.output;
+  auto none = run_launcher({"run", "highway", "--secure", dir + "/nowhere", "--domain-range", "20..20", "--out", out},
+                           dir + "/launcher2.log", 60s);
+  EXPECT_EQ(none.exit_code, 2) << none.output;
+  EXPECT_NE(none.output.find("--secure '" + dir + "/nowhere': not a directory"), std::string::npos) << none.output;
+}
+
+}  // namespace
+}  // namespace bftsmpc::test
