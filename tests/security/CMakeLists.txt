@@ -11,3 +11,13 @@ target_compile_definitions(test_security PRIVATE
   BFTSMPC_MAKE_SECURITY="${CMAKE_SOURCE_DIR}/scripts/make_security.sh")
 target_include_directories(test_security PRIVATE ${CMAKE_SOURCE_DIR}/tests/services ${CMAKE_SOURCE_DIR}/tests/launcher)
 add_dependencies(test_security bftsmpc-fusion bftsmpc-belief bftsmpc-planner bftsmpc-scenario bftsmpc)
+target_compile_definitions(test_security PRIVATE BFTSMPC_DEPLOY_DIR="${CMAKE_SOURCE_DIR}/deploy")
+
+# The compose secure variant on top of both compose files (docker-compose by name, found when the
+# test runs: a machine without it fails naming it).
+foreach(base docker-compose docker-compose.bridge)
+  add_test(NAME deploy.Security_compose_secure_config_valid_${base}
+           COMMAND docker-compose -f ${CMAKE_SOURCE_DIR}/deploy/${base}.yml
+                   -f ${CMAKE_SOURCE_DIR}/deploy/docker-compose.secure.yml config -q)
+  set_tests_properties(deploy.Security_compose_secure_config_valid_${base} PROPERTIES TIMEOUT 60 LABELS deploy)
+endforeach()

@@ -226,5 +226,24 @@ TEST(Security, LauncherRefusesAnIncompleteSecureDirNamingTheFile) {
   EXPECT_NE(none.output.find("--secure '" + dir + "/nowhere': not a directory"), std::string::npos) << none.output;
 }
 
+TEST(Security, ComposeSecureConfigsAreThePlainOnesPlusSecurity) {
+  const std::string deploy = BFTSMPC_DEPLOY_DIR;
+  for (const std::string svc : {"scenario", "fusion", "belief", "planner"}) {
+    YAML::Node plain = YAML::LoadFile(deploy + "/config/" + svc + ".yaml");
+    YAML::Node secure = YAML::LoadFile(deploy + "/config/secure/" + svc + ".yaml");
+    ASSERT_TRUE(secure["service"]["security"].IsMap()) << svc;
+    const auto want = transport::security_files_in("/opt/bftsmpc/security", svc);
+    EXPECT_EQ(secure["service"]["security"]["identity_certificate"].as<std::string>(), want.identity_certificate) << svc;
+    EXPECT_EQ(secure["service"]["security"]["private_key"].as<std::string>(), want.private_key) << svc;
+    EXPECT_EQ(secure["service"]["security"]["identity_ca"].as<std::string>(), want.identity_ca) << svc;
+    EXPECT_EQ(secure["service"]["security"]["permissions_ca"].as<std::string>(), want.permissions_ca) << svc;
+    EXPECT_EQ(secure["service"]["security"]["governance"].as<std::string>(), want.governance) << svc;
+    EXPECT_EQ(secure["service"]["security"]["permissions"].as<std::string>(), want.permissions) << svc;
+    secure["service"].remove("security");
+    EXPECT_EQ(YAML::Dump(secure), YAML::Dump(plain)) << svc << ": config/secure/" << svc
+                                                     << ".yaml differs from config/" << svc << ".yaml beyond security";
+  }
+}
+
 }  // namespace
 }  // namespace bftsmpc::test
