@@ -145,6 +145,10 @@ int main(int argc, char** argv) {
   app.add_option("--stale-after", stale_after_s,
                  "flag a service whose last heartbeat is older than S seconds");
   app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off");
+  std::string secure_dir;
+  app.add_option("--secure", secure_dir,
+                 "DIR: join a DDS Security run with the read-only identity monitor_cert.pem of DIR "
+                 "(scripts/make_security.sh); give --domain too");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -197,6 +201,11 @@ int main(int argc, char** argv) {
                        std::to_string(transport::kMinDomainId) + ".." +
                        std::to_string(transport::kMaxDomainId));
   options.domain_id = domain_id;
+  if (!secure_dir.empty()) {
+    auto files = transport::security_files_in(secure_dir, "monitor");
+    if (auto st = transport::check_security_files(files); !st) return usage_error("--secure: " + st.error().message);
+    options.security = files;
+  }
   if (!(period_s > 0.0)) return usage_error("bad --period " + std::to_string(period_s) + ": must be > 0 s");
   if (!(duration_s >= 0.0))
     return usage_error("bad --duration " + std::to_string(duration_s) + ": must be >= 0 s");

@@ -73,7 +73,7 @@ Result<std::unique_ptr<Monitor>> Monitor::create(const MonitorOptions& options, 
   m->start_ns_ = SystemClock().now_ns();
   m->last_report_ns_ = m->start_ns_;
   m->start_steady_ = std::chrono::steady_clock::now();
-  auto part = transport::make_participant(options.backend, options.domain_id, {.name = "bftsmpc-monitor", .announce_period = transport::kObserverAnnouncePeriod});
+  auto part = transport::make_participant(options.backend, options.domain_id, {.name = "bftsmpc-monitor", .announce_period = transport::kObserverAnnouncePeriod, .security = options.security});
   if (!part) return part.error();
   m->participant_ = std::move(*part);
 

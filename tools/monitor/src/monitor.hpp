@@ -67,6 +67,8 @@ struct MonitorOptions {
   /// ("/data/step"; see parse_field_path()).
   std::optional<nlohmann::json::json_pointer> echo_field;
   double stale_after_s = 3.0;
+  /// DDS Security: the read-only monitor identity (docs/security.md); nullopt = unsecured.
+  std::optional<transport::SecurityFiles> security;
 };
 
 
