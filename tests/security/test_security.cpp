@@ -99,8 +99,12 @@ TEST(Security, SecuredRunCompletes) {
   const std::string dir = temp_dir("security-run");
   make_security(dir + "/sec", "bftsmpc CA");
   const std::string out = dir + "/out";
-  auto r = run_launcher({"run", "highway", "--secure", dir + "/sec", "--domain", "20", "--out", out, "--no-plots"},
-                        dir + "/launcher.log", 150s);
+  // A generous step timeout: on a loaded host (load 17-20) one secured run of ~10 waited more than
+  // the default 10 s for the planner's first inputs (authentication and key exchange of each pair
+  // of services take longer than plain discovery).
+  auto r = run_launcher({"run", "highway", "--secure", dir + "/sec", "--domain", "20", "--out", out, "--no-plots",
+                         "--step-timeout", "60"},
+                        dir + "/launcher.log", 170s);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("with DDS Security"), std::string::npos) << r.output;
   auto summary = nlohmann::json::parse(read_text(out + "/summary.json"));
