@@ -236,6 +236,11 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
                            " (make the directory with scripts/make_security.sh DIR)");
       p.secure_dir = dir;
     }
+    bool mixed = false;
+    for (const auto& [svc, t] : p.transport) mixed = mixed || t != p.transport.begin()->second;
+    if (mixed)
+      errors.push_back("--secure with --transport-of: a secured run needs one backend for every service (secured "
+                       "Fast DDS <-> Cyclone DDS traffic does not get through on these packages; docs/security.md)");
   }
 
   if (auto sp = service::resolve_scenario(o.scenario); !sp) {

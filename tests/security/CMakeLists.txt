@@ -4,7 +4,7 @@
 if(NOT TARGET bftsmpc_service)
   return()
 endif()
-bftsmpc_gtest(test_security SOURCES test_security.cpp LIBS bftsmpc_service nlohmann_json::nlohmann_json TIMEOUT 200)
+bftsmpc_gtest(test_security SOURCES test_security.cpp LIBS bftsmpc_service nlohmann_json::nlohmann_json TIMEOUT 400)
 target_compile_definitions(test_security PRIVATE
   BFTSMPC_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"

@@ -50,6 +50,12 @@ msg::ControlCommand command(const std::string& from, double ax) {
   return c;
 }
 
+/// The in-process isolation checks run on Fast DDS only: Cyclone DDS shares one domain instance
+/// between the participants of a process, so participants of one process neither authenticate
+/// each other nor keep their own identities there (an unsecured one cannot even be created next
+/// to a secured one). Cyclone's secured run is checked across processes (SecuredRunCompletes).
+constexpr Backend kIsolationBackends[] = {Backend::fastdds};
+
 auto from(const std::string& who) {
   return [who](const msg::ControlCommand& c) { return c.reason == who; };
 }
@@ -95,16 +101,14 @@ void expect_isolated(Backend b, int domain, const std::string& secure_dir,
   EXPECT_EQ((*planner_pub)->matched_count(), 1) << "the planner's writer matched a reader besides the player's";
 }
 
-TEST(Security, SecuredRunCompletes) {
-  const std::string dir = temp_dir("security-run");
-  make_security(dir + "/sec", "bftsmpc CA");
-  const std::string out = dir + "/out";
+void expect_secured_run_completes(const std::string& dir, const std::string& backend) {
+  const std::string out = dir + "/out-" + backend;
   // A generous step timeout: on a loaded host (load 17-20) one secured run of ~10 waited more than
   // the default 10 s for the planner's first inputs (authentication and key exchange of each pair
   // of services take longer than plain discovery).
-  auto r = run_launcher({"run", "highway", "--secure", dir + "/sec", "--domain", "20", "--out", out, "--no-plots",
-                         "--step-timeout", "60"},
-                        dir + "/launcher.log", 170s);
+  auto r = run_launcher({"run", "highway", "--secure", dir + "/sec", "--transport", backend, "--domain", "20", "--out",
+                         out, "--no-plots", "--step-timeout", "60"},
+                        dir + "/launcher-" + backend + ".log", 170s);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("with DDS Security"), std::string::npos) << r.output;
   auto summary = nlohmann::json::parse(read_text(out + "/summary.json"));
@@ -118,11 +122,22 @@ TEST(Security, SecuredRunCompletes) {
         << svc;
 }
 
+TEST(Security, SecuredRunCompletes) {
+  const std::string dir = temp_dir("security-run");
+  make_security(dir + "/sec", "bftsmpc CA");
+  for (const std::string backend : {"fastdds", "cyclonedds"}) {
+    SCOPED_TRACE(backend);
+    expect_secured_run_completes(dir, backend);
+  }
+}
+
 TEST(Security, UnauthenticatedParticipantReceivesNothingAndInjectsNothing) {
   const std::string dir = temp_dir("security-unauth");
   make_security(dir + "/sec", "bftsmpc CA");
-  expect_isolated(Backend::fastdds, 21, dir + "/sec",
-                  [](const std::string& name) { return participant(Backend::fastdds, 21, name, std::nullopt); });
+  for (Backend b : kIsolationBackends) {
+    SCOPED_TRACE(std::string(transport::to_string(b)));
+    expect_isolated(b, 21, dir + "/sec", [b](const std::string& name) { return participant(b, 21, name, std::nullopt); });
+  }
 }
 
 TEST(Security, ForeignCaParticipantReceivesNothingAndInjectsNothing) {
@@ -131,20 +146,20 @@ TEST(Security, ForeignCaParticipantReceivesNothingAndInjectsNothing) {
   make_security(dir + "/foreign", "foreign CA");
   // The foreign set is complete and self-consistent: its planner identity may write
   // control_command under its own (foreign-signed) permissions.
-  expect_isolated(Backend::fastdds, 22, dir + "/sec", [&](const std::string& name) {
-    return participant(Backend::fastdds, 22, name,
-                       transport::security_files_in(dir + "/foreign", name == "intruder" ? "planner" : "scenario"));
-  });
+  for (Backend b : kIsolationBackends) {
+    SCOPED_TRACE(std::string(transport::to_string(b)));
+    expect_isolated(b, 22, dir + "/sec", [&](const std::string& name) {
+      return participant(b, 22, name,
+                         transport::security_files_in(dir + "/foreign", name == "intruder" ? "planner" : "scenario"));
+    });
+  }
 }
 
-TEST(Security, IdentityWithoutWritePermissionCannotMoveTheEv) {
-  const std::string dir = temp_dir("security-unpermitted");
-  make_security(dir + "/sec", "bftsmpc CA");
-  const std::string sec = dir + "/sec";
-  auto planner = participant(Backend::fastdds, 23, "planner", transport::security_files_in(sec, "planner"));
-  auto player = participant(Backend::fastdds, 23, "scenario", transport::security_files_in(sec, "scenario"));
-  auto monitor = participant(Backend::fastdds, 23, "monitor", transport::security_files_in(sec, "monitor"));
-  auto fusion = participant(Backend::fastdds, 23, "fusion", transport::security_files_in(sec, "fusion"));
+void expect_unpermitted_writer_refused(Backend b, const std::string& sec) {
+  auto planner = participant(b, 23, "planner", transport::security_files_in(sec, "planner"));
+  auto player = participant(b, 23, "scenario", transport::security_files_in(sec, "scenario"));
+  auto monitor = participant(b, 23, "monitor", transport::security_files_in(sec, "monitor"));
+  auto fusion = participant(b, 23, "fusion", transport::security_files_in(sec, "fusion"));
   ASSERT_TRUE(planner && player && monitor && fusion);
 
   // Neither the read-only monitor nor fusion may write control_command: refused at creation,
@@ -176,6 +191,15 @@ TEST(Security, IdentityWithoutWritePermissionCannotMoveTheEv) {
                          << " planner commands in 60 s";
   EXPECT_EQ(at_player.matching(from("planner")).size(), at_player.size());
   EXPECT_EQ(at_player.subscriber().matched_count(), 1);
+}
+
+TEST(Security, IdentityWithoutWritePermissionCannotMoveTheEv) {
+  const std::string dir = temp_dir("security-unpermitted");
+  make_security(dir + "/sec", "bftsmpc CA");
+  for (Backend b : kIsolationBackends) {
+    SCOPED_TRACE(std::string(transport::to_string(b)));
+    expect_unpermitted_writer_refused(b, dir + "/sec");
+  }
 }
 
 TEST(Security, ConfigRefusesAMissingSecurityFileNamingIt) {
@@ -228,6 +252,14 @@ TEST(Security, LauncherRefusesAnIncompleteSecureDirNamingTheFile) {
                            dir + "/launcher2.log", 60s);
   EXPECT_EQ(none.exit_code, 2) << none.output;
   EXPECT_NE(none.output.find("--secure '" + dir + "/nowhere': not a directory"), std::string::npos) << none.output;
+  make_security(dir + "/sec", "bftsmpc CA");
+  auto mixed = run_launcher({"run", "highway", "--secure", dir + "/sec", "--transport-of", "planner=cyclonedds",
+                             "--domain-range", "20..20", "--out", out},
+                            dir + "/launcher3.log", 60s);
+  EXPECT_EQ(mixed.exit_code, 2) << mixed.output;
+  EXPECT_NE(mixed.output.find("--secure with --transport-of: a secured run needs one backend"), std::string::npos)
+      << mixed.output;
+  EXPECT_FALSE(started_services(mixed, out)) << mixed.output;
 }
 
 TEST(Security, ComposeSecureConfigsAreThePlainOnesPlusSecurity) {

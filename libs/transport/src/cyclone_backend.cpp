@@ -19,7 +19,10 @@ namespace bftsmpc::transport::detail {
 namespace {
 
 Error fail(std::string_view topic, const std::string& what, dds_return_t rc) {
-  return make_error("cyclonedds: topic '" + std::string(topic) + "': " + what + ": " + dds_strretcode(rc));
+  const std::string why = rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY
+                              ? "refused: not permitted on this topic by the DDS Security permissions"
+                              : dds_strretcode(rc);
+  return make_error("cyclonedds: topic '" + std::string(topic) + "': " + what + ": " + why);
 }
 
 std::string to_text(const dds_guid_t& g) { return guid_text(g.v); }
