@@ -23,6 +23,8 @@ PKGS=(
   podman runc conmon catatonit containernetworking-plugins fuse-overlayfs slirp4netns uidmap iptables debootstrap
   # the libFuzzer targets (fuzz/, scripts/fuzz.sh): clang, libFuzzer and clang's sanitizer runtimes
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
+  # DDS Security certificates and signed documents (scripts/make_security.sh, tests/security/)
+  openssl
 )
 if [ "${1:-}" = "--build-only" ]; then
   PKGS=("${BUILD_PKGS[@]}")
