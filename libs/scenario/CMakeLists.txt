@@ -22,7 +22,8 @@ bftsmpc_core_library(bftsmpc_scenario
   src/campaign.cpp
   src/replay.cpp
   src/goal.cpp
-  src/commonroad_import.cpp)
+  src/commonroad_import.cpp
+  src/multi_ev.cpp)
 target_link_libraries(bftsmpc_scenario
   PUBLIC bftsmpc_common bftsmpc_belief bftsmpc_planner Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp bftsmpc_commonroad)

@@ -23,6 +23,7 @@
 
 #include "bftsmpc/scenario/campaign.hpp"
 #include "bftsmpc/scenario/claims.hpp"
+#include "bftsmpc/scenario/multi_ev.hpp"
 #include "bftsmpc/scenario/runner.hpp"
 
 namespace fs = std::filesystem;
@@ -58,6 +59,23 @@ Result<RunSummary> run_one(const Scenario& sc, const RunOptions& opt, const std:
   if (!r) return r;
   std::ofstream(dir + "/summary.json") << to_json(r.value()).dump(2) << "\n";
   return r;
+}
+
+/// A scenario with several EVs (docs/scenarios.md "Several ego vehicles"): record.jsonl and
+/// summary.json in `dir`, the table on stdout. No plots (plot_run.py draws one EV).
+int run_several_evs(const Scenario& sc, const RunOptions& opt, const std::string& dir) {
+  fs::create_directories(dir);
+  std::ofstream rec(dir + "/record.jsonl");
+  auto r = run_multi_ev(sc, opt, &rec);
+  if (!r) {
+    std::cerr << "error: " << r.error().message << "\n";
+    return 1;
+  }
+  std::ofstream(dir + "/summary.json") << to_json(r.value()).dump(2) << "\n";
+  std::cout << "scenario " << sc.name << ", method " << r->method << ", seed " << r->seed << ", " << ev_count(sc)
+            << " EVs\n"
+            << multi_ev_table(r.value());
+  return 0;
 }
 
 struct Common {
@@ -237,6 +255,7 @@ int main(int argc, char** argv) {
   }
   RunOptions opt{m.value(), c.seed_given ? c.seed : sc->seed, law.value()};
   std::string out = c.out.empty() ? "out/" + sc->name + "-" + method : c.out;
+  if (ev_count(sc.value()) > 1) return run_several_evs(sc.value(), opt, out);
   auto r = run_one(sc.value(), opt, out);
   if (!r) {
     std::cerr << "error: " << r.error().message << "\n";

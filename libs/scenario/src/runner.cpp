@@ -241,6 +241,9 @@ Result<RunSummary> run_scenario(const Scenario& sc, const RunOptions& opt, Decis
 }
 
 Result<RunSummary> run_in_process(const Scenario& sc, const RunOptions& opt, std::ostream* record) {
+  if (!sc.other_egos.vehicles.empty())
+    return make_error("scenario '" + sc.name + "' declares " + std::to_string(1 + sc.other_egos.vehicles.size()) +
+                      " EVs: run it with run_multi_ev (multi_ev.hpp)");
   auto p = InProcessPipeline::create(make_run_spec(sc, opt.method, opt.size_law, opt.seed, RunMode::lockstep, 0));
   if (!p) return make_error(p.error().message);
   return run_scenario(sc, opt, *p.value(), record);

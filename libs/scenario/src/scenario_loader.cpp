@@ -128,12 +128,71 @@ YieldSpec read_yield(Reader& r, const YAML::Node& n, const std::string& p) {
 
 namespace {
 
+/// The keys of an EV (`ego`, and every `other_egos.vehicles` entry besides its `id`) into `e`;
+/// `p` is the key path for the messages.
+void read_ego(Reader& r, const YAML::Node& n, const std::string& p, const RoadSpec& road, EgoSpec& e) {
+  e.length_m = r.number(n, p, "length_m", 0.0, 50.0, true);
+  e.width_m = r.number(n, p, "width_m", 0.0, 10.0, true);
+  if (n["initial_state"].IsDefined()) e.initial = read_ego_state(r, n["initial_state"], p + ".initial_state");
+  e.v_ref_mps = r.number(n, p, "v_ref_mps", 0.0, 100.0);
+  std::string lane = r.string(n, p, "reference_lane");
+  if (n["reference_lane"].IsScalar()) {
+    if (auto idx = road.lane_index(lane)) e.reference_lane = *idx;
+    else r.error(n["reference_lane"], p + ".reference_lane", "unknown lane '" + lane + "' (not in road.lanes)");
+  }
+  const std::string lp = p + ".limits";
+  if (auto l = n["limits"]; l.IsDefined() && r.map(l, lp, {"y_m", "vx_mps", "vy_mps", "ax_mps2", "ay_mps2"})) {
+    e.limits.y_m = read_bounds(r, l, lp, "y_m", -kBig, kBig);
+    e.limits.vx_mps = read_bounds(r, l, lp, "vx_mps", -100, 100);
+    e.limits.vy_mps = read_bounds(r, l, lp, "vy_mps", -100, 100);
+    e.limits.ax_mps2 = read_bounds(r, l, lp, "ax_mps2", -50, 50);
+    e.limits.ay_mps2 = read_bounds(r, l, lp, "ay_mps2", -50, 50);
+    auto inside = [&](double v, const Bounds& b, const char* key, const char* what) {
+      if (v < b.lo - 1e-9 || v > b.hi + 1e-9)
+        r.error(n["initial_state"], p + ".initial_state." + key,
+                std::string(what) + " " + fmt(v) + " is outside " + lp + "." + key + " [" + fmt(b.lo) + ", " + fmt(b.hi) + "]");
+    };
+    if (n["initial_state"].IsMap()) {
+      inside(e.initial.y_m, e.limits.y_m, "y_m", "initial lateral position");
+      inside(e.initial.vx_mps, e.limits.vx_mps, "vx_mps", "initial speed");
+      inside(e.initial.vy_mps, e.limits.vy_mps, "vy_mps", "initial lateral speed");
+    }
+  }
+}
+
+/// The optional `other_egos` block (docs/scenarios.md "Several ego vehicles"): the stated plan
+/// uncertainty and 1..7 further EVs, each an `ego` block with an `id` unique among the EVs and TPs.
+/// TPs that yield to an EV are refused there (yield_to_ev knows one EV).
+void read_other_egos(Reader& r, const YAML::Node& root, Scenario& sc) {
+  const YAML::Node n = root["other_egos"];
+  if (!n.IsDefined() || !r.map(n, "other_egos", {"plan_uncertainty", "vehicles"})) return;
+  sc.other_egos.plan_uncertainty = r.number(n, "other_egos", "plan_uncertainty", 0.0, 1.0);
+  r.sequence(n, "other_egos", "vehicles", 1, 7, [&](const YAML::Node& item, const std::string& p, std::size_t) {
+    OtherEgo ev;
+    if (r.map(item, p, {"id", "length_m", "width_m", "initial_state", "v_ref_mps", "reference_lane", "limits"})) {
+      ev.id = r.string(item, p, "id");
+      bool clash = ev.id == kFirstEgoId;
+      for (const auto& tp : sc.tps) clash |= tp.id == ev.id;
+      for (const auto& other : sc.other_egos.vehicles) clash |= other.id == ev.id;
+      if (!ev.id.empty() && clash)
+        r.error(item["id"], p + ".id", "duplicate id '" + ev.id + "' (the first EV is '" + kFirstEgoId +
+                                           "'; EV and TP ids are one name space)");
+      read_ego(r, item, p, sc.road, ev.spec);
+    }
+    sc.other_egos.vehicles.push_back(ev);
+  });
+  for (const auto& tp : sc.tps)
+    if (tp.yield_to_ev)
+      r.error(n, "other_egos", "TP '" + tp.id + "' has yield_to_ev, which a scenario with several EVs does not support");
+}
+
 Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_name) {
   Reader r(file_name);
   Scenario sc;
   sc.source_file = file_name;
   if (!r.map(root, "", {"name", "description", "seed", "simulation", "road", "ego", "tp_model", "observation",
-                        "traffic_participants", "evidence", "method", "planner"}))
+                        "traffic_participants", "evidence", "method", "planner"},
+             {"other_egos"}))
     return r.status().error();
   sc.name = r.string(root, "", "name");
   sc.description = r.string(root, "", "description", true);
@@ -167,35 +226,8 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
 
   // ego
   if (auto n = root["ego"]; n.IsDefined() &&
-      r.map(n, "ego", {"length_m", "width_m", "initial_state", "v_ref_mps", "reference_lane", "limits"})) {
-    auto& e = sc.ego;
-    e.length_m = r.number(n, "ego", "length_m", 0.0, 50.0, true);
-    e.width_m = r.number(n, "ego", "width_m", 0.0, 10.0, true);
-    if (n["initial_state"].IsDefined()) e.initial = read_ego_state(r, n["initial_state"], "ego.initial_state");
-    e.v_ref_mps = r.number(n, "ego", "v_ref_mps", 0.0, 100.0);
-    std::string lane = r.string(n, "ego", "reference_lane");
-    if (n["reference_lane"].IsScalar()) {
-      if (auto idx = sc.road.lane_index(lane)) e.reference_lane = *idx;
-      else r.error(n["reference_lane"], "ego.reference_lane", "unknown lane '" + lane + "' (not in road.lanes)");
-    }
-    if (auto l = n["limits"]; l.IsDefined() && r.map(l, "ego.limits", {"y_m", "vx_mps", "vy_mps", "ax_mps2", "ay_mps2"})) {
-      e.limits.y_m = read_bounds(r, l, "ego.limits", "y_m", -kBig, kBig);
-      e.limits.vx_mps = read_bounds(r, l, "ego.limits", "vx_mps", -100, 100);
-      e.limits.vy_mps = read_bounds(r, l, "ego.limits", "vy_mps", -100, 100);
-      e.limits.ax_mps2 = read_bounds(r, l, "ego.limits", "ax_mps2", -50, 50);
-      e.limits.ay_mps2 = read_bounds(r, l, "ego.limits", "ay_mps2", -50, 50);
-      auto inside = [&](double v, const Bounds& b, const char* key, const char* what) {
-        if (v < b.lo - 1e-9 || v > b.hi + 1e-9)
-          r.error(n["initial_state"], std::string("ego.initial_state.") + key,
-                  std::string(what) + " " + fmt(v) + " is outside ego.limits." + key + " [" + fmt(b.lo) + ", " + fmt(b.hi) + "]");
-      };
-      if (n["initial_state"].IsMap()) {
-        inside(e.initial.y_m, e.limits.y_m, "y_m", "initial lateral position");
-        inside(e.initial.vx_mps, e.limits.vx_mps, "vx_mps", "initial speed");
-        inside(e.initial.vy_mps, e.limits.vy_mps, "vy_mps", "initial lateral speed");
-      }
-    }
-  }
+      r.map(n, "ego", {"length_m", "width_m", "initial_state", "v_ref_mps", "reference_lane", "limits"}))
+    read_ego(r, n, "ego", sc.road, sc.ego);
 
   if (auto n = root["tp_model"]; n.IsDefined() &&
       r.map(n, "tp_model", {"speed_gain_per_s", "lateral_gain_per_s2", "lateral_damping_per_s"})) {
@@ -414,6 +446,8 @@ Result<Scenario> read_scenario(const YAML::Node& root, const std::string& file_n
       if (auto ls = planner::parse_linear_solver(name); ls.ok()) sc.planner.linear_solver = ls.value();
     }
   }
+
+  read_other_egos(r, root, sc);
 
   if (!r.ok()) return r.status().error();
   return sc;

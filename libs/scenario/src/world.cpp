@@ -40,12 +40,7 @@ void frenet_step(double& s, double& vs, double& d, double& vd, double as_model, 
   vd += T * ad;
 }
 
-OrientedRect ego_rect(const EgoState& e, const EgoSpec& spec) {
-  // Heading from the velocity; frozen (0) when the EV (nearly) stands.
-  OrientedRect r{{e.x_m, e.y_m}, std::atan2(e.vy_mps, std::max(e.vx_mps, 1e-3)), spec.length_m, spec.width_m};
-  if (std::abs(e.vx_mps) < 0.1 && std::abs(e.vy_mps) < 0.1) r.heading_rad = 0.0;
-  return r;
-}
+OrientedRect ego_rect(const EgoState& e, const EgoSpec& spec) { return ego_footprint(e, spec); }
 
 // A stream seed derived from the run seed and a stream id (splitmix64 of the pair), so streams
 // are independent of each other and of how many numbers other streams draw.
@@ -67,6 +62,13 @@ double gauss(std::mt19937_64& rng, double std) {
 }
 
 }  // namespace
+
+OrientedRect ego_footprint(const EgoState& e, const EgoSpec& spec) {
+  // Heading from the velocity; frozen (0) when the EV (nearly) stands.
+  OrientedRect r{{e.x_m, e.y_m}, std::atan2(e.vy_mps, std::max(e.vx_mps, 1e-3)), spec.length_m, spec.width_m};
+  if (std::abs(e.vx_mps) < 0.1 && std::abs(e.vy_mps) < 0.1) r.heading_rad = 0.0;
+  return r;
+}
 
 double idm_acceleration(const YieldSpec& p, double v, double v0, const std::optional<IdmAhead>& ahead) {
   BFTSMPC_CHECK(v0 > 0.0 && std::isfinite(v0), "desired speed " << v0);

@@ -281,6 +281,24 @@ struct GoalRegion {
   std::optional<Bounds> heading_rad;
 };
 
+/// A further ego vehicle of a scenario with several (docs/scenarios.md "Several ego vehicles"):
+/// planned by its own pipeline, a TP for every other EV. `id` is unique among the EVs and TPs.
+struct OtherEgo {
+  std::string id;
+  EgoSpec spec;
+};
+
+/// The EVs beyond `Scenario::ego`, and what each EV states about following the plan it publishes:
+/// `plan_uncertainty` (μ of the "plan"/"deviates" opinion) when its plan met every constraint
+/// (planner status optimal or degraded_acceptable); a plan of a degraded step states μ = 1.
+struct OtherEgosSpec {
+  double plan_uncertainty = 0.1;
+  std::vector<OtherEgo> vehicles;
+};
+
+/// The id of Scenario::ego when a scenario declares several EVs.
+inline constexpr const char* kFirstEgoId = "ev0";
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -298,6 +316,8 @@ struct Scenario {
   PlannerSpec planner;
   /// The EV's goal (imported planning problems): reached when any one region is; empty = no goal.
   std::vector<GoalRegion> goals;
+  /// Further EVs (optional key `other_egos`); empty: the single-EV scenario of the paper.
+  OtherEgosSpec other_egos;
 };
 
 /// Reads and validates a scenario file: a CommonRoad XML file when the name ends in ".xml"

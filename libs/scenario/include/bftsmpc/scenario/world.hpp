@@ -77,6 +77,10 @@ struct Observation {
 /// x+ = x + T v_x + T²/2 a_x, v_x+ = v_x + T a_x (same for y).
 EgoState ego_dynamics(const EgoState& s, const Command& u, double step_s);
 
+/// The EV's footprint: its rectangle at its centre, heading from its velocity (0 when it nearly
+/// stands: |v_x|, |v_y| < 0.1 m/s).
+OrientedRect ego_footprint(const EgoState& ev, const EgoSpec& spec);
+
 /// Nominal predictions of every candidate of a TP from its measured state (k = 1..steps), with
 /// anchoring as in CandidateSpec::anchor, the TP model's tracking feedback and the planner's
 /// covariance propagation (docs/maths.md §5) carried out in each path's Frenet frame and rotated into

@@ -1,0 +1,307 @@
+#include "bftsmpc/scenario/multi_ev.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "bftsmpc/common/check.hpp"
+#include "bftsmpc/planner/prediction.hpp"
+#include "bftsmpc/scenario/pipeline.hpp"
+
+namespace bftsmpc::scenario {
+
+std::size_t ev_count(const Scenario& sc) { return 1 + sc.other_egos.vehicles.size(); }
+
+const std::string& ev_id(const Scenario& sc, std::size_t ev) {
+  static const std::string first = kFirstEgoId;
+  BFTSMPC_CHECK(ev < ev_count(sc), "EV " << ev << " of " << ev_count(sc));
+  return ev == 0 ? first : sc.other_egos.vehicles[ev - 1].id;
+}
+
+const EgoSpec& ev_spec(const Scenario& sc, std::size_t ev) {
+  BFTSMPC_CHECK(ev < ev_count(sc), "EV " << ev << " of " << ev_count(sc));
+  return ev == 0 ? sc.ego : sc.other_egos.vehicles[ev - 1].spec;
+}
+
+Result<std::size_t> find_ev(const Scenario& sc, const std::string& id) {
+  std::string valid;
+  for (std::size_t i = 0; i < ev_count(sc); ++i) {
+    if (ev_id(sc, i) == id) return i;
+    valid += (i ? ", " : "") + ev_id(sc, i);
+  }
+  return make_error("unknown EV '" + id + "' in scenario '" + sc.name + "' (its EVs: " + valid + ")");
+}
+
+Scenario single_ev_view(const Scenario& sc, std::size_t ev) {
+  Scenario view = sc;
+  view.ego = ev_spec(sc, ev);
+  view.other_egos.vehicles.clear();
+  return view;
+}
+
+RunSpec make_ev_run_spec(const Scenario& sc, std::size_t ev, belief::RiskMethod method, SizeLaw size_law,
+                         std::uint64_t seed, RunMode mode, std::uint32_t run_id) {
+  RunSpec spec = make_run_spec(single_ev_view(sc, ev), method, size_law, seed, mode, run_id);
+  SourceModel plans;
+  plans.name = kEvPlanSource;
+  plans.kind = EvidenceKind::scripted;
+  for (std::size_t j = 0; j < ev_count(sc); ++j) {
+    if (j == ev) continue;
+    const EgoSpec& e = ev_spec(sc, j);
+    plans.tps.push_back(spec.tps.size());
+    spec.tps.push_back({ev_id(sc, j), planner::TpType::vehicle, e.length_m, e.width_m,
+                        {kEvPlanCandidate, kEvDeviatesCandidate}});
+  }
+  if (!plans.tps.empty()) spec.sources.push_back(std::move(plans));
+  return spec;
+}
+
+double stated_plan_uncertainty(planner::PlanStatus status, double plan_uncertainty) {
+  const bool met = status == planner::PlanStatus::optimal || status == planner::PlanStatus::degraded_acceptable;
+  return met ? plan_uncertainty : 1.0;
+}
+
+namespace {
+
+// Positions k = 1..steps of a point moving from `p` at velocity `v`.
+std::vector<Eigen::Vector2d> constant_velocity(Eigen::Vector2d p, Eigen::Vector2d v, double T, int steps) {
+  std::vector<Eigen::Vector2d> out;
+  for (int k = 1; k <= steps; ++k) out.push_back(p + k * T * v);
+  return out;
+}
+
+// The plan published one step ago, at the times k = 1..steps from now: its ξ_{k+1}, after its last
+// state that state moved on at its velocity.
+std::vector<Eigen::Vector2d> plan_positions(const std::vector<planner::EgoState>& plan, double T, int steps) {
+  const std::size_t last = plan.size() - 1;
+  std::vector<Eigen::Vector2d> out;
+  for (int k = 1; k <= steps; ++k) {
+    const std::size_t idx = static_cast<std::size_t>(k) + 1;
+    const planner::EgoState& s = plan[std::min(idx, last)];
+    const double ahead = idx > last ? static_cast<double>(idx - last) * T : 0.0;
+    out.emplace_back(s.x_m + ahead * s.vx_mps, s.y_m + ahead * s.vy_mps);
+  }
+  return out;
+}
+
+}  // namespace
+
+TpObservation ev_as_tp(std::size_t tp, const EgoState& state, const EgoSpec& spec, const PublishedPlan& plan,
+                       const TpModelSpec& model, double T, int steps) {
+  TpObservation o;
+  o.tp = tp;
+  o.position_m = {state.x_m, state.y_m};
+  o.velocity_mps = {state.vx_mps, state.vy_mps};
+  const OrientedRect footprint = ego_footprint(state, spec);
+  o.heading_rad = footprint.heading_rad;
+  const Vec2 ext = axis_aligned_extent(footprint);
+  o.extent_x_m = ext.x;
+  o.extent_y_m = ext.y;
+  const planner::NoiseModel noise = planner::default_noise_model(planner::TpType::vehicle);
+  Eigen::Matrix<double, 2, 4> K;
+  K << 0, -model.speed_gain_per_s, 0, 0, 0, 0, -model.lateral_gain_per_s2, -model.lateral_damping_per_s;
+  const std::vector<Eigen::Matrix4d> cov = planner::propagate_covariance(noise.sigma_0, noise, K, T, steps);
+  std::vector<Eigen::Matrix2d> pos_cov;
+  for (const auto& c : cov) {
+    Eigen::Matrix2d m;
+    m << c(0, 0), c(0, 2), c(2, 0), c(2, 2);
+    pos_cov.push_back(m);
+  }
+  const Eigen::Vector2d p(state.x_m, state.y_m), v(state.vx_mps, state.vy_mps);
+  planner::CandidatePrediction deviates{constant_velocity(p, v, T, steps), pos_cov};
+  planner::CandidatePrediction follows = deviates;
+  if (plan.states.size() >= 2) follows.positions_m = plan_positions(plan.states, T, steps);
+  o.candidates = {std::move(follows), std::move(deviates)};
+  return o;
+}
+
+EvidenceSample ev_plan_evidence(std::size_t source, std::size_t tp, const PublishedPlan& plan) {
+  EvidenceSample e;
+  e.source = source;
+  e.tp = tp;
+  e.kind = EvidenceKind::scripted;
+  const double mu = plan.states.size() >= 2 ? plan.uncertainty : 1.0;
+  e.masses = {1.0 - mu, 0.0};
+  e.uncertainty = mu;
+  return e;
+}
+
+void add_other_evs(Observation& obs, const Scenario& sc, std::size_t ev, const std::vector<EgoState>& states,
+                   const std::vector<PublishedPlan>& plans) {
+  const std::size_t n = ev_count(sc);
+  BFTSMPC_CHECK(states.size() == n && plans.size() == n, states.size() << " states, " << plans.size() << " plans, " << n
+                                                                       << " EVs");
+  std::size_t tp = sc.tps.size();
+  const std::size_t source = sc.evidence.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    if (j == ev) continue;
+    obs.tps.push_back(ev_as_tp(tp, states[j], ev_spec(sc, j), plans[j], sc.tp_model, sc.simulation.step_s,
+                               sc.planner.horizon_steps));
+    obs.evidence.push_back(ev_plan_evidence(source, tp, plans[j]));
+    ++tp;
+  }
+}
+
+int MultiEvSummary::total_collisions() const {
+  int c = 0;
+  for (const auto& e : evs) c += e.metrics.collisions;
+  for (const auto& p : pairs) c += p.collisions;
+  return c;
+}
+
+namespace {
+
+nlohmann::json state_json(const EgoState& s) {
+  return {{"x_m", s.x_m}, {"vx_mps", s.vx_mps}, {"y_m", s.y_m}, {"vy_mps", s.vy_mps}};
+}
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+Result<MultiEvSummary> run_multi_ev(const Scenario& sc, const RunOptions& opt, std::ostream* record) {
+  const std::size_t n = ev_count(sc);
+  std::vector<Scenario> views;
+  std::vector<std::unique_ptr<World>> worlds;
+  std::vector<std::unique_ptr<InProcessPipeline>> pipelines;
+  for (std::size_t i = 0; i < n; ++i) views.push_back(single_ev_view(sc, i));
+  for (std::size_t i = 0; i < n; ++i) {
+    worlds.push_back(std::make_unique<World>(views[i], opt.seed, cost_weights(views[i])));
+    auto p = InProcessPipeline::create(make_ev_run_spec(sc, i, opt.method, opt.size_law, opt.seed, RunMode::lockstep, 0));
+    if (!p) return make_error("EV '" + ev_id(sc, i) + "': " + p.error().message);
+    pipelines.push_back(std::move(p.value()));
+  }
+  MultiEvSummary s;
+  s.scenario = sc.name;
+  s.method = belief::to_string(opt.method);
+  s.seed = opt.seed;
+  std::vector<std::vector<double>> solve(n);
+  for (std::size_t i = 0; i < n; ++i) s.evs.push_back({ev_id(sc, i), {}, 0, {}, {}});
+  std::vector<bool> a_behind;
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n; ++b) {
+      s.pairs.push_back({a, b, 0, std::numeric_limits<double>::infinity(), -1.0, 0});
+      a_behind.push_back(worlds[a]->ego().x_m < worlds[b]->ego().x_m);
+    }
+  if (record) {
+    nlohmann::json evs = nlohmann::json::array();
+    for (std::size_t i = 0; i < n; ++i)
+      evs.push_back({{"id", ev_id(sc, i)}, {"length_m", ev_spec(sc, i).length_m}, {"width_m", ev_spec(sc, i).width_m}});
+    *record << nlohmann::json{{"type", "header"}, {"format", "bftsmpc-multi-ev-record/1"}, {"scenario", sc.name},
+                              {"method", s.method}, {"seed", opt.seed}, {"step_s", sc.simulation.step_s},
+                              {"steps", sc.simulation.steps}, {"evs", evs}}
+                   .dump()
+            << "\n";
+  }
+  std::vector<PublishedPlan> plans(n);
+  while (!worlds[0]->done()) {
+    std::vector<EgoState> states;
+    for (const auto& w : worlds) states.push_back(w->ego());
+    const int k = worlds[0]->step_index();
+    std::vector<Decision> decisions;
+    for (std::size_t i = 0; i < n; ++i) {
+      Observation obs = worlds[i]->observe();
+      add_other_evs(obs, sc, i, states, plans);
+      auto d = pipelines[i]->decide(obs);
+      if (!d) return make_error("EV '" + ev_id(sc, i) + "', step " + std::to_string(k) + ": " + d.error().message);
+      decisions.push_back(std::move(d.value()));
+    }
+    nlohmann::json line = {{"type", "step"}, {"k", k}, {"t_s", worlds[0]->time_s()}, {"evs", nlohmann::json::array()}};
+    for (std::size_t i = 0; i < n; ++i) {
+      const Decision& d = decisions[i];
+      plans[i] = {d.plan, stated_plan_uncertainty(d.status, sc.other_egos.plan_uncertainty)};
+      const StepMetrics m = worlds[i]->step(d.command);
+      EvRunSummary& e = s.evs[i];
+      solve[i].push_back(d.solve_ms);
+      e.status_counts[planner::to_string(d.status)] += 1;
+      if (d.status == planner::PlanStatus::degraded_soft || d.status == planner::PlanStatus::fallback_brake)
+        e.degraded_steps += 1;
+      nlohmann::json plan = nlohmann::json::array();
+      for (const auto& p : d.plan) plan.push_back({p.x_m, p.y_m});
+      line["evs"].push_back({{"id", e.id},
+                             {"ego", state_json(states[i])},
+                             {"command", {{"ax_mps2", d.command.ax_mps2}, {"ay_mps2", d.command.ay_mps2}}},
+                             {"status", planner::to_string(d.status)},
+                             {"plan", plan},
+                             {"plan_uncertainty", plans[i].uncertainty},
+                             {"collision", m.collision},
+                             {"min_distance_m", num(m.min_distance_m)}});
+    }
+    const double t_next = worlds[0]->time_s();
+    for (std::size_t p = 0; p < s.pairs.size(); ++p) {
+      EvPairSummary& pr = s.pairs[p];
+      const OrientedRect ra = ego_footprint(worlds[pr.a]->ego(), ev_spec(sc, pr.a));
+      const OrientedRect rb = ego_footprint(worlds[pr.b]->ego(), ev_spec(sc, pr.b));
+      if (overlap(ra, rb)) pr.collisions += 1;
+      pr.min_distance_m = std::min(pr.min_distance_m, distance(ra, rb));
+      const std::size_t back = a_behind[p] ? pr.a : pr.b, front = a_behind[p] ? pr.b : pr.a;
+      if (pr.overtake_time_s < 0 && worlds[back]->ego().x_m > worlds[front]->ego().x_m) {
+        pr.overtake_time_s = t_next;
+        pr.overtaker = back;
+      }
+    }
+    if (record) *record << line.dump() << "\n";
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    s.evs[i].metrics = worlds[i]->metrics().summary();
+    s.evs[i].solve_ms = summarize(solve[i]);
+  }
+  if (record) *record << nlohmann::json{{"type", "summary"}, {"summary", to_json(s)}}.dump() << "\n";
+  return s;
+}
+
+nlohmann::json to_json(const MultiEvSummary& s) {
+  nlohmann::json evs = nlohmann::json::array();
+  for (const auto& e : s.evs)
+    evs.push_back({{"id", e.id},
+                   {"steps", e.metrics.steps},
+                   {"j_sim", num(e.metrics.j_sim)},
+                   {"collisions", e.metrics.collisions},
+                   {"safety_violations", e.metrics.safety_violations},
+                   {"min_distance_m", num(e.metrics.min_distance_m)},
+                   {"mean_speed_mps", num(e.metrics.mean_speed_mps)},
+                   {"progress_m", num(e.metrics.progress_m)},
+                   {"degraded_steps", e.degraded_steps},
+                   {"status_counts", e.status_counts},
+                   {"solve_ms", {{"median", e.solve_ms.median}, {"p99", e.solve_ms.p99}, {"max", e.solve_ms.max}}}});
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& p : s.pairs)
+    pairs.push_back({{"evs", {s.evs[p.a].id, s.evs[p.b].id}},
+                     {"collisions", p.collisions},
+                     {"min_distance_m", num(p.min_distance_m)},
+                     {"overtake_time_s", p.overtake_time_s < 0 ? nlohmann::json(nullptr) : nlohmann::json(p.overtake_time_s)},
+                     {"overtaker", p.overtake_time_s < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.evs[p.overtaker].id)}});
+  return {{"scenario", s.scenario}, {"method", s.method}, {"seed", s.seed}, {"evs", evs}, {"ev_pairs", pairs},
+          {"total_collisions", s.total_collisions()}};
+}
+
+std::string multi_ev_table(const MultiEvSummary& s) {
+  std::ostringstream os;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-8s %10s %6s %6s %8s %8s %9s %5s %8s %8s\n", "EV", "J_sim", "coll", "viol",
+                "min_d_m", "v_mean", "progress", "degr", "solve_md", "solve_mx");
+  os << line;
+  for (const auto& e : s.evs) {
+    const auto& m = e.metrics;
+    std::snprintf(line, sizeof line, "%-8s %10.1f %6d %6d %8.2f %8.2f %9.1f %5d %8.2f %8.2f\n", e.id.c_str(), m.j_sim,
+                  m.collisions, m.safety_violations, m.min_distance_m, m.mean_speed_mps, m.progress_m, e.degraded_steps,
+                  e.solve_ms.median, e.solve_ms.max);
+    os << line;
+  }
+  for (const auto& p : s.pairs) {
+    std::snprintf(line, sizeof line, "EVs %s-%s: collisions %d, min distance %.2f m, ", s.evs[p.a].id.c_str(),
+                  s.evs[p.b].id.c_str(), p.collisions, p.min_distance_m);
+    os << line;
+    if (p.overtake_time_s < 0) os << "no overtake\n";
+    else {
+      std::snprintf(line, sizeof line, "%s ahead from t = %.1f s\n", s.evs[p.overtaker].id.c_str(), p.overtake_time_s);
+      os << line;
+    }
+  }
+  return os.str();
+}
+
+}  // namespace bftsmpc::scenario
