@@ -37,7 +37,7 @@ target_compile_definitions(bftsmpc-sim PRIVATE
 
 bftsmpc_gtest(test_scenario_unit
   SOURCES tests/test_geometry.cpp tests/test_loader.cpp tests/test_world.cpp tests/test_pipeline.cpp
-          tests/test_criticality.cpp tests/test_campaign.cpp tests/test_reacting.cpp
+          tests/test_criticality.cpp tests/test_campaign.cpp tests/test_reacting.cpp tests/test_multi_ev.cpp
   LIBS bftsmpc_scenario)
 add_dependencies(test_scenario_unit bftsmpc-sim)
 target_compile_definitions(test_scenario_unit PRIVATE
