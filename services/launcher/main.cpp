@@ -46,6 +46,7 @@
 #include "bftsmpc/scenario/campaign.hpp"
 #include "bftsmpc/scenario/runner.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
+#include "bftsmpc/scenario/multi_ev.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/paths.hpp"
 #include "bftsmpc/service/runtime.hpp"
@@ -230,6 +231,9 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
       std::istringstream lines(sc.error().message);
       for (std::string l; std::getline(lines, l);) indented += "\n  " + l;
       errors.push_back("invalid scenario " + p.scenario_path + ":" + indented);
+    } else if (const std::size_t evs = scenario::ev_count(sc.value()); evs > 1) {
+      errors.push_back("scenario " + p.scenario_path + " declares " + std::to_string(evs) +
+                       " EVs; bftsmpc run starts one planner, for one EV (several EVs run in-process: bftsmpc-sim)");
     }
   }
 

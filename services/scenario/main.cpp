@@ -14,6 +14,7 @@
 #include <spdlog/spdlog.h>
 
 #include "bftsmpc/scenario/runner.hpp"
+#include "bftsmpc/scenario/multi_ev.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/paths.hpp"
 #include "bftsmpc/service/runtime.hpp"
@@ -109,6 +110,11 @@ int main(int argc, char** argv) {
   auto sc = scenario::load_scenario(path.value());
   if (!sc) {
     spdlog::error("invalid scenario:\n{}", sc.error().message);
+    return kExitConfig;
+  }
+  if (const std::size_t evs = scenario::ev_count(sc.value()); evs > 1) {
+    spdlog::error("scenario '{}' declares {} EVs; the DDS services run one EV per run so far (several EVs run "
+                  "in-process: bftsmpc-sim, docs/services.md \"Several ego vehicles\")", sc->name, evs);
     return kExitConfig;
   }
   auto method = belief::parse_risk_method(method_arg.value_or(cfg->method));

@@ -72,6 +72,12 @@ TEST_F(BadInput, ScenarioWithATypodKey) {
   EXPECT_NE(r.output.find("simulation.steps: missing key"), std::string::npos) << "all errors at once: " << r.output;
 }
 
+TEST_F(BadInput, MultiEvScenarioIsRefusedNamingItsEvs) {
+  // The DDS run starts one planner: a scenario with several EVs is refused, not run with its
+  // first EV alone (docs/services.md "Several ego vehicles").
+  expect_refused(run({"run", "two_ev_highway"}), "two_ev_highway.yaml declares 2 EVs; bftsmpc run starts one planner");
+}
+
 TEST_F(BadInput, NegativeSeed) {
   expect_refused(run({"run", "highway", "--seed", "-1"}),
                  "bftsmpc: --seed '-1': expected an integer in 0..9223372036854775807");
