@@ -160,6 +160,36 @@ nlohmann::json state_json(const EgoState& s) {
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+// One EV's part of a step line of the recording.
+nlohmann::json ev_step_json(const std::string& id, const EgoState& state, const Decision& d, double stated_mu,
+                            const StepMetrics& m) {
+  nlohmann::json plan = nlohmann::json::array();
+  for (const auto& p : d.plan) plan.push_back({p.x_m, p.y_m});
+  return {{"id", id},
+          {"ego", state_json(state)},
+          {"command", {{"ax_mps2", d.command.ax_mps2}, {"ay_mps2", d.command.ay_mps2}}},
+          {"status", planner::to_string(d.status)},
+          {"plan", plan},
+          {"plan_uncertainty", stated_mu},
+          {"collision", m.collision},
+          {"min_distance_m", num(m.min_distance_m)}};
+}
+
+// The pair's metrics at the state after a step (time t_s): footprint overlap, distance, and the
+// overtake of the EV that started behind (a_behind: EV a).
+void add_pair_step(EvPairSummary& pr, const Scenario& sc, const std::vector<EgoState>& after, bool a_behind,
+                   double t_s) {
+  const OrientedRect ra = ego_footprint(after[pr.a], ev_spec(sc, pr.a));
+  const OrientedRect rb = ego_footprint(after[pr.b], ev_spec(sc, pr.b));
+  if (overlap(ra, rb)) pr.collisions += 1;
+  pr.min_distance_m = std::min(pr.min_distance_m, distance(ra, rb));
+  const std::size_t back = a_behind ? pr.a : pr.b, front = a_behind ? pr.b : pr.a;
+  if (pr.overtake_time_s < 0 && after[back].x_m > after[front].x_m) {
+    pr.overtake_time_s = t_s;
+    pr.overtaker = back;
+  }
+}
+
 }  // namespace
 
 Result<MultiEvSummary> run_multi_ev(const Scenario& sc, const RunOptions& opt, std::ostream* record) {
@@ -219,30 +249,11 @@ Result<MultiEvSummary> run_multi_ev(const Scenario& sc, const RunOptions& opt, s
       e.status_counts[planner::to_string(d.status)] += 1;
       if (d.status == planner::PlanStatus::degraded_soft || d.status == planner::PlanStatus::fallback_brake)
         e.degraded_steps += 1;
-      nlohmann::json plan = nlohmann::json::array();
-      for (const auto& p : d.plan) plan.push_back({p.x_m, p.y_m});
-      line["evs"].push_back({{"id", e.id},
-                             {"ego", state_json(states[i])},
-                             {"command", {{"ax_mps2", d.command.ax_mps2}, {"ay_mps2", d.command.ay_mps2}}},
-                             {"status", planner::to_string(d.status)},
-                             {"plan", plan},
-                             {"plan_uncertainty", plans[i].uncertainty},
-                             {"collision", m.collision},
-                             {"min_distance_m", num(m.min_distance_m)}});
+      line["evs"].push_back(ev_step_json(e.id, states[i], d, plans[i].uncertainty, m));
     }
-    const double t_next = worlds[0]->time_s();
-    for (std::size_t p = 0; p < s.pairs.size(); ++p) {
-      EvPairSummary& pr = s.pairs[p];
-      const OrientedRect ra = ego_footprint(worlds[pr.a]->ego(), ev_spec(sc, pr.a));
-      const OrientedRect rb = ego_footprint(worlds[pr.b]->ego(), ev_spec(sc, pr.b));
-      if (overlap(ra, rb)) pr.collisions += 1;
-      pr.min_distance_m = std::min(pr.min_distance_m, distance(ra, rb));
-      const std::size_t back = a_behind[p] ? pr.a : pr.b, front = a_behind[p] ? pr.b : pr.a;
-      if (pr.overtake_time_s < 0 && worlds[back]->ego().x_m > worlds[front]->ego().x_m) {
-        pr.overtake_time_s = t_next;
-        pr.overtaker = back;
-      }
-    }
+    std::vector<EgoState> after;
+    for (const auto& w : worlds) after.push_back(w->ego());
+    for (std::size_t p = 0; p < s.pairs.size(); ++p) add_pair_step(s.pairs[p], sc, after, a_behind[p], worlds[0]->time_s());
     if (record) *record << line.dump() << "\n";
   }
   for (std::size_t i = 0; i < n; ++i) {
