@@ -129,8 +129,9 @@ YieldSpec read_yield(Reader& r, const YAML::Node& n, const std::string& p) {
 namespace {
 
 /// The keys of an EV (`ego`, and every `other_egos.vehicles` entry besides its `id`) into `e`;
-/// `p` is the key path for the messages.
-void read_ego(Reader& r, const YAML::Node& n, const std::string& p, const RoadSpec& road, EgoSpec& e) {
+/// `p` is the key path for the messages. `n` by value: yaml-cpp's const operator[] gives an invalid node
+/// (which throws on use) for a missing key, the non-const one an undefined node.
+void read_ego(Reader& r, YAML::Node n, const std::string& p, const RoadSpec& road, EgoSpec& e) {
   e.length_m = r.number(n, p, "length_m", 0.0, 50.0, true);
   e.width_m = r.number(n, p, "width_m", 0.0, 10.0, true);
   if (n["initial_state"].IsDefined()) e.initial = read_ego_state(r, n["initial_state"], p + ".initial_state");
@@ -164,7 +165,7 @@ void read_ego(Reader& r, const YAML::Node& n, const std::string& p, const RoadSp
 /// uncertainty and 1..7 further EVs, each an `ego` block with an `id` unique among the EVs and TPs.
 /// TPs that yield to an EV are refused there (yield_to_ev knows one EV).
 void read_other_egos(Reader& r, const YAML::Node& root, Scenario& sc) {
-  const YAML::Node n = root["other_egos"];
+  YAML::Node n = root["other_egos"];
   if (!n.IsDefined() || !r.map(n, "other_egos", {"plan_uncertainty", "vehicles"})) return;
   sc.other_egos.plan_uncertainty = r.number(n, "other_egos", "plan_uncertainty", 0.0, 1.0);
   r.sequence(n, "other_egos", "vehicles", 1, 7, [&](const YAML::Node& item, const std::string& p, std::size_t) {

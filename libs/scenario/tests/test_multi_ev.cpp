@@ -94,6 +94,14 @@ TEST(MultiEv, LoaderRejectsBadOtherEgosNamingThem) {
   ASSERT_FALSE(lane.ok());
   EXPECT_NE(lane.error().message.find("other_egos.vehicles[0].reference_lane: unknown lane 'fast'"), std::string::npos)
       << lane.error().message;
+  // A missing key is an error, not an exception (yaml-cpp throws on a const lookup of a missing key).
+  auto missing = parse_scenario(replaced(text, "      reference_lane: middle\n", ""), "t.yaml");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("reference_lane"), std::string::npos) << missing.error().message;
+  for (const char* garbage : {"other_egos: 3", "other_egos: {vehicles: [{id: a}]}", "other_egos: {vehicles: [7]}"}) {
+    auto r = parse_scenario(text_of("highway") + garbage + "\n", "t.yaml");
+    EXPECT_FALSE(r.ok()) << garbage;
+  }
   auto unknown = parse_scenario(replaced(text, "plan_uncertainty: 0.1", "plan_uncertainty: 0.1\n  colour: red"), "t.yaml");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("colour"), std::string::npos) << unknown.error().message;
