@@ -22,7 +22,8 @@ bftsmpc_core_library(bftsmpc_scenario
   src/campaign.cpp
   src/replay.cpp
   src/goal.cpp
-  src/commonroad_import.cpp)
+  src/commonroad_import.cpp
+  src/multi_ev.cpp)
 target_link_libraries(bftsmpc_scenario
   PUBLIC bftsmpc_common bftsmpc_belief bftsmpc_planner Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp bftsmpc_commonroad)
@@ -36,7 +37,7 @@ target_compile_definitions(bftsmpc-sim PRIVATE
 
 bftsmpc_gtest(test_scenario_unit
   SOURCES tests/test_geometry.cpp tests/test_loader.cpp tests/test_world.cpp tests/test_pipeline.cpp
-          tests/test_criticality.cpp tests/test_campaign.cpp tests/test_reacting.cpp
+          tests/test_criticality.cpp tests/test_campaign.cpp tests/test_reacting.cpp tests/test_multi_ev.cpp
   LIBS bftsmpc_scenario)
 add_dependencies(test_scenario_unit bftsmpc-sim)
 target_compile_definitions(test_scenario_unit PRIVATE
