@@ -20,6 +20,7 @@ bftsmpc_core_library(bftsmpc_scenario
   src/campaign_vary.cpp
   src/campaign_workers.cpp
   src/campaign.cpp
+  src/campaign_slurm.cpp
   src/replay.cpp
   src/goal.cpp
   src/commonroad_import.cpp)

@@ -12,6 +12,9 @@
 //                    every (scenario, size law, seed, method) run in-process in J worker processes
 //                    (bftsmpc-sim worker), no DDS; resumable; statistics in DIR/campaign.json
 //                    (docs/campaign.md; exit codes 0 done, 1 a run failed, 2 refused, 130 interrupted)
+//   bftsmpc campaign ... --backend slurm [--partition P] [--tasks T] [--wait]
+//                    the same runs as a Slurm job array; bftsmpc campaign merge DIR,
+//                    bftsmpc campaign resubmit DIR [--tasks K,...] [--wait] (docs/campaign.md)
 //
 // SCENARIO is a built-in name (highway, intersection) or a path. SVC is scenario, fusion, belief
 // or planner. Exit codes (docs/services.md, "Bad input"): 0 every run completed; 1 a run failed
@@ -44,6 +47,7 @@
 
 #include "bftsmpc/belief/risk.hpp"
 #include "bftsmpc/scenario/campaign.hpp"
+#include "bftsmpc/scenario/campaign_slurm.hpp"
 #include "bftsmpc/scenario/runner.hpp"
 #include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/app.hpp"
@@ -937,9 +941,33 @@ struct CampaignCli {
   std::vector<std::string> scenarios;
   scenario::CampaignArgs args;
   std::string methods;  // comma-separated; empty: all five
-  std::string jobs = "2";
+  std::string jobs;     // empty: 2 (local), 1 per array task (slurm)
   std::string out;      // empty: out/campaign-NAME-NAME...
+  std::string backend = "local";  // local | slurm
+  std::string partition;          // slurm: empty = the cluster's default
+  std::string tasks = "10";       // slurm: array tasks
+  bool wait = false;              // slurm: wait for the array and merge here
+  bool seeds_given = false;
 };
+
+/// `bftsmpc campaign merge|task|resubmit DIR` (the Slurm backend's steps) as typed.
+struct CampaignStepCli {
+  std::string dir;
+  std::string task;   // task: the array index
+  std::string tasks;  // resubmit: comma-separated indices; empty = every task with missing runs
+  bool wait = false;
+};
+
+scenario::CampaignOptions local_campaign_options(int jobs, const std::string& worker,
+                                                 const service::ShutdownWatcher& shutdown) {
+  scenario::CampaignOptions o;
+  o.jobs = jobs;
+  o.worker_argv = {worker, "worker"};
+  o.stop_requested = [&shutdown] { return shutdown.requested(); };
+  o.progress = &std::cerr;
+  o.progress_bar = ::isatty(2) != 0;
+  return o;
+}
 
 /// `bftsmpc campaign`: runs in-process in worker processes (no DDS, no services).
 int do_campaign(CampaignCli c, const service::ShutdownWatcher& shutdown) {
@@ -953,8 +981,18 @@ int do_campaign(CampaignCli c, const service::ShutdownWatcher& shutdown) {
   std::stringstream ms(c.methods);
   for (std::string m; std::getline(ms, m, ',');) c.args.methods.push_back(m);
   if (!c.methods.empty() && c.methods.back() == ',') c.args.methods.push_back("");
+  if (!c.seeds_given) errors.push_back("--seeds is required");
+  const bool slurm = c.backend == "slurm";
+  if (!slurm && c.backend != "local") errors.push_back("--backend '" + c.backend + "': expected local or slurm");
+  if (c.jobs.empty()) c.jobs = slurm ? "1" : "2";
   const auto jobs = parse_integer(c.jobs, 1, 64);
   if (!jobs) errors.push_back("--jobs '" + c.jobs + "': expected a whole number of worker processes in 1..64");
+  const auto tasks = parse_integer(c.tasks, 1, scenario::kSlurmMaxTasks);
+  if (!tasks)
+    errors.push_back("--tasks '" + c.tasks + "': expected a whole number of array tasks in 1.." +
+                     std::to_string(scenario::kSlurmMaxTasks));
+  if (!slurm && (!c.partition.empty() || c.wait))
+    errors.push_back("--partition and --wait need --backend slurm");
   auto spec = scenario::make_campaign_spec(c.args);
   if (!spec) errors.push_back(spec.error().message);
   const std::string worker = service::executable_dir() + "/bftsmpc-sim";
@@ -968,13 +1006,49 @@ int do_campaign(CampaignCli c, const service::ShutdownWatcher& shutdown) {
     out = "out/campaign";
     for (const auto& s : spec->scenarios) out += "-" + s.name;
   }
-  scenario::CampaignOptions o;
-  o.jobs = static_cast<int>(*jobs);
-  o.worker_argv = {worker, "worker"};
-  o.stop_requested = [&shutdown] { return shutdown.requested(); };
-  o.progress = &std::cerr;
-  o.progress_bar = ::isatty(2) != 0;
+  if (slurm) {
+    scenario::SlurmSettings st;
+    st.launcher = service::executable_dir() + "/bftsmpc";
+    st.workdir = std::filesystem::current_path().string();
+    st.partition = c.partition;
+    st.tasks = static_cast<int>(*tasks);
+    st.jobs_per_task = static_cast<int>(*jobs);
+    st.wait = c.wait;
+    st.stop_requested = [&shutdown] { return shutdown.requested(); };
+    return scenario::slurm_campaign_command("bftsmpc campaign", c.args, spec.value(), out, st, std::cout, std::cerr);
+  }
+  const auto o = local_campaign_options(static_cast<int>(*jobs), worker, shutdown);
   return scenario::campaign_command("bftsmpc campaign", spec.value(), out, o, std::cout, std::cerr);
+}
+
+/// `bftsmpc campaign task DIR K`: one array task of a Slurm campaign (run by task.sh).
+int do_campaign_task(const CampaignStepCli& c, const service::ShutdownWatcher& shutdown) {
+  const auto k = parse_integer(c.task, 0, scenario::kSlurmMaxTasks);
+  if (!k) {
+    std::cerr << "bftsmpc campaign task: task '" << c.task << "': expected an array index in 0.."
+              << scenario::kSlurmMaxTasks << "\n";
+    return kExitUsage;
+  }
+  auto o = local_campaign_options(1, service::executable_dir() + "/bftsmpc-sim", shutdown);
+  o.progress_bar = false;
+  return scenario::slurm_task_command("bftsmpc campaign task", c.dir, static_cast<int>(*k), o, std::cout, std::cerr);
+}
+
+/// `bftsmpc campaign resubmit DIR [--tasks K,...] [--wait]`.
+int do_campaign_resubmit(const CampaignStepCli& c, const service::ShutdownWatcher& shutdown) {
+  std::vector<int> tasks;
+  std::stringstream ts(c.tasks);
+  for (std::string t; std::getline(ts, t, ',');) {
+    const auto k = parse_integer(t, 0, scenario::kSlurmMaxTasks);
+    if (!k) {
+      std::cerr << "bftsmpc campaign resubmit: --tasks '" << t << "': expected an array index in 0.."
+                << scenario::kSlurmMaxTasks << "\n";
+      return kExitUsage;
+    }
+    tasks.push_back(static_cast<int>(*k));
+  }
+  return scenario::slurm_resubmit_command("bftsmpc campaign resubmit", c.dir, tasks, c.wait,
+                                          [&shutdown] { return shutdown.requested(); }, std::cout, std::cerr);
 }
 
 void add_common(CLI::App* cmd, Options& o) {
@@ -1023,8 +1097,9 @@ int launcher_main(int argc, char** argv) {
   auto* camp = app.add_subcommand("campaign", "every (scenario, size law, seed, method) run in-process in parallel "
                                               "worker processes, resumable, with confidence intervals "
                                               "(docs/campaign.md)");
-  camp->add_option("scenario", camp_o.scenarios, "built-in scenario names or files")->required();
-  camp->add_option("--seeds", camp_o.args.seeds, "number of seeds, 1..100000")->required();
+  camp->add_option("scenario", camp_o.scenarios, "built-in scenario names or files");
+  camp->add_option("--seeds", camp_o.args.seeds, "number of seeds, 1..100000 (required)")
+      ->each([&camp_o](const std::string&) { camp_o.seeds_given = true; });
   camp->add_option("--first-seed", camp_o.args.first_seed, "first seed")->capture_default_str();
   camp->add_option("--methods", camp_o.methods, "comma-separated methods (default: all five)");
   camp->add_option("--size-law", camp_o.args.size_law,
@@ -1034,6 +1109,22 @@ int launcher_main(int argc, char** argv) {
   camp->add_option("--jobs", camp_o.jobs, "worker processes, 1..64")->capture_default_str();
   camp->add_option("--out", camp_o.out, "campaign directory (default: out/campaign-NAME...); re-running the same "
                                         "command continues it, a different campaign there is refused");
+  camp->add_option("--backend", camp_o.backend, "local | slurm: worker processes here, or a Slurm job array")
+      ->capture_default_str();
+  camp->add_option("--partition", camp_o.partition, "slurm: the partition (default: the cluster's)");
+  camp->add_option("--tasks", camp_o.tasks, "slurm: array tasks, 1..1000 (at most the runs)")->capture_default_str();
+  camp->add_flag("--wait", camp_o.wait, "slurm: wait for the tasks and merge here (else a dependent merge job)");
+  CampaignStepCli merge_o, task_o, resub_o;
+  auto* merge = camp->add_subcommand("merge", "Slurm campaign: gather the tasks' runs into DIR/runs.jsonl and "
+                                              "campaign.json; list failed tasks");
+  merge->add_option("dir", merge_o.dir, "the campaign directory")->required();
+  auto* task = camp->add_subcommand("task", "Slurm campaign: run array task K (what the array job runs)");
+  task->add_option("dir", task_o.dir, "the campaign directory")->required();
+  task->add_option("task", task_o.task, "the array index")->required();
+  auto* resub = camp->add_subcommand("resubmit", "Slurm campaign: submit failed tasks again, alone");
+  resub->add_option("dir", resub_o.dir, "the campaign directory")->required();
+  resub->add_option("--tasks", resub_o.tasks, "comma-separated task indices (default: every task with missing runs)");
+  resub->add_flag("--wait", resub_o.wait, "wait for the tasks and merge here");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -1045,6 +1136,9 @@ int launcher_main(int argc, char** argv) {
   }
   if (auto rc = bag_commands.dispatch(shutdown)) return *rc;
   if (*dom) return do_domains(dom_o, shutdown);
+  if (*merge) return scenario::slurm_merge_command("bftsmpc campaign merge", merge_o.dir, std::cout, std::cerr);
+  if (*task) return do_campaign_task(task_o, shutdown);
+  if (*resub) return do_campaign_resubmit(resub_o, shutdown);
   if (*camp) return do_campaign(camp_o, shutdown);
   if (*run) return do_run(run_o, {run_o.method}, false, shutdown);
   std::vector<std::string> methods;

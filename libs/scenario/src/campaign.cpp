@@ -650,6 +650,10 @@ int campaign_command(const std::string& name, const CampaignSpec& spec, const st
   return r->failed > 0 ? kCampaignExitFailed : kCampaignExitOk;
 }
 
+Result<std::vector<RunSummary>> read_campaign_runs(const std::string& path) { return read_runs(path); }
+
+Status write_campaign_file(const std::string& path, const std::string& text) { return write_file(path, text); }
+
 int serve_worker_requests(std::istream& in, std::ostream& out) {
   std::map<std::string, Scenario> loaded;
   for (std::string line; std::getline(in, line);) {

@@ -139,4 +139,11 @@ Result<CampaignOutcome> run_campaign(const CampaignSpec& spec, const CampaignPla
 /// the run's to_json line, or {"error": message}. Returns 0. (`bftsmpc-sim worker`.)
 int serve_worker_requests(std::istream& in, std::ostream& out);
 
+/// The run summaries of a runs.jsonl file (none if it does not exist); a torn last line is cut
+/// off the file. Errors: a line that is not a run summary (FILE:LINE), the file cannot be cut.
+Result<std::vector<RunSummary>> read_campaign_runs(const std::string& path);
+
+/// Writes `text` to `path` atomically (a temporary file renamed over it). Errors name the path.
+Status write_campaign_file(const std::string& path, const std::string& text);
+
 }  // namespace bftsmpc::scenario
