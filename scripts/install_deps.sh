@@ -21,6 +21,8 @@ PKGS=(
   docker-compose iproute2 util-linux mount strace
   # the compose test (tests/deploy/): rootful podman + runc behind docker-compose v1, base image by debootstrap
   podman runc conmon catatonit containernetworking-plugins fuse-overlayfs slirp4netns uidmap iptables debootstrap
+  # the Slurm campaign backend's test (tests/campaign/): a private single-node cluster
+  slurm-wlm slurmctld slurmd slurm-client slurm-wlm-basic-plugins munge
 )
 if [ "${1:-}" = "--build-only" ]; then
   PKGS=("${BUILD_PKGS[@]}")

@@ -51,6 +51,10 @@ class SlurmCluster {
         return make_error(std::string(prog) + " is not installed: the Slurm test needs the Debian packages slurm-wlm "
                                               "and munge (scripts/install_deps.sh)");
     for (const char* d : {"state", "spool/slurmd", "run", "log", "munge"}) fs::create_directories(fs::path(base_) / d);
+    for (fs::path d = fs::absolute(base_).parent_path(); !d.empty() && d != d.root_path(); d = d.parent_path())
+      if ((fs::status(d).permissions() & fs::perms::others_exec) == fs::perms::none)
+        return make_error(d.string() + ": others cannot traverse it (mode o-x), so munged refuses a socket below it; "
+                                       "put the cluster elsewhere or chmod o+x it");
     // munged refuses a socket below a directory others cannot traverse.
     for (const std::string d : {base_, base_ + "/munge"})
       fs::permissions(d, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
