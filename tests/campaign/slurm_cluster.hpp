@@ -45,37 +45,46 @@ class SlurmCluster {
   /// Starts munged, slurmctld, slurmd; each must be ready within `timeout`.
   Status start(std::chrono::milliseconds timeout = std::chrono::milliseconds(60000)) {
     namespace fs = std::filesystem;
-    for (const char* prog : {"munged", "mungekey", "munge", "unmunge", "slurmctld", "slurmd", "scontrol", "sinfo",
-                             "sbatch", "squeue"})
+    for (const char* prog : {"munged", "mungekey", "munge", "unmunge", "slurmctld", "slurmd", "scontrol",
+                             "sinfo", "sbatch", "squeue"})
       if (find_program(prog).empty())
-        return make_error(std::string(prog) + " is not installed: the Slurm test needs the Debian packages slurm-wlm "
-                                              "and munge (scripts/install_deps.sh)");
-    for (const char* d : {"state", "spool/slurmd", "run", "log", "munge"}) fs::create_directories(fs::path(base_) / d);
-    for (fs::path d = fs::absolute(base_).parent_path(); !d.empty() && d != d.root_path(); d = d.parent_path())
+        return make_error(std::string(prog) +
+                          " is not installed: the Slurm test needs the Debian packages slurm-wlm "
+                          "and munge (scripts/install_deps.sh)");
+    for (const char* d : {"state", "spool/slurmd", "run", "log", "munge"})
+      fs::create_directories(fs::path(base_) / d);
+    for (fs::path d = fs::absolute(base_).parent_path(); !d.empty() && d != d.root_path();
+         d = d.parent_path())
       if ((fs::status(d).permissions() & fs::perms::others_exec) == fs::perms::none)
-        return make_error(d.string() + ": others cannot traverse it (mode o-x), so munged refuses a socket below it; "
-                                       "put the cluster elsewhere or chmod o+x it");
+        return make_error(d.string() +
+                          ": others cannot traverse it (mode o-x), so munged refuses a socket below it; "
+                          "put the cluster elsewhere or chmod o+x it");
     // munged refuses a socket below a directory others cannot traverse.
     for (const std::string d : {base_, base_ + "/munge"})
-      fs::permissions(d, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
-                             fs::perms::others_exec);
+      fs::permissions(d, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                             fs::perms::others_read | fs::perms::others_exec);
     const std::string m = base_ + "/munge";
-    if (auto r = scenario::run_program({find_program("mungekey"), "-c", "-f", "-k", m + "/munge.key"}); r.exit_code != 0)
+    if (auto r = scenario::run_program({find_program("mungekey"), "-c", "-f", "-k", m + "/munge.key"});
+        r.exit_code != 0)
       return make_error("mungekey failed: " + r.output);
-    pids_.push_back(spawn({find_program("munged"), "-F", "--key-file=" + m + "/munge.key", "--socket=" + m + "/munge.sock",
-                           "--pid-file=" + m + "/munged.pid", "--log-file=" + m + "/munged.log",
-                           "--seed-file=" + m + "/munged.seed"},
+    pids_.push_back(spawn({find_program("munged"), "-F", "--key-file=" + m + "/munge.key",
+                           "--socket=" + m + "/munge.sock", "--pid-file=" + m + "/munged.pid",
+                           "--log-file=" + m + "/munged.log", "--seed-file=" + m + "/munged.seed"},
                           base_ + "/log/munged.out"));
     const auto munge_ok = [&] {
-      return scenario::run_program({"sh", "-c", "munge -n -S '" + m + "/munge.sock' | unmunge -S '" + m +
-                                                    "/munge.sock' >/dev/null"})
+      return scenario::run_program(
+                 {"sh", "-c",
+                  "munge -n -S '" + m + "/munge.sock' | unmunge -S '" + m + "/munge.sock' >/dev/null"})
                  .exit_code == 0;
     };
-    if (!wait_until(munge_ok, timeout)) return failure("munged does not answer", {"log/munged.out", "munge/munged.log"});
+    if (!wait_until(munge_ok, timeout))
+      return failure("munged does not answer", {"log/munged.out", "munge/munged.log"});
     write_conf();
     ::setenv("SLURM_CONF", conf().c_str(), 1);
     pids_.push_back(spawn({find_program("slurmctld"), "-D", "-f", conf()}, base_ + "/log/slurmctld.out"));
-    const auto ctld_up = [] { return scenario::run_program({"scontrol", "ping"}).output.find("is UP") != std::string::npos; };
+    const auto ctld_up = [] {
+      return scenario::run_program({"scontrol", "ping"}).output.find("is UP") != std::string::npos;
+    };
     if (!wait_until(ctld_up, timeout))
       return failure("slurmctld is not UP", {"log/slurmctld.out", "log/slurmctld.log"});
     pids_.push_back(spawn({find_program("slurmd"), "-D", "-f", conf()}, base_ + "/log/slurmd.out"));
@@ -138,7 +147,8 @@ class SlurmCluster {
   bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
     const int fd = ::inotify_init1(IN_CLOEXEC | IN_NONBLOCK);
     for (const char* d : {"/log", "/munge", "/state"})
-      if (fd >= 0) ::inotify_add_watch(fd, (base_ + d).c_str(), IN_MODIFY | IN_CREATE | IN_CLOSE_WRITE | IN_MOVED_TO);
+      if (fd >= 0)
+        ::inotify_add_watch(fd, (base_ + d).c_str(), IN_MODIFY | IN_CREATE | IN_CLOSE_WRITE | IN_MOVED_TO);
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     bool ok = pred();
     while (!ok && std::chrono::steady_clock::now() < deadline && all_alive()) {
@@ -175,7 +185,8 @@ class SlurmCluster {
       std::vector<std::string> lines;
       for (std::string s; std::getline(in, s);) lines.push_back(s);
       msg += "\n--- " + l + " (last lines):";
-      for (std::size_t i = lines.size() > 15 ? lines.size() - 15 : 0; i < lines.size(); ++i) msg += "\n" + lines[i];
+      for (std::size_t i = lines.size() > 15 ? lines.size() - 15 : 0; i < lines.size(); ++i)
+        msg += "\n" + lines[i];
     }
     stop();
     return Error{msg};
@@ -200,8 +211,9 @@ class SlurmCluster {
       // The defaults wait 3 s before each batch job and backfill every 30 s.
       << "SchedulerParameters=batch_sched_delay=0,bf_interval=1\n"
       << "MpiDefault=none\nReturnToService=2\nSlurmdTimeout=300\nSlurmctldTimeout=120\n"
-      << "NodeName=" << node_ << " NodeAddr=127.0.0.1 CPUs=" << cpus << " Boards=1 SocketsPerBoard=1 CoresPerSocket="
-      << cpus << " ThreadsPerCore=1 RealMemory=" << std::max(256L, mb / 2) << " State=UNKNOWN\n"
+      << "NodeName=" << node_ << " NodeAddr=127.0.0.1 CPUs=" << cpus
+      << " Boards=1 SocketsPerBoard=1 CoresPerSocket=" << cpus
+      << " ThreadsPerCore=1 RealMemory=" << std::max(256L, mb / 2) << " State=UNKNOWN\n"
       << "PartitionName=debug Nodes=" << node_ << " Default=YES MaxTime=INFINITE State=UP\n";
   }
 

@@ -41,8 +41,9 @@ std::map<std::string, json> runs_by_key(const std::string& path) {
   for (std::string line; std::getline(in, line);) {
     if (line.empty()) continue;
     const json j = json::parse(line);
-    const std::string key = j.at("scenario").get<std::string>() + "/" + j.at("size_law").get<std::string>() + "/" +
-                            std::to_string(j.at("seed").get<std::uint64_t>()) + "/" + j.at("method").get<std::string>();
+    const std::string key = j.at("scenario").get<std::string>() + "/" + j.at("size_law").get<std::string>() +
+                            "/" + std::to_string(j.at("seed").get<std::uint64_t>()) + "/" +
+                            j.at("method").get<std::string>();
     EXPECT_EQ(out.count(key), 0u) << "a run twice in " << path << ": " << key;
     out[key] = without_timings(j);
   }
@@ -70,10 +71,12 @@ TEST(CampaignSlurm, FortyRunArrayEqualsTheLocalCampaignAndAFailedTaskIsResubmitt
   ASSERT_TRUE(up) << up.error().message;
 
   const std::string local = dir + "/local", slurm = dir + "/slurm";
-  const std::vector<std::string> campaign = {"campaign", BFTSMPC_MINIMAL_SCENARIO, "--seeds", "8"};  // × 5 methods
+  const std::vector<std::string> campaign = {"campaign", BFTSMPC_MINIMAL_SCENARIO, "--seeds",
+                                             "8"};  // × 5 methods
   std::vector<std::string> a = campaign, b = campaign;
   for (const std::string& x : {"--jobs", "2", "--out", local.c_str()}) a.push_back(x);
-  for (const std::string& x : {"--backend", "slurm", "--tasks", "4", "--wait", "--out", slurm.c_str()}) b.push_back(x);
+  for (const std::string& x : {"--backend", "slurm", "--tasks", "4", "--wait", "--out", slurm.c_str()})
+    b.push_back(x);
   auto rl = test::run_launcher(a, dir + "/local.txt", 240000ms);
   ASSERT_EQ(rl.exit_code, 0) << rl.output;
   auto rs = test::run_launcher(b, dir + "/slurm.txt", 240000ms);
@@ -93,7 +96,8 @@ TEST(CampaignSlurm, FortyRunArrayEqualsTheLocalCampaignAndAFailedTaskIsResubmitt
   EXPECT_EQ(merged.exit_code, 1) << merged.output;
   EXPECT_NE(merged.output.find("task 2 failed: 10 of 10 runs missing"), std::string::npos) << merged.output;
   EXPECT_EQ(merged.output.find("task 1 failed"), std::string::npos) << merged.output;
-  EXPECT_NE(merged.output.find("campaign resubmit " + slurm + " --tasks 2"), std::string::npos) << merged.output;
+  EXPECT_NE(merged.output.find("campaign resubmit " + slurm + " --tasks 2"), std::string::npos)
+      << merged.output;
   EXPECT_NE(merged.output.find("30 of 40 runs in"), std::string::npos) << merged.output;
   auto again = test::run_launcher({"campaign", "resubmit", slurm, "--wait"}, dir + "/resubmit.txt", 240000ms);
   ASSERT_EQ(again.exit_code, 0) << again.output;
@@ -104,9 +108,27 @@ TEST(CampaignSlurm, FortyRunArrayEqualsTheLocalCampaignAndAFailedTaskIsResubmitt
   // A second submission into the same directory is refused, naming the way forward.
   auto twice = test::run_launcher(b, dir + "/twice.txt", 60000ms);
   EXPECT_EQ(twice.exit_code, 2) << twice.output;
-  EXPECT_NE(twice.output.find("already holds a campaign submitted to Slurm"), std::string::npos) << twice.output;
+  EXPECT_NE(twice.output.find("already holds a campaign submitted to Slurm"), std::string::npos)
+      << twice.output;
   cluster.stop();
   fs::remove_all(dir);
+}
+
+TEST(CampaignSlurm, SharesDealThePendingRunsRoundRobinToAtMostOneTaskPerRun) {
+  scenario::CampaignPlan plan;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed)
+    plan.runs.push_back(
+        {"s", scenario::SizeLaw::confidence_region, seed, belief::RiskMethod::tightening, ""});
+  plan.pending = {0, 2, 3, 4};  // run 1 (seed 2) is done
+  const auto two = scenario::slurm_shares(plan, 2);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0], (std::vector<std::string>{"s/confidence_region/1/tightening",
+                                              "s/confidence_region/4/tightening"}));
+  EXPECT_EQ(two[1], (std::vector<std::string>{"s/confidence_region/3/tightening",
+                                              "s/confidence_region/5/tightening"}));
+  EXPECT_EQ(scenario::slurm_shares(plan, 10).size(), 4u);  // never an empty task
+  plan.pending.clear();
+  EXPECT_TRUE(scenario::slurm_shares(plan, 3).empty());
 }
 
 TEST(CampaignSlurm, MergeOfADirectoryNotSubmittedToSlurmIsRefusedNamingIt) {

@@ -33,8 +33,12 @@ struct SlurmState {
 
 fs::path slurm_dir(const std::string& dir) { return fs::path(dir) / "slurm"; }
 fs::path task_dir(const std::string& dir, int k) { return slurm_dir(dir) / ("task-" + std::to_string(k)); }
-fs::path task_keys(const std::string& dir, int k) { return slurm_dir(dir) / ("task-" + std::to_string(k) + ".keys"); }
-fs::path task_output(const std::string& dir, int k) { return slurm_dir(dir) / ("task-" + std::to_string(k) + ".out"); }
+fs::path task_keys(const std::string& dir, int k) {
+  return slurm_dir(dir) / ("task-" + std::to_string(k) + ".keys");
+}
+fs::path task_output(const std::string& dir, int k) {
+  return slurm_dir(dir) / ("task-" + std::to_string(k) + ".out");
+}
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -62,8 +66,12 @@ json state_to_json(const SlurmState& s) {
   const auto& a = s.args;
   return {{"format", kStateFormat},
           {"args",
-           {{"scenario_files", a.scenario_files}, {"seeds", a.seeds}, {"first_seed", a.first_seed},
-            {"methods", a.methods}, {"size_law", a.size_law}, {"vary_files", a.vary_files}}},
+           {{"scenario_files", a.scenario_files},
+            {"seeds", a.seeds},
+            {"first_seed", a.first_seed},
+            {"methods", a.methods},
+            {"size_law", a.size_law},
+            {"vary_files", a.vary_files}}},
           {"launcher", s.settings.launcher},
           {"workdir", s.settings.workdir},
           {"partition", s.settings.partition},
@@ -104,7 +112,9 @@ Result<SlurmState> load_state(const std::string& dir) {
 Result<std::pair<CampaignSpec, CampaignPlan>> open_campaign(const SlurmState& s) {
   std::error_code ec;
   fs::current_path(s.settings.workdir, ec);
-  if (ec) return make_error(s.settings.workdir + ": cannot enter the campaign's working directory: " + ec.message());
+  if (ec)
+    return make_error(s.settings.workdir +
+                      ": cannot enter the campaign's working directory: " + ec.message());
   auto spec = make_campaign_spec(s.args);
   if (!spec) return make_error(spec.error().message);
   auto plan = prepare_campaign(spec.value(), s.dir);
@@ -134,12 +144,17 @@ std::string array_spec(const std::vector<int>& tasks) {
   return s;
 }
 
-/// Waits until job `id` has left the queue (squeue no longer lists it), polling every 0.2 s.
-/// Returns false when stop_requested() turned true first.
-bool wait_for_job(const std::string& id, const std::function<bool()>& stop_requested) {
+/// Waits until job `id` has left the queue (squeue no longer lists it, or no longer knows it),
+/// polling every 0.2 s. Returns false when stop_requested() turned true first. Errors: squeue
+/// fails otherwise (the controller is down), with its message.
+Result<bool> wait_for_job(const std::string& id, const std::function<bool()>& stop_requested) {
   for (;;) {
     const CommandOutput r = run_program({"squeue", "-h", "-j", id, "-o", "%i"});
-    if (r.exit_code != 0 || lines_of(r.output).empty()) return true;
+    if (r.exit_code == 0 && lines_of(r.output).empty()) return true;
+    if (r.exit_code != 0 && r.output.find("Invalid job id") != std::string::npos) return true;
+    if (r.exit_code != 0)
+      return make_error("squeue -j " + id + ": failed (exit " + std::to_string(r.exit_code) +
+                        "): " + r.output);
     for (int i = 0; i < 4; ++i) {
       if (stop_requested && stop_requested()) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -156,8 +171,9 @@ int submit_tasks(const std::string& name, const SlurmState& s, const std::vector
   if (!s.settings.partition.empty()) common.push_back("--partition=" + s.settings.partition);
   std::vector<std::string> array = common;
   for (const std::string& a :
-       {"--array=" + array_spec(tasks), std::string("--job-name=bftsmpc-campaign"), "--output=" + sd + "/task-%a.out",
-        "--cpus-per-task=" + std::to_string(s.settings.jobs_per_task), sd + "/task.sh"})
+       {"--array=" + array_spec(tasks), std::string("--job-name=bftsmpc-campaign"),
+        "--output=" + sd + "/task-%a.out", "--cpus-per-task=" + std::to_string(s.settings.jobs_per_task),
+        sd + "/task.sh"})
     array.push_back(a);
   auto id = submit(array);
   if (!id) {
@@ -167,8 +183,9 @@ int submit_tasks(const std::string& name, const SlurmState& s, const std::vector
   std::string merge_id;
   if (!wait) {
     std::vector<std::string> merge = common;
-    for (const std::string& a : {"--dependency=afterany:" + id.value(), std::string("--job-name=bftsmpc-campaign-merge"),
-                                 "--output=" + sd + "/merge-" + id.value() + ".out", sd + "/merge.sh"})
+    for (const std::string& a :
+         {"--dependency=afterany:" + id.value(), std::string("--job-name=bftsmpc-campaign-merge"),
+          "--output=" + sd + "/merge-" + id.value() + ".out", sd + "/merge.sh"})
       merge.push_back(a);
     auto m = submit(merge);
     if (!m) {
@@ -179,18 +196,26 @@ int submit_tasks(const std::string& name, const SlurmState& s, const std::vector
   }
   {
     std::ofstream log(slurm_dir(s.dir) / "submissions.jsonl", std::ios::app);
-    log << json{{"array_job", id.value()}, {"tasks", tasks}, {"merge_job", merge_id.empty() ? json(nullptr) : json(merge_id)}}
+    log << json{{"array_job", id.value()},
+                {"tasks", tasks},
+                {"merge_job", merge_id.empty() ? json(nullptr) : json(merge_id)}}
                .dump()
         << "\n";
   }
   err << name << ": submitted array job " << id.value() << " (tasks " << array_spec(tasks) << ")";
   if (!wait) {
-    err << " and merge job " << merge_id << "; campaign.json when it has run (" << sd << "/merge-" << id.value()
-        << ".out), or earlier: bftsmpc campaign merge " << s.dir << "\n";
+    err << " and merge job " << merge_id << "; campaign.json when it has run (" << sd << "/merge-"
+        << id.value() << ".out), or earlier: bftsmpc campaign merge " << s.dir << "\n";
     return kCampaignExitOk;
   }
   err << "; waiting for it to finish\n";
-  if (!wait_for_job(id.value(), stop_requested)) {
+  const auto left = wait_for_job(id.value(), stop_requested);
+  if (!left) {
+    err << name << ": " << left.error().message << "; the tasks may still run: bftsmpc campaign merge "
+        << s.dir << " when they have\n";
+    return kCampaignExitFailed;
+  }
+  if (!left.value()) {
     err << name << ": interrupted; the tasks stay queued (scancel " << id.value()
         << " to cancel them); bftsmpc campaign merge " << s.dir << " gathers what has run\n";
     return kCampaignExitInterrupted;
@@ -294,9 +319,11 @@ CommandOutput run_program(const std::vector<std::string>& argv) {
 }
 
 std::vector<std::vector<std::string>> slurm_shares(const CampaignPlan& plan, int tasks) {
-  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(std::max(tasks, 1)), plan.pending.size());
+  const std::size_t n =
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(tasks, 1)), plan.pending.size());
   std::vector<std::vector<std::string>> shares(n);
-  for (std::size_t i = 0; i < plan.pending.size(); ++i) shares[i % n].push_back(plan.runs[plan.pending[i]].key());
+  for (std::size_t i = 0; i < plan.pending.size(); ++i)
+    shares[i % n].push_back(plan.runs[plan.pending[i]].key());
   return shares;
 }
 
@@ -311,8 +338,8 @@ int slurm_campaign_command(const std::string& name, const CampaignArgs& args, co
   const std::string abs_dir = fs::absolute(dir).lexically_normal().string();
   if (fs::exists(slurm_dir(abs_dir) / "args.json")) {
     err << name << ": " << abs_dir << " already holds a campaign submitted to Slurm; see its state with "
-        << "bftsmpc campaign merge " << abs_dir << ", resubmit failed tasks with bftsmpc campaign resubmit " << abs_dir
-        << "\n";
+        << "bftsmpc campaign merge " << abs_dir << ", resubmit failed tasks with bftsmpc campaign resubmit "
+        << abs_dir << "\n";
     return kCampaignExitRefused;
   }
   auto plan = prepare_campaign(spec, abs_dir);
@@ -325,7 +352,15 @@ int slurm_campaign_command(const std::string& name, const CampaignArgs& args, co
       << "/runs.jsonl, " << plan->pending.size() << " to run in " << shares.size() << " Slurm array task"
       << (shares.size() == 1 ? "" : "s") << " of " << settings.jobs_per_task << " worker process"
       << (settings.jobs_per_task == 1 ? "" : "es") << "\n";
-  if (shares.empty()) return slurm_merge_command(name, abs_dir, out, err);  // nothing to submit
+  if (shares.empty()) {  // every run is in DIR/runs.jsonl already: nothing to submit
+    const json campaign = aggregate_campaign(spec, plan->done);
+    if (auto st = write_campaign_file(abs_dir + "/campaign.json", campaign.dump(2) + "\n"); !st) {
+      err << name << ": " << st.error().message << "\n";
+      return kCampaignExitFailed;
+    }
+    out << campaign_tables(campaign) << "\nnothing to submit; " << abs_dir << "/campaign.json\n";
+    return kCampaignExitOk;
+  }
   SlurmState s{abs_dir, args, settings};
   s.settings.tasks = static_cast<int>(shares.size());
   std::error_code ec;
@@ -334,7 +369,8 @@ int slurm_campaign_command(const std::string& name, const CampaignArgs& args, co
     err << name << ": " << slurm_dir(abs_dir).string() << ": cannot create: " << ec.message() << "\n";
     return kCampaignExitFailed;
   }
-  const std::string head = "#!/bin/sh\n# bftsmpc campaign in " + abs_dir + " (docs/campaign.md, \"On a Slurm cluster\")\n";
+  const std::string head =
+      "#!/bin/sh\n# bftsmpc campaign in " + abs_dir + " (docs/campaign.md, \"On a Slurm cluster\")\n";
   const std::string launcher = shell_quote(settings.launcher), qdir = shell_quote(abs_dir);
   std::vector<std::pair<fs::path, std::string>> files = {
       {slurm_dir(abs_dir) / "task.sh",
@@ -345,15 +381,18 @@ int slurm_campaign_command(const std::string& name, const CampaignArgs& args, co
     for (const auto& key : shares[k]) keys += key + "\n";
     files.emplace_back(task_keys(abs_dir, static_cast<int>(k)), keys);
   }
-  files.emplace_back(slurm_dir(abs_dir) / "args.json", state_to_json(s).dump(2) + "\n");  // last: marks it complete
+  files.emplace_back(slurm_dir(abs_dir) / "args.json",
+                     state_to_json(s).dump(2) + "\n");  // last: marks it complete
   for (const auto& [path, text] : files)
     if (auto st = write_campaign_file(path.string(), text); !st) {
       err << name << ": " << st.error().message << "\n";
       return kCampaignExitFailed;
     }
   for (const char* script : {"task.sh", "merge.sh"})
-    fs::permissions(slurm_dir(abs_dir) / script, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                                                      fs::perms::others_read | fs::perms::others_exec, ec);
+    fs::permissions(slurm_dir(abs_dir) / script,
+                    fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                        fs::perms::others_read | fs::perms::others_exec,
+                    ec);
   std::vector<int> all(shares.size());
   for (std::size_t k = 0; k < shares.size(); ++k) all[k] = static_cast<int>(k);
   return submit_tasks(name, s, all, settings.wait, settings.stop_requested, out, err);
@@ -402,12 +441,14 @@ int slurm_task_command(const std::string& name, const std::string& dir, int task
     return kCampaignExitFailed;
   }
   for (const auto& f : r->failures) err << name << ": run failed: " << f << "\n";
-  out << "task " << task << ": " << r->ran << " runs in " << r->wall_s << " s wall (" << r->failed << " failed)\n";
+  out << "task " << task << ": " << r->ran << " runs in " << r->wall_s << " s wall (" << r->failed
+      << " failed)\n";
   if (r->interrupted) return kCampaignExitInterrupted;
   return r->failed > 0 ? kCampaignExitFailed : kCampaignExitOk;
 }
 
-int slurm_merge_command(const std::string& name, const std::string& dir, std::ostream& out, std::ostream& err) {
+int slurm_merge_command(const std::string& name, const std::string& dir, std::ostream& out,
+                        std::ostream& err) {
   auto s = load_state(dir);
   if (!s) {
     err << name << ": " << s.error().message << "\n";
@@ -439,7 +480,8 @@ int slurm_merge_command(const std::string& name, const std::string& dir, std::os
     return kCampaignExitFailed;
   }
   const json campaign = aggregate_campaign(spec, all);
-  if (auto st = write_campaign_file((fs::path(s->dir) / "campaign.json").string(), campaign.dump(2) + "\n"); !st) {
+  if (auto st = write_campaign_file((fs::path(s->dir) / "campaign.json").string(), campaign.dump(2) + "\n");
+      !st) {
     err << name << ": " << st.error().message << "\n";
     return kCampaignExitFailed;
   }
@@ -454,13 +496,14 @@ int slurm_merge_command(const std::string& name, const std::string& dir, std::os
     err << name << ": task " << g.task << " failed: " << g.missing << " of " << g.runs << " runs missing; "
         << task_reason(s->dir, g.task) << "\n";
   }
-  err << name << ": resubmit them alone: bftsmpc campaign resubmit " << s->dir << " --tasks " << array_spec(failed)
-      << "\n";
+  err << name << ": resubmit them alone: bftsmpc campaign resubmit " << s->dir << " --tasks "
+      << array_spec(failed) << "\n";
   return kCampaignExitFailed;
 }
 
-int slurm_resubmit_command(const std::string& name, const std::string& dir, const std::vector<int>& tasks, bool wait,
-                           const std::function<bool()>& stop_requested, std::ostream& out, std::ostream& err) {
+int slurm_resubmit_command(const std::string& name, const std::string& dir, const std::vector<int>& tasks,
+                           bool wait, const std::function<bool()>& stop_requested, std::ostream& out,
+                           std::ostream& err) {
   auto s = load_state(dir);
   if (!s) {
     err << name << ": " << s.error().message << "\n";

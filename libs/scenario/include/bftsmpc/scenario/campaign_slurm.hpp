@@ -14,11 +14,10 @@
 // Thread-safety: every function blocks one thread; the task and merge steps fork workers.
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/scenario/campaign.hpp"
@@ -28,12 +27,12 @@ namespace bftsmpc::scenario {
 inline constexpr int kSlurmMaxTasks = 1000;  ///< Slurm's default MaxArraySize is 1001 (indices 0..1000)
 
 struct SlurmSettings {
-  std::string launcher;      ///< absolute path of the bftsmpc program the tasks run
-  std::string workdir;       ///< the directory the tasks run in (where the command was typed)
-  std::string partition;     ///< empty: the cluster's default partition
-  int tasks = 10;            ///< array tasks (at most the number of pending runs)
-  int jobs_per_task = 1;     ///< worker processes per task (= --cpus-per-task)
-  bool wait = false;         ///< wait for the array, then merge here instead of by a dependent job
+  std::string launcher;   ///< absolute path of the bftsmpc program the tasks run
+  std::string workdir;    ///< the directory the tasks run in (where the command was typed)
+  std::string partition;  ///< empty: the cluster's default partition
+  int tasks = 10;         ///< array tasks (at most the number of pending runs)
+  int jobs_per_task = 1;  ///< worker processes per task (= --cpus-per-task)
+  bool wait = false;      ///< wait for the array, then merge here instead of by a dependent job
   std::function<bool()> stop_requested = [] { return false; };  ///< polled while waiting (then exit 130)
 };
 
@@ -69,11 +68,13 @@ int slurm_task_command(const std::string& name, const std::string& dir, int task
 /// ("task 3 failed: 2 of 10 runs missing; ...") and the command that resubmits them.
 /// Exit codes: 0 every run of the campaign is in runs.jsonl, 1 runs are missing, 2 DIR is not a
 /// cluster campaign.
-int slurm_merge_command(const std::string& name, const std::string& dir, std::ostream& out, std::ostream& err);
+int slurm_merge_command(const std::string& name, const std::string& dir, std::ostream& out,
+                        std::ostream& err);
 
 /// `bftsmpc campaign resubmit DIR [--tasks K,...] [--wait]`: submits the given tasks (default:
 /// every task with missing runs) again as one array, and a merge (or waits and merges).
-int slurm_resubmit_command(const std::string& name, const std::string& dir, const std::vector<int>& tasks, bool wait,
-                           const std::function<bool()>& stop_requested, std::ostream& out, std::ostream& err);
+int slurm_resubmit_command(const std::string& name, const std::string& dir, const std::vector<int>& tasks,
+                           bool wait, const std::function<bool()>& stop_requested, std::ostream& out,
+                           std::ostream& err);
 
 }  // namespace bftsmpc::scenario
