@@ -4,7 +4,7 @@
 # the same campaign REPS times on each backend, alternating, each into a fresh directory; the
 # same two cores either way (local: --jobs 2; Slurm: --tasks TASKS of --jobs JOBS
 # workers each, --wait). Note: with the kernel's autogroup scheduling (/proc/sys/kernel/sched_autogroup_enabled)
-# each Slurm batch task is a session of its own and so gets its own share of a loaded machine, while the
+# each Slurm batch task is an autogroup of its own (setsid) and so gets its own share of a loaded machine, while the
 # local workers share one: compare TASKS=1 JOBS=2 with local --jobs 2 for the backend's own overhead.
 # Prints each wall time, the medians and the overhead per run = (median Slurm − median local) / runs.
 # Usage: scripts/bench_slurm_campaign.sh [REPS=5] [SEEDS=8] [SCENARIO=libs/scenario/tests/data/minimal.yaml] [TASKS=2] [JOBS=1]
