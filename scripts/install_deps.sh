@@ -25,6 +25,8 @@ PKGS=(
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
   # DDS Security certificates and signed documents (scripts/make_security.sh, tests/security/)
   openssl
+  # the Slurm campaign backend's test (tests/campaign/): a private single-node cluster
+  slurm-wlm slurmctld slurmd slurm-client slurm-wlm-basic-plugins munge
 )
 if [ "${1:-}" = "--build-only" ]; then
   PKGS=("${BUILD_PKGS[@]}")
