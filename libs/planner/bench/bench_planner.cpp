@@ -272,9 +272,9 @@ CaseResult run_case(const Case& cs, int steps, const PlannerConfig& base, unsign
       res.degraded_other += degraded_for_another_reason(r);
     }
     if (trace != nullptr)
-      std::fprintf(trace, "%d,%d,%d,%d,%.4f,%.4f,%d,%d,%d,%d,%s,%s,\"%s\"\n", cs.tps, cs.candidates, cs.horizon, i, r.solve_ms,
-                   cpu, r.iterations_total, r.guesses_solved, r.guesses_probed, r.constraint_rows, to_string(r.status),
-                   to_string(r.winning_guess), r.reason.c_str());
+      std::fprintf(trace, "%d,%d,%d,%d,%.4f,%.4f,%d,%d,%d,%d,%s,%s,\"%s\",%.17g,%.17g,%.17g\n", cs.tps, cs.candidates,
+                   cs.horizon, i, r.solve_ms, cpu, r.iterations_total, r.guesses_solved, r.guesses_probed, r.constraint_rows,
+                   to_string(r.status), to_string(r.winning_guess), r.reason.c_str(), r.u0(0), r.u0(1), r.cost);
     ev = EgoState{ev.x_m + t * ev.vx_mps + 0.5 * t * t * r.u0(0), ev.vx_mps + t * r.u0(0),
                   ev.y_m + t * ev.vy_mps + 0.5 * t * t * r.u0(1), ev.vy_mps + t * r.u0(1)};
     for (auto& s : sims) {
@@ -370,7 +370,7 @@ int main(int argc, char** argv) {
               "median_ms", "p99_ms", "max_ms", "cpu_med", "cpu_p99", "iters", "solves", "rows", "cold_ms", "ev_m",
               "solver", "statuses");
   std::FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
-  if (trace != nullptr) std::fprintf(trace, "tps,candidates,horizon,step,solve_ms,cpu_ms,iterations,solves,probed,rows,status,winner,reason\n");
+  if (trace != nullptr) std::fprintf(trace, "tps,candidates,horizon,step,solve_ms,cpu_ms,iterations,solves,probed,rows,status,winner,reason,u0_ax,u0_ay,cost\n");
   nlohmann::json j;
   j["machine"] = {{"cpu", machine_name()}, {"nproc", std::thread::hardware_concurrency()}};
   j["config"] = {{"formulation", formulation}, {"size_law", size_law}, {"multistart", to_string(base.multistart)},

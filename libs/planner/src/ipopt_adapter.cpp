@@ -56,7 +56,11 @@ struct IterateLog {
 
 class OcpTnlp final : public Ipopt::TNLP {
  public:
-  explicit OcpTnlp(const Ocp& ocp) : ocp_(ocp) {}
+  explicit OcpTnlp(const Ocp& ocp) : ocp_(&ocp) {}
+  // The problem the next solve sees. Ipopt re-reads everything from the TNLP at the start of every
+  // (re-)solve (dimensions and sparsity in TNLPAdapter::GetSpaces, bounds, starting point), so the
+  // problem may change between solves of one application, structure included.
+  void set_ocp(const Ocp& ocp) { ocp_ = &ocp; }
   void set_start(const std::vector<double>* z0, const Duals* warm) {
     z0_ = z0;
     warm_ = warm;
@@ -89,7 +93,7 @@ class OcpTnlp final : public Ipopt::TNLP {
       if (adapter != nullptr && Ipopt::IsValid(ip_data->curr())) {
         if (log_->x.size() <= log_->count) log_->x.emplace_back();
         std::vector<double>& x = log_->x[log_->count];
-        x.resize(static_cast<size_t>(ocp_.n_vars()));
+        x.resize(static_cast<size_t>(ocp_->n_vars()));
         adapter->ResortX(*ip_data->curr()->x(), x.data());
         ++log_->count;
       }
@@ -102,15 +106,15 @@ class OcpTnlp final : public Ipopt::TNLP {
   }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
-    n = ocp_.n_vars();
-    m = ocp_.n_cons();
-    nnz_jac_g = ocp_.nnz_jac();
-    nnz_h_lag = ocp_.nnz_hess();
+    n = ocp_->n_vars();
+    m = ocp_->n_cons();
+    nnz_jac_g = ocp_->nnz_jac();
+    nnz_h_lag = ocp_->nnz_hess();
     index_style = C_STYLE;
     return true;
   }
   bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
-    ocp_.bounds(x_l, x_u, g_l, g_u);
+    ocp_->bounds(x_l, x_u, g_l, g_u);
     return true;
   }
   bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u, Index m,
@@ -128,30 +132,30 @@ class OcpTnlp final : public Ipopt::TNLP {
     return true;
   }
   bool eval_f(Index, const Number* x, bool, Number& obj) override {
-    obj = ocp_.f(x);
+    obj = ocp_->f(x);
     return std::isfinite(obj);
   }
   bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
-    ocp_.grad_f(x, grad);
+    ocp_->grad_f(x, grad);
     return true;
   }
   bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
-    ocp_.g(x, g);
+    ocp_->g(x, g);
     return true;
   }
   bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* i_row, Index* j_col, Number* values) override {
     if (values == nullptr)
-      ocp_.jac_structure(i_row, j_col);
+      ocp_->jac_structure(i_row, j_col);
     else
-      ocp_.jac_values(x, values);
+      ocp_->jac_values(x, values);
     return true;
   }
   bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index, Index* i_row,
               Index* j_col, Number* values) override {
     if (values == nullptr)
-      ocp_.hess_structure(i_row, j_col);
+      ocp_->hess_structure(i_row, j_col);
     else
-      ocp_.hess_values(x, obj_factor, lambda, values);
+      ocp_->hess_values(x, obj_factor, lambda, values);
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_l, const Number* z_u, Index m,
@@ -169,10 +173,10 @@ class OcpTnlp final : public Ipopt::TNLP {
 
   std::vector<double> z_;
   Duals duals_;
-  const Ocp* ocp() const { return &ocp_; }
+  const Ocp* ocp() const { return ocp_; }
 
  private:
-  const Ocp& ocp_;
+  const Ocp* ocp_;
   const std::vector<double>* z0_ = nullptr;
   const Duals* warm_ = nullptr;
   const SolveDeadline* deadline_ = nullptr;
@@ -259,9 +263,22 @@ class DualRowsHint {
 
 }  // namespace
 
-struct IpoptSolver::Impl {
+// One Ipopt application with its algorithm and problem adapter. Ipopt's AlgorithmBuilder picks
+// some of the algorithm's classes from the options when OptimizeTNLP builds it (the barrier update
+// from mu_strategy, the starting-point initialiser from warm_start_init_point); ReOptimizeTNLP
+// re-initialises the same objects from the current options. An application therefore serves one
+// kind of solve (cold or warm) for the solver's lifetime, and the planner's solves are re-solves
+// (ReOptimizeTNLP) of the application of their kind once it has been built.
+struct IpoptRun {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
-  Ipopt::SmartPtr<OcpTnlp> tnlp;  // the problem of the last call
+  Ipopt::SmartPtr<OcpTnlp> tnlp;  // null until the first OptimizeTNLP, and after a broken solve
+  bool initialized = false;
+};
+
+struct IpoptSolver::Impl {
+  IpoptRun runs[2];          // [0]: cold starts, [1]: warm starts
+  IpoptRun* last = nullptr;  // the run of the previous solve
+  double step_origin = 0.0;  // Ipopt::CpuTime() at the step's first solve
   bool initialized = false;
   std::string init_error;  // why initialized is false
   LinearSolver solver = LinearSolver::mumps;  // what the application actually uses
@@ -270,29 +287,15 @@ struct IpoptSolver::Impl {
   IterateLog iterate_log;
 };
 
-IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) {
-  impl_->app = IpoptApplicationFactory();
-  auto opt = impl_->app->Options();
+namespace {
+
+// The options every solve shares; true when the application initialised.
+bool initialize_application(Ipopt::IpoptApplication& app, const PlannerConfig& config, LinearSolver solver) {
+  auto opt = app.Options();
   opt->SetIntegerValue("print_level", 0);
   opt->SetStringValue("sb", "yes");
-  LinearSolver solver = effective_linear_solver(config);
-  if (solver == LinearSolver::eigen_ldlt) {
-    const std::string why = check_own_pardiso_loaded();
-    if (!why.empty() && config.linear_solver == LinearSolver::automatic) {
-      solver = LinearSolver::mumps;  // automatic: the always-present solver instead
-    } else if (!why.empty()) {
-      impl_->init_error = "linear_solver eigen_ldlt unavailable: " + why;
-      return;
-    }
-  }
-  impl_->solver = solver;
-  if (solver == LinearSolver::eigen_ldlt) {
-    impl_->set_dual_rows = own_set_dual_rows();  // ours is loaded (checked above): never nullptr
-    // Ipopt's name for "the PARDISO entry points in libpardiso.so", which here is kkt/kkt_ldlt.cpp.
-    opt->SetStringValue("linear_solver", "pardiso");
-  } else {
-    opt->SetStringValue("linear_solver", "mumps");
-  }
+  // Ipopt's name for "the PARDISO entry points in libpardiso.so", which here is kkt/kkt_ldlt.cpp.
+  opt->SetStringValue("linear_solver", solver == LinearSolver::eigen_ldlt ? "pardiso" : "mumps");
   opt->SetIntegerValue("max_iter", config.max_iterations);
   opt->SetNumericValue("max_cpu_time", config.max_cpu_time_s);
   opt->SetNumericValue("warm_start_bound_push", 1e-6);
@@ -311,7 +314,31 @@ IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<I
   // An empty file name: Ipopt 3.11's Initialize() would read "ipopt.opt" from the working
   // directory, so a stray file there would silently change the planner (IpoptApplication skips
   // the file for ""; test IpoptOptionsFileIsIgnored).
-  impl_->initialized = impl_->app->Initialize("") == Ipopt::Solve_Succeeded;
+  return app.Initialize("") == Ipopt::Solve_Succeeded;
+}
+
+}  // namespace
+
+IpoptSolver::IpoptSolver(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) {
+  LinearSolver solver = effective_linear_solver(config);
+  if (solver == LinearSolver::eigen_ldlt) {
+    const std::string why = check_own_pardiso_loaded();
+    if (!why.empty() && config.linear_solver == LinearSolver::automatic) {
+      solver = LinearSolver::mumps;  // automatic: the always-present solver instead
+    } else if (!why.empty()) {
+      impl_->init_error = "linear_solver eigen_ldlt unavailable: " + why;
+      return;
+    }
+  }
+  impl_->solver = solver;
+  if (solver == LinearSolver::eigen_ldlt)
+    impl_->set_dual_rows = own_set_dual_rows();  // ours is loaded (checked above): never nullptr
+  impl_->initialized = true;
+  for (IpoptRun& run : impl_->runs) {
+    run.app = IpoptApplicationFactory();
+    run.initialized = initialize_application(*run.app, config, solver);
+    impl_->initialized = impl_->initialized && run.initialized;
+  }
   if (!impl_->initialized) impl_->init_error = "Ipopt Initialize failed";
 }
 
@@ -334,19 +361,43 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
                       static_cast<int>(warm->lambda.size()) == ocp.n_cons(),
                   "warm duals sizes " << warm->z_l.size() << "/" << warm->z_u.size() << "/" << warm->lambda.size());
   }
-  auto opt = impl_->app->Options();
+  // same_problem: the later solves of a step continue with the application of its first solve
+  // (as they always have: the step's first solve decides the algorithm's kind); a new problem
+  // takes the application of its kind.
+  const bool continue_last = same_problem && impl_->last != nullptr && Ipopt::IsValid(impl_->last->tnlp);
+  IpoptRun& run = continue_last ? *impl_->last : impl_->runs[warm != nullptr ? 1 : 0];
+  impl_->last = &run;
+  auto opt = run.app->Options();
   opt->SetStringValue("jac_c_constant", ocp.has_equalities() && ocp.linear_equalities() ? "yes" : "no");
   opt->SetStringValue("warm_start_init_point", warm != nullptr ? "yes" : "no");
-  opt->SetNumericValue("max_cpu_time", max_cpu_time_s);
+  // Ipopt measures max_cpu_time from IpoptData::cpu_time_start(), which an application sets once,
+  // at its first solve (IpoptData::Initialize keeps it on a re-solve). Shift the limit so that it
+  // counts from the step's first solve, as it did when every step built its own algorithm (the
+  // later solves of a step keep sharing that origin, as before).
+  const double now = Ipopt::CpuTime();
+  if (!continue_last) impl_->step_origin = now;
+  const bool reoptimize = Ipopt::IsValid(run.tnlp);
+  const Ipopt::SmartPtr<Ipopt::IpoptData> data = run.app->IpoptDataObject();
+  const double shift = reoptimize && Ipopt::IsValid(data) ? impl_->step_origin - data->cpu_time_start() : 0.0;
+  opt->SetNumericValue("max_cpu_time", max_cpu_time_s + shift);
   // A warm start sits next to the solution: start the barrier small and keep it monotone (the
   // adaptive oracle would restart at mu ~ 1 and lose the warm start).
   opt->SetStringValue("mu_strategy", warm != nullptr ? "monotone" : "adaptive");
   opt->SetNumericValue("mu_init", warm != nullptr ? warm_mu_init : impl_->mu_init);
-  const bool reoptimize = same_problem && Ipopt::IsValid(impl_->tnlp) && impl_->tnlp->ocp() == &ocp;
-  if (!reoptimize) impl_->tnlp = new OcpTnlp(ocp);
-  impl_->tnlp->set_start(&z0, warm);
+  // After the application's first OptimizeTNLP every solve is a ReOptimizeTNLP of the same TNLP,
+  // pointed at this call's problem. OptimizeTNLP builds the whole algorithm anew (AlgorithmBuilder:
+  // dozens of objects, option look-ups, the linear solver's library loader) and tears the previous
+  // one down; ReOptimizeTNLP re-initialises the same objects from the options and re-reads the
+  // problem (dimensions, sparsity, bounds, starting point), so the structure may change from call
+  // to call. A solve that ended in an exception or an internal error drops the application's
+  // TNLP, and its next solve builds the algorithm again.
+  if (reoptimize)
+    run.tnlp->set_ocp(ocp);
+  else
+    run.tnlp = new OcpTnlp(ocp);
+  run.tnlp->set_start(&z0, warm);
   BFTSMPC_CHECK(deadline == nullptr || deadline->clock != nullptr, "deadline without a clock");
-  impl_->tnlp->set_deadline(deadline, deadline != nullptr ? &impl_->iterate_log : nullptr);
+  run.tnlp->set_deadline(deadline, deadline != nullptr ? &impl_->iterate_log : nullptr);
   // eigen_ldlt with equality rows (multiple shooting's dynamics, zero diagonal): the KKT solver
   // learns which rows of Ipopt's augmented system are dual (the last n_cons(), kkt_ldlt.h) and
   // factorises it as a regularised quasi-definite matrix. Single shooting keeps the plain
@@ -356,16 +407,19 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
   const DualRowsHint hint(impl_->set_dual_rows, quasi_definite ? ocp.n_cons() : 0);
   Ipopt::ApplicationReturnStatus st;
   try {
-    Ipopt::SmartPtr<Ipopt::TNLP> base(Ipopt::GetRawPtr(impl_->tnlp));
-    st = reoptimize ? impl_->app->ReOptimizeTNLP(base) : impl_->app->OptimizeTNLP(base);
+    Ipopt::SmartPtr<Ipopt::TNLP> base(Ipopt::GetRawPtr(run.tnlp));
+    st = reoptimize ? run.app->ReOptimizeTNLP(base) : run.app->OptimizeTNLP(base);
   } catch (...) {
-    impl_->tnlp = nullptr;
+    run.tnlp = nullptr;
     out.ipopt_status = "exception from Ipopt";
     return out;
   }
-  OcpTnlp* tnlp = Ipopt::GetRawPtr(impl_->tnlp);
+  OcpTnlp* tnlp = Ipopt::GetRawPtr(run.tnlp);
   out.ipopt_status = status_name(st);
-  if (Ipopt::IsValid(impl_->app->Statistics())) out.iterations = impl_->app->Statistics()->IterationCount();
+  const bool algorithm_broken = st == Ipopt::Unrecoverable_Exception || st == Ipopt::NonIpopt_Exception_Thrown ||
+                                st == Ipopt::Internal_Error || st == Ipopt::Insufficient_Memory ||
+                                st == Ipopt::Invalid_Option;
+  if (Ipopt::IsValid(run.app->Statistics())) out.iterations = run.app->Statistics()->IterationCount();
   out.z = std::move(tnlp->z_);
   out.duals = std::move(tnlp->duals_);
   tnlp->set_start(nullptr, nullptr);
@@ -380,6 +434,7 @@ SolveResult IpoptSolver::solve(const Ocp& ocp, const std::vector<double>& z0, co
     log.count = 0;
   }
   tnlp->set_deadline(nullptr, nullptr);
+  if (algorithm_broken) run.tnlp = nullptr;  // tnlp is not used below
   switch (st) {
     case Ipopt::Solve_Succeeded: out.outcome = SolveOutcome::success; break;
     case Ipopt::Solved_To_Acceptable_Level:

@@ -56,8 +56,10 @@ class IpoptSolver {
   IpoptSolver& operator=(const IpoptSolver&) = delete;
 
   /// Solves ocp from z0 (size ocp.n_vars()); with warm duals, Ipopt's warm-start initialisation
-  /// is used. same_problem: ocp is the very problem of the previous call (only the starting point
-  /// differs), so Ipopt's ReOptimizeTNLP can keep its symbolic factorisation. max_cpu_time_s: Ipopt's
+  /// is used. Ipopt's algorithm objects are built once per kind of start (cold / warm) and
+  /// re-solved (ReOptimizeTNLP) whatever ocp is; ocp must outlive the call only. same_problem:
+  /// a later solve of the same control step, which continues with the algorithm of the previous
+  /// call whatever its kind. max_cpu_time_s: Ipopt's
   /// time limit for this solve (Ipopt's max_cpu_time; its clock is the steady wall clock here). warm_mu_init: the barrier parameter a warm
   /// start begins with (monotone strategy).
   /// Precondition: the caller holds lock_process_solver(). Never throws for solver failures
