@@ -52,6 +52,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <new>
 #include <vector>
 
@@ -110,6 +111,13 @@ struct State {
 };
 
 State* state_of(void** pt) { return static_cast<State*>(pt[0]); }
+
+// The state of the handle this thread released last (phase -1), kept for the next analysis.
+// Ipopt releases and re-creates its PARDISO handle at every solve (PardisoSolverInterface::
+// InitializeImpl: phase -1, pardisoinit), and a planner's solves mostly repeat the KKT pattern;
+// a new handle whose phase 11 brings the spare's pattern and layout takes the spare over and
+// skips the analysis, whose result (AMD ordering, elimination tree) depends on nothing else.
+thread_local std::unique_ptr<State> t_spare;
 
 bool same_pattern(const State& s, int n, const int* ia, const int* ja) {
   if (n != s.n) return false;
@@ -298,8 +306,12 @@ int solve(State& s, int nrhs, int* iparm, double* b, double* x) {
 int run(void** pt, int maxfct, int mnum, int mtype, int phase, int n, const double* a, const int* ia, const int* ja,
         int nrhs, int* iparm, int msglvl, double* b, double* x) {
   if (phase == -1) {
-    delete state_of(pt);
+    std::unique_ptr<State> released(state_of(pt));
     pt[0] = nullptr;
+    if (released != nullptr && released->analysed) {
+      released->factorised = false;
+      t_spare = std::move(released);
+    }
     return kOk;
   }
   if (maxfct != 1 || mnum != 1 || mtype != -2 || iparm == nullptr) return kInconsistentInput;
@@ -314,10 +326,18 @@ int run(void** pt, int maxfct, int mnum, int mtype, int phase, int n, const doub
   State* s = state_of(pt);
   if (first == 1) {
     if (s == nullptr) {
-      s = new State;
+      const bool reuse = t_spare != nullptr && t_spare->dual_rows == t_dual_rows && same_pattern(*t_spare, n, ia, ja);
+      s = reuse ? t_spare.release() : new State;
       pt[0] = s;
+      t_spare.reset();
+      if (reuse) {
+        s->factorised = false;
+      } else if (const int e = analyse(*s, n, ia, ja); e != kOk) {
+        return e;
+      }
+    } else if (const int e = analyse(*s, n, ia, ja); e != kOk) {
+      return e;
     }
-    if (const int e = analyse(*s, n, ia, ja); e != kOk) return e;
   }
   if (s == nullptr || !s->analysed) return kInconsistentInput;
   if (first > 1 && !same_pattern(*s, n, ia, ja)) return kInconsistentInput;

@@ -31,15 +31,26 @@ RowEval eval_row(const CollisionRow& row, const Eigen::Vector2d& p) {
   return e;
 }
 
+namespace {
+
+// rollout() into xi (resized to u.size() + 1), so that a caller can keep the buffer.
+void rollout_into(const Eigen::Vector4d& xi0, const std::vector<Eigen::Vector2d>& u, double t,
+                  std::vector<Eigen::Vector4d>& xi) {
+  xi.resize(u.size() + 1);
+  xi[0] = xi0;
+  const double h = 0.5 * t * t;
+  for (size_t k = 0; k < u.size(); ++k) {
+    const Eigen::Vector4d& s = xi[k];
+    const Eigen::Vector2d& uk = u[k];
+    xi[k + 1] = Eigen::Vector4d(s(0) + t * s(1) + h * uk(0), s(1) + t * uk(0), s(2) + t * s(3) + h * uk(1), s(3) + t * uk(1));
+  }
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector4d> rollout(const Eigen::Vector4d& xi0, const std::vector<Eigen::Vector2d>& u, double t) {
   std::vector<Eigen::Vector4d> xi;
-  xi.reserve(u.size() + 1);
-  xi.push_back(xi0);
-  const double h = 0.5 * t * t;
-  for (const auto& uk : u) {
-    const Eigen::Vector4d& s = xi.back();
-    xi.emplace_back(s(0) + t * s(1) + h * uk(0), s(1) + t * uk(0), s(2) + t * s(3) + h * uk(1), s(3) + t * uk(1));
-  }
+  rollout_into(xi0, u, t, xi);
   return xi;
 }
 
@@ -133,13 +144,13 @@ class SingleShooting final : public Ocp {
   }
 
   double f(const double* z) const override {
-    const auto u = inputs(z);
-    return cost10(d_, u, rollout(d_.xi0, u, d_.t)) + d_.slack_penalty * slack_sum(z + nu_, nr_);
+    const auto& xi = rollout_of(z);
+    return cost10(d_, u_buf_, xi) + d_.slack_penalty * slack_sum(z + nu_, nr_);
   }
 
   void grad_f(const double* z, double* grad) const override {
-    const auto u = inputs(z);
-    const auto xi = rollout(d_.xi0, u, d_.t);
+    const auto& xi = rollout_of(z);
+    const auto& u = u_buf_;
     const double t = d_.t, h = 0.5 * t * t;
     Eigen::Vector4d mu = Eigen::Vector4d::Zero();  // costate mu_{k+1}
     for (int k = n_; k >= 1; --k) {
@@ -160,7 +171,7 @@ class SingleShooting final : public Ocp {
   }
 
   void g(const double* z, double* g) const override {
-    const auto xi = rollout(d_.xi0, inputs(z), d_.t);
+    const auto& xi = rollout_of(z);
     for (int r = 0; r < nr_; ++r) {
       const CollisionRow& row = d_.rows[static_cast<size_t>(r)];
       const Eigen::Vector4d& s = xi[static_cast<size_t>(row.k)];
@@ -194,7 +205,7 @@ class SingleShooting final : public Ocp {
   }
 
   void jac_values(const double* z, double* v) const override {
-    const auto xi = rollout(d_.xi0, inputs(z), d_.t);
+    const auto& xi = rollout_of(z);
     int i = 0;
     for (int r = 0; r < nr_; ++r) {
       const CollisionRow& row = d_.rows[static_cast<size_t>(r)];
@@ -224,7 +235,7 @@ class SingleShooting final : public Ocp {
     for (int a = 0; a < nu_; ++a)
       for (int b = 0; b <= a; ++b) v[i++] = obj_factor * hcost_(a, b);
     if (nr_ == 0) return;
-    const auto xi = rollout(d_.xi0, inputs(z), d_.t);
+    const auto& xi = rollout_of(z);
     for (int k = 1; k <= n_; ++k) {
       const auto& rs = rows_at_k_[static_cast<size_t>(k)];
       if (rs.empty()) continue;
@@ -282,9 +293,20 @@ class SingleShooting final : public Ocp {
   const OcpData& d_;
   int n_, nr_, nu_;
   int nnz_jac_ = 0;
+  // The inputs and states of z for the NLP callbacks, in buffers kept from call to call (the
+  // callbacks run one at a time, on the thread that solves): no allocation per evaluation.
+  const std::vector<Eigen::Vector4d>& rollout_of(const double* z) const {
+    u_buf_.resize(static_cast<size_t>(n_));
+    for (int j = 0; j < n_; ++j) u_buf_[static_cast<size_t>(j)] = Eigen::Vector2d(z[2 * j], z[2 * j + 1]);
+    rollout_into(d_.xi0, u_buf_, d_.t, xi_buf_);
+    return xi_buf_;
+  }
+
   std::vector<double> gamma_;
   Eigen::MatrixXd hcost_;
   std::vector<std::vector<int>> rows_at_k_;
+  mutable std::vector<Eigen::Vector2d> u_buf_;
+  mutable std::vector<Eigen::Vector4d> xi_buf_;
 };
 
 // ---------------------------------------------------------------------------------------------
