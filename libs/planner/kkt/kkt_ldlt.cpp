@@ -38,9 +38,10 @@
 // Ipopt's own inertia correction, so an unpivoted factorisation is enough for Ipopt's KKT
 // systems once they are regularised; docs/planner.md has the measurement.
 //
-// State: one heap object per PARDISO handle, stored in pt[0]; the only other state is the
-// per-thread layout hint (bftsmpc_kkt_ldlt_set_dual_rows), so independent handles may be used
-// from different threads. No C++ exception leaves an entry point.
+// State: one heap object per PARDISO handle, stored in pt[0]; the only other state is per
+// thread: the layout hint (bftsmpc_kkt_ldlt_set_dual_rows) and the state of the handle released
+// last (t_spare), so independent handles may be used from different threads. No C++ exception
+// leaves an entry point.
 
 #include "kkt_ldlt.h"
 
