@@ -1,1 +1,2 @@
 add_subdirectory(bftsmpc_tool)
+add_subdirectory(load)

@@ -7,6 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <vector>
+
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/config.hpp"
 #include "bftsmpc/service/codec.hpp"
@@ -55,6 +57,7 @@ class BeliefService {
       method_ = m.value();
     }
     spec_ = spec;
+    newest_step_.assign(spec.tps.size(), -1);
     spdlog::info("run {}: method {}", spec.run_id, belief::to_string(method_));
     return Ok{};
   }
@@ -70,6 +73,17 @@ class BeliefService {
       health_.report_error(op.error().message, o.step);
       return;
     }
+    // Fusion publishes each TP's opinions in step order: an older step than the newest answered
+    // for that TP is time going backwards (a replay or a foreign writer), counted, not answered.
+    int64_t& newest = newest_step_[static_cast<std::size_t>(o.tp_id)];
+    if (o.step < newest) {
+      health_.add_counter("stale_samples");
+      health_.report_error("opinion step " + std::to_string(o.step) + " tp_id " + std::to_string(o.tp_id) +
+                               " is older than step " + std::to_string(newest) + " already answered: ignored",
+                           o.step);
+      return;
+    }
+    newest = o.step;
     auto risk = belief::compute_risk(op.value(), method_, spec_.risk);
     if (!risk) {
       health_.add_counter("malformed_samples");
@@ -92,6 +106,7 @@ class BeliefService {
   RunGate& gate_;
   belief::RiskMethod method_ = belief::RiskMethod::inverse_plausibility;
   scenario::RunSpec spec_;
+  std::vector<int64_t> newest_step_;  ///< per TP of the run: the newest step answered, -1 before the first
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <map>
 
 #include "bftsmpc/scenario/pipeline.hpp"
@@ -76,10 +77,19 @@ class FusionService {
   void unload() {
     stage_.reset();
     steps_.reset();
+    newest_tick_ = -1;
   }
 
   void on_step(const msg::ScenarioStep& s) {
     if (!gate_.admits(s.run_id)) return;
+    if (s.step < 0 || s.step >= spec_.total_steps) {
+      health_.add_counter("malformed_samples");
+      health_.report_error("scenario_step step " + std::to_string(s.step) + " outside the run's steps 0.." +
+                               std::to_string(spec_.total_steps - 1),
+                           s.step);
+      return;
+    }
+    newest_tick_ = std::max(newest_tick_, s.step);
     if (auto* p = slot(s.step)) p->tick = true;
     try_fuse();
   }
@@ -93,11 +103,29 @@ class FusionService {
       health_.report_error(d.error().message, e.step);
       return;
     }
+    if (from_the_future(e.step)) {
+      health_.add_counter("future_samples");
+      health_.report_error("evidence step " + std::to_string(e.step) + " tp_id " + std::to_string(e.tp_id) +
+                               " source_id " + std::to_string(e.source_id) + " is more than " +
+                               std::to_string(kFutureWindowSteps) + " steps ahead of the newest scenario step " +
+                               std::to_string(newest_tick_) + ": ignored",
+                           e.step);
+      return;
+    }
     if (auto* p = slot(e.step)) p->evidence[{d->source, d->tp}] = std::move(d.value());
     try_fuse();
   }
 
  private:
+  /// The player writes step k's evidence just before step k's tick, so evidence more than this
+  /// many steps ahead of the newest tick is not the player's: it would only hold a pending slot
+  /// (and, 16 of them, push the real steps out of the assembler).
+  static constexpr int64_t kFutureWindowSteps = 2;
+
+  /// True if a tick was seen and `step` is beyond it by more than kFutureWindowSteps. Before the
+  /// first tick every step of the run is admitted (a service started mid-run).
+  bool from_the_future(int64_t step) const { return newest_tick_ >= 0 && step > newest_tick_ + kFutureWindowSteps; }
+
   FusionStep* slot(int64_t step) {
     FusionStep* p = steps_->slot(step);
     for (int64_t k : steps_->take_overflowed())
@@ -135,6 +163,7 @@ class FusionService {
   scenario::RunSpec spec_;
   std::unique_ptr<scenario::FusionStage> stage_;
   std::unique_ptr<StepAssembler<FusionStep>> steps_;
+  int64_t newest_tick_ = -1;  ///< the newest scenario step (tick) of the run, -1 before the first
 };
 
 }  // namespace

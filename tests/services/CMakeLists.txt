@@ -21,3 +21,9 @@ endforeach()
 
 bftsmpc_gtest(test_service_lib SOURCES test_service_lib.cpp LIBS bftsmpc_service TIMEOUT 60)
 target_compile_definitions(test_service_lib PRIVATE ${_svc_defs})
+
+# Hostile input on the wire (issue 14, item 2): domains 17 (fusion) and 18 (belief).
+bftsmpc_gtest(test_hostile_input SOURCES test_hostile_input.cpp LIBS bftsmpc_service TIMEOUT 240)
+target_compile_definitions(test_hostile_input PRIVATE ${_svc_defs})
+target_include_directories(test_hostile_input PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(test_hostile_input bftsmpc-fusion bftsmpc-belief)

@@ -306,3 +306,40 @@ TEST(ServiceStepAssembler, NewestOnlyServesTheNewestCompleteAndCountsWhatItDrops
   EXPECT_FALSE(a.next());
   EXPECT_EQ(a.last_served(), 5);
 }
+
+// The rate limit of warnings (HealthReporter's one mechanism), on an injected clock.
+TEST(WarningLimiter, AdmitsTheFirstOnesOfEachSecondAndCountsTheRest) {
+  using C = service::WarningLimiter::Clock;
+  service::WarningLimiter lim(3);
+  const C::time_point t0{};
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(lim.admit(t0 + std::chrono::milliseconds(i))) << i;
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(lim.admit(t0 + std::chrono::milliseconds(500 + i))) << i;
+  EXPECT_EQ(lim.suppressed_total(), 5);
+  EXPECT_EQ(lim.take_suppressed_since_last(), 5);
+  EXPECT_EQ(lim.take_suppressed_since_last(), 0);
+  EXPECT_FALSE(lim.admit(t0 + std::chrono::milliseconds(999)));  // still the first window
+  EXPECT_TRUE(lim.admit(t0 + std::chrono::milliseconds(1000)));   // a new window
+  EXPECT_EQ(lim.take_suppressed_since_last(), 1);
+  EXPECT_EQ(lim.suppressed_total(), 6);
+  EXPECT_TRUE(lim.admit(t0 + std::chrono::milliseconds(1001)));
+  EXPECT_TRUE(lim.admit(t0 + std::chrono::milliseconds(1002)));
+  EXPECT_FALSE(lim.admit(t0 + std::chrono::milliseconds(1003)));
+}
+
+// A step outside the run (from the future, or negative) is rejected by every decoder given the spec.
+TEST(Codec, RejectsAStepOutsideTheRun) {
+  const auto spec = scenario::make_run_spec(scenario::load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/highway.yaml").value(),
+                                            belief::RiskMethod::inverse_plausibility, scenario::SizeLaw::confidence_region,
+                                            1, scenario::RunMode::lockstep, 5);
+  auto op = belief::MassFunction::create(2, {{1u, 0.5}, {3u, 0.5}}).value();
+  msg::Opinion o = service::encode_opinion({op, 0.0, 1}, 5, spec.total_steps, 0);
+  auto d = service::decode_opinion(o, &spec);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("step 75 outside the run's steps 0..74"), std::string::npos) << d.error().message;
+  o.step = -1;
+  EXPECT_FALSE(service::decode_opinion(o, &spec).ok());
+  o.step = spec.total_steps - 1;
+  EXPECT_TRUE(service::decode_opinion(o, &spec).ok());
+  o.step = 1'000'000;
+  EXPECT_TRUE(service::decode_opinion(o).ok()) << "without the spec the step is not checked";
+}

@@ -27,6 +27,13 @@ bool finite_all(std::initializer_list<double> xs) {
   return true;
 }
 
+/// A sample's step must be one of the run's: 0..total_steps-1. A step from the future (beyond the
+/// run) or a negative one is rejected before it can take a slot in a service's step assembler.
+std::string step_error(int64_t step, const scenario::RunSpec& spec) {
+  if (step >= 0 && step < spec.total_steps) return {};
+  return "step " + std::to_string(step) + " outside the run's steps 0.." + std::to_string(spec.total_steps - 1);
+}
+
 /// The values of each planner enum the run spec carries by name.
 constexpr const auto& all_values(planner::SizeLaw) { return planner::kSizeLaws; }
 constexpr const auto& all_values(planner::DegradedChoice) { return planner::kDegradedChoices; }
@@ -178,6 +185,7 @@ msg::Evidence encode_evidence(const scenario::EvidenceSample& s, uint32_t run_id
 
 Result<scenario::EvidenceSample> decode_evidence(const msg::Evidence& e, const scenario::RunSpec& spec) {
   const std::string where = key_of("evidence", e.step, e.tp_id, e.source_id);
+  if (auto bad = step_error(e.step, spec); !bad.empty()) return make_error(where + bad);
   if (e.tp_id < 0 || static_cast<std::size_t>(e.tp_id) >= spec.tps.size())
     return make_error(where + "unknown tp_id " + std::to_string(e.tp_id) + " (run has " +
                       std::to_string(spec.tps.size()) + " TPs)");
@@ -251,6 +259,7 @@ msg::Opinion encode_opinion(const scenario::FusedOpinion& f, uint32_t run_id, in
 Result<belief::Opinion> decode_opinion(const msg::Opinion& o, const scenario::RunSpec* spec) {
   const std::string where = key_of("opinion", o.step, o.tp_id);
   if (spec) {
+    if (auto bad = step_error(o.step, *spec); !bad.empty()) return make_error(where + bad);
     if (o.tp_id < 0 || static_cast<std::size_t>(o.tp_id) >= spec->tps.size())
       return make_error(where + "unknown tp_id " + std::to_string(o.tp_id) + " (run has " +
                         std::to_string(spec->tps.size()) + " TPs)");
@@ -289,6 +298,7 @@ msg::RiskAssessment encode_risk(const std::vector<belief::CandidateRisk>& risk, 
 Result<std::vector<belief::CandidateRisk>> decode_risk(const msg::RiskAssessment& r, const scenario::RunSpec* spec) {
   const std::string where = key_of("risk_assessment", r.step, r.tp_id);
   if (spec) {
+    if (auto bad = step_error(r.step, *spec); !bad.empty()) return make_error(where + bad);
     if (r.tp_id < 0 || static_cast<std::size_t>(r.tp_id) >= spec->tps.size())
       return make_error(where + "unknown tp_id " + std::to_string(r.tp_id) + " (run has " +
                         std::to_string(spec->tps.size()) + " TPs)");
@@ -378,6 +388,7 @@ msg::CandidateTrajectories encode_candidates(const scenario::TpObservation& tp, 
 
 Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectories& c, const scenario::RunSpec& run) {
   const std::string where = key_of("candidate_trajectories", c.step, c.tp_id);
+  if (auto bad = step_error(c.step, run); !bad.empty()) return make_error(where + bad);
   if (c.tp_id < 0 || static_cast<std::size_t>(c.tp_id) >= run.tps.size())
     return make_error(where + "unknown tp_id " + std::to_string(c.tp_id));
   const auto& spec = run.tps[c.tp_id];

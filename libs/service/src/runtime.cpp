@@ -9,6 +9,9 @@
 #include <cerrno>
 #include <cstdlib>
 #include <ctime>
+#include <utility>
+
+#include "bftsmpc/common/check.hpp"
 
 namespace bftsmpc::service {
 
@@ -100,6 +103,27 @@ int64_t wall_now_ns() {
       .count();
 }
 
+WarningLimiter::WarningLimiter(int per_second) : per_second_(per_second) {
+  BFTSMPC_CHECK(per_second_ >= 1, "per_second=" << per_second_);
+}
+
+bool WarningLimiter::admit(Clock::time_point now) {
+  if (!started_ || now - window_start_ >= std::chrono::seconds(1)) {
+    started_ = true;
+    window_start_ = now;
+    admitted_in_window_ = 0;
+  }
+  if (admitted_in_window_ < per_second_) {
+    ++admitted_in_window_;
+    return true;
+  }
+  ++suppressed_pending_;
+  ++suppressed_total_;
+  return false;
+}
+
+int64_t WarningLimiter::take_suppressed_since_last() { return std::exchange(suppressed_pending_, 0); }
+
 Result<std::unique_ptr<HealthReporter>> HealthReporter::create(transport::Participant& participant,
                                                                std::string service_name, std::string transport_name,
                                                                double period_s) {
@@ -151,11 +175,15 @@ void HealthReporter::loop() {
     // A change (state or diagnostic) is published at once, otherwise one heartbeat per period.
     cv_.wait_for(lk, period_, [&] { return stop_ || changed_; });
     if (stop_) break;
+    const bool triggered = changed_;
     changed_ = false;
     msg::Heartbeat hb = snapshot_locked();
     lk.unlock();
     if (auto st = pub_->write(hb); !st) spdlog::warn("heartbeat write failed: {}", st.error().message);
     lk.lock();
+    // After an immediate heartbeat, the next one waits at least kMinDiagnosticInterval: a flood
+    // of diagnostics gives ten heartbeats a second, not one per bad sample.
+    if (triggered) cv_.wait_for(lk, kMinDiagnosticInterval, [&] { return stop_; });
   }
 }
 
@@ -196,14 +224,23 @@ int64_t HealthReporter::counter(const std::string& name) const {
 }
 
 void HealthReporter::report_error(const std::string& message, int64_t step) {
-  spdlog::warn("{}", message);
+  int64_t suppressed = 0;
+  bool log = false;
   {
     std::lock_guard<std::mutex> lk(mutex_);
     last_error_ = message;
     last_error_step_ = step;
     counters_["errors"] += 1;
+    log = warnings_.admit(std::chrono::steady_clock::now());
+    if (log) suppressed = warnings_.take_suppressed_since_last();
+    counters_["warnings_suppressed"] = warnings_.suppressed_total();
     publish_soon_locked();
   }
+  if (!log) return;
+  if (suppressed > 0)
+    spdlog::warn("{} further warnings suppressed (more than {} a second; all counted in 'errors')", suppressed,
+                 kWarningsPerSecond);
+  spdlog::warn("{}", message);
 }
 
 void HealthReporter::stop(const std::string& final_state) {

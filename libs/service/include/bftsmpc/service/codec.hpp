@@ -6,6 +6,8 @@
 // Every decode_* validates the sample against the run's specification (RunSpec, itself received
 // on the wire) and returns an Error naming the topic, the key (tp_id/source_id), the step and the
 // offending value; the services log it, count it and put it on the heartbeat, and keep running.
+// Every decoder given the spec also rejects a step outside the run (0..total_steps-1): a step
+// "from the future" never takes a slot in a service's step assembler.
 // The run_id of a sample is checked by the service before decoding (samples of another run are
 // counted and ignored, never decoded).
 //

@@ -67,14 +67,48 @@ struct Connection {
 Result<Connection> connect(const CommonConfig& config, const std::optional<std::string>& cli_transport,
                            const std::optional<int>& cli_domain, const std::string& participant_name);
 
+/// Rate limit of a service's warnings, so a flood of bad samples (a foreign writer, 10 000
+/// samples/s) neither floods the log nor the heartbeat topic. A fixed one-second window: at most
+/// `per_second` warnings are admitted per window; the rest are suppressed and counted, and the
+/// first admitted warning of a later window carries how many were suppressed since. The clock is
+/// the caller's (steady_clock in the service, any time point in a test).
+///
+/// Thread-safety: not thread-safe (HealthReporter calls it under its lock).
+class WarningLimiter {
+ public:
+  using Clock = std::chrono::steady_clock;
+  /// Precondition: per_second >= 1.
+  explicit WarningLimiter(int per_second);
+  /// True if a warning at `now` may be logged; false if it is suppressed (counted).
+  bool admit(Clock::time_point now);
+  /// Warnings suppressed since the last call (reset to 0): for the "N suppressed" line.
+  int64_t take_suppressed_since_last();
+  /// Every warning suppressed so far.
+  int64_t suppressed_total() const { return suppressed_total_; }
+
+ private:
+  int per_second_;
+  Clock::time_point window_start_{};
+  bool started_ = false;
+  int admitted_in_window_ = 0;
+  int64_t suppressed_pending_ = 0;
+  int64_t suppressed_total_ = 0;
+};
+
 /// Publishes bftsmpc/heartbeat for one service: periodically (config period) and immediately on
 /// every state change or error. Publishing happens on the reporter's own thread, never inside the
 /// caller's call (set_state, report_error return without writing), except publish_now() and stop().
 /// A new step with the same state is not a state change: it goes out with the next periodic
 /// heartbeat. Counters are named int64 values (e.g. "samples_in", "malformed_samples", "run_id").
-/// report_error() also logs at warn level.
+/// report_error() also logs at warn level, rate-limited (WarningLimiter, kWarningsPerSecond): every
+/// error is counted ("errors") and becomes last_error, but only the first ones of each second are
+/// logged, the rest are counted as "warnings_suppressed"; and a diagnostic triggers an immediate
+/// heartbeat at most once per kMinDiagnosticInterval (later ones go out with that heartbeat).
 class HealthReporter {
  public:
+  static constexpr int kWarningsPerSecond = 10;
+  static constexpr std::chrono::milliseconds kMinDiagnosticInterval{100};
+
   /// Errors: the heartbeat publisher could not be created.
   static Result<std::unique_ptr<HealthReporter>> create(transport::Participant& participant,
                                                         std::string service_name, std::string transport_name,
@@ -114,6 +148,7 @@ class HealthReporter {
   std::map<std::string, int64_t> counters_;
   std::string last_error_;
   int64_t last_error_step_ = -1;
+  WarningLimiter warnings_{kWarningsPerSecond};
   std::thread thread_;
 };
 
