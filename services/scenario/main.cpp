@@ -286,6 +286,11 @@ int main(int argc, char** argv) {
   rc.command = "stop";
   rc.source_timestamp_ns = wall_now_ns();
   (void)rc_pub.value()->write(rc);
+  // The stop must reach every stage before this process (and its writer) goes: a stage that
+  // misses it keeps serving this run and refuses the next one (seen in the 10-minute soak,
+  // scripts/soak.py, where the services outlive the player). Bounded: a dead stage cannot hold us.
+  if (!rc_pub.value()->wait_for_acknowledgments(std::chrono::seconds(2)))
+    spdlog::warn("run {}: the stop was not acknowledged by every stage within 2 s", run_id);
 
   if ((completed || ran) && cfg->plots && !no_plots) {
     if (auto st = make_plots({out}, out); !st) spdlog::warn("{}", st.error().message);

@@ -45,7 +45,7 @@
 #include "bftsmpc/transport/transport.hpp"
 
 using namespace bftsmpc;
-using Clock = std::chrono::steady_clock;
+using BenchClock = std::chrono::steady_clock;
 
 namespace {
 
@@ -201,7 +201,7 @@ class Receptions {
     cv_.notify_all();
   }
   /// Waits until `n` risk assessments arrived in all, or the deadline passes.
-  bool wait_total(std::size_t n, Clock::time_point deadline) {
+  bool wait_total(std::size_t n, BenchClock::time_point deadline) {
     std::unique_lock<std::mutex> lk(m_);
     return cv_.wait_until(lk, deadline, [&] { return total_ >= n; });
   }
@@ -289,10 +289,10 @@ int run(const Options& o) {
   (*ev_pub)->wait_for_matched(1, std::chrono::seconds(20));
   (*step_pub)->wait_for_matched(1, std::chrono::seconds(20));
   std::mt19937_64 rng(o.seed);
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.hz));
+  const auto period = std::chrono::duration_cast<BenchClock::duration>(std::chrono::duration<double>(1.0 / o.hz));
   const ProcSample f0 = sample_proc(fusion), b0 = sample_proc(belief);
   std::vector<ProcSample> fs{f0}, bs{b0};
-  const auto t0 = Clock::now();
+  const auto t0 = BenchClock::now();
   auto next_sample = t0 + std::chrono::seconds(1);
   std::size_t written = 0;
   for (std::size_t k = 0; k < steps; ++k) {
@@ -310,15 +310,15 @@ int run(const Options& o) {
     tick.run_id = run_id;
     tick.total_steps = spec->total_steps;
     (*step_pub)->write(tick);
-    if (Clock::now() >= next_sample) {
+    if (BenchClock::now() >= next_sample) {
       fs.push_back(sample_proc(fusion));
       bs.push_back(sample_proc(belief));
       next_sample += std::chrono::seconds(1);
     }
   }
-  const double send_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  rx.wait_total(steps * static_cast<std::size_t>(o.tps), Clock::now() + std::chrono::seconds(10));
-  const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double send_s = std::chrono::duration<double>(BenchClock::now() - t0).count();
+  rx.wait_total(steps * static_cast<std::size_t>(o.tps), BenchClock::now() + std::chrono::seconds(10));
+  const double wall_s = std::chrono::duration<double>(BenchClock::now() - t0).count();
   const ProcSample f1 = sample_proc(fusion), b1 = sample_proc(belief);
   fs.push_back(f1);
   bs.push_back(b1);
