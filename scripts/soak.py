@@ -11,7 +11,8 @@ the first and the last runs — flat memory and flat latency are what the soak s
 
     scripts/soak.py --build build --minutes 10 --domain 19 --out out/soak
 
-Writes OUT/samples.csv (time, service, rss_kb, cpu_s), OUT/runs.csv (one line per run) and
+Writes OUT/samples.csv (time, service, rss_kb, cpu_s), OUT/load.csv (time, 1-min load average),
+OUT/runs.csv (one line per run) and
 OUT/soak.json (the summary printed). A benchmark, not a test: run it by hand, it takes --minutes.
 """
 import argparse
@@ -44,6 +45,11 @@ def cpu_s(pid):
     return (int(fields[11]) + int(fields[12])) / TICK  # utime + stime
 
 
+def load1():
+    with open("/proc/loadavg") as f:
+        return float(f.read().split()[0])
+
+
 def slope(xs, ys):
     n = len(xs)
     if n < 2:
@@ -73,7 +79,7 @@ def main():
         log = open(os.path.join(a.out, name + ".log"), "w")
         procs[name] = subprocess.Popen([os.path.join(bindir, exe), "--config", os.path.join(cfg, conf)] + common,
                                        stdout=log, stderr=subprocess.STDOUT)
-    samples, stop = [], threading.Event()
+    samples, loads, stop = [], [], threading.Event()
     t0 = time.monotonic()
 
     def sampler():
@@ -82,6 +88,7 @@ def main():
             for name, p in procs.items():
                 if p.poll() is None:
                     samples.append((round(t, 1), name, rss_kb(p.pid), round(cpu_s(p.pid), 2)))
+            loads.append((round(t, 1), load1()))
             stop.wait(a.sample_s)
 
     th = threading.Thread(target=sampler)
@@ -126,11 +133,16 @@ def main():
         w = csv.writer(f)
         w.writerow(["t_s", "service", "rss_kb", "cpu_s"])
         w.writerows(samples)
+    with open(os.path.join(a.out, "load.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t_s", "load1"])
+        w.writerows(loads)
     with open(os.path.join(a.out, "runs.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(runs[0].keys()) if runs else ["run_id"])
         w.writeheader()
         w.writerows(runs)
     report = {"minutes": round((time.monotonic() - t0) / 60.0, 2), "runs": len(runs),
+              "load_average_1min": {"min": min(l for _, l in loads), "max": max(l for _, l in loads)} if loads else {},
               "completed": sum(1 for r in runs if r["status"] == "completed"),
               "services_alive_to_the_end": all(p.returncode in (0,) for p in procs.values()), "rss": {}, "latency": {}}
     # Memory: skip the first minute (start-up, first run's allocations), then first/last/slope.

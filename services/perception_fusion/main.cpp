@@ -106,8 +106,8 @@ class FusionService {
     if (from_the_future(e.step)) {
       health_.add_counter("future_samples");
       health_.report_error("evidence step " + std::to_string(e.step) + " tp_id " + std::to_string(e.tp_id) +
-                               " source_id " + std::to_string(e.source_id) + " is more than " +
-                               std::to_string(kFutureWindowSteps) + " steps ahead of the newest scenario step " +
+                               " source_id " + std::to_string(e.source_id) + " is more than max_pending_steps=" +
+                               std::to_string(cfg_.max_pending_steps) + " steps ahead of the newest scenario step " +
                                std::to_string(newest_tick_) + ": ignored",
                            e.step);
       return;
@@ -117,14 +117,16 @@ class FusionService {
   }
 
  private:
-  /// The player writes step k's evidence just before step k's tick, so evidence more than this
-  /// many steps ahead of the newest tick is not the player's: it would only hold a pending slot
-  /// (and, 16 of them, push the real steps out of the assembler).
-  static constexpr int64_t kFutureWindowSteps = 2;
-
-  /// True if a tick was seen and `step` is beyond it by more than kFutureWindowSteps. Before the
-  /// first tick every step of the run is admitted (a service started mid-run).
-  bool from_the_future(int64_t step) const { return newest_tick_ >= 0 && step > newest_tick_ + kFutureWindowSteps; }
+  /// True if a tick was seen and `step` is more than max_pending_steps beyond it. The player
+  /// writes step k's evidence just before step k's tick, so such a sample is not the player's: it
+  /// could only hold a pending slot (and, max_pending_steps of them, push the real steps out of
+  /// the assembler). The window is that wide, not one or two steps, because a tick can arrive late
+  /// (a lost tick is repaired by the reliable protocol after its heartbeat period) while the
+  /// evidence of the next steps is already there. Before the first tick every step of the run is
+  /// admitted (a service started mid-run).
+  bool from_the_future(int64_t step) const {
+    return newest_tick_ >= 0 && step > newest_tick_ + cfg_.max_pending_steps;
+  }
 
   FusionStep* slot(int64_t step) {
     FusionStep* p = steps_->slot(step);

@@ -212,7 +212,7 @@ msg::Evidence burst_evidence(int i, int64_t now) {
     case 1: e.candidate_offsets_m[0] = kNaN; break;
     case 2: e.focal_sets[0].mass = -1.0; break;
     case 3: e.step = 500 + i; break;
-    default: e.step = now + 10 + i % 50; break;  // from the future (ahead of the player)
+    default: e.step = now + 20 + i % 50; break;  // from the future (> 16 steps ahead of the player)
   }
   return e;
 }

@@ -366,8 +366,13 @@ int run(const Options& o) {
       counter(hbl, "risk_out"), counter(hbl, "errors"));
   std::fputs(buf, stdout);
   if (!o.json.empty()) std::ofstream(o.json) << buf;
+  if (r.complete_steps != steps) {
+    std::fprintf(stderr, "bench_stage_load: %zu of %zu steps complete; service logs kept in %s\n", r.complete_steps,
+                 steps, dir.c_str());
+    return 1;
+  }
   std::filesystem::remove_all(dir);
-  return r.complete_steps == steps ? 0 : 1;
+  return 0;
 }
 
 }  // namespace
