@@ -89,10 +89,19 @@ class FusionService {
   void unload() {
     stage_.reset();
     steps_.reset();
+    newest_tick_ = -1;
   }
 
   void on_step(const msg::ScenarioStep& s) {
     if (!gate_.admits(s.run_id)) return;
+    if (s.step < 0 || s.step >= spec_.total_steps) {
+      health_.add_counter("malformed_samples");
+      health_.report_error("scenario_step step " + std::to_string(s.step) + " outside the run's steps 0.." +
+                               std::to_string(spec_.total_steps - 1),
+                           s.step);
+      return;
+    }
+    newest_tick_ = std::max(newest_tick_, s.step);
     if (auto* p = slot(s.step)) p->tick = true;
     drop_unfillable();
     try_fuse();
@@ -107,6 +116,15 @@ class FusionService {
     if (!d) {
       health_.add_counter("malformed_samples");
       health_.report_error(d.error().message, e.step);
+      return;
+    }
+    if (from_the_future(e.step)) {
+      health_.add_counter("future_samples");
+      health_.report_error("evidence step " + std::to_string(e.step) + " tp_id " + std::to_string(e.tp_id) +
+                               " source_id " + std::to_string(e.source_id) + " is more than max_pending_steps=" +
+                               std::to_string(cfg_.max_pending_steps) + " steps ahead of the newest scenario step " +
+                               std::to_string(newest_tick_) + ": ignored",
+                           e.step);
       return;
     }
     if (auto* p = slot(e.step)) {
@@ -131,6 +149,17 @@ class FusionService {
     health_.set_counter("steps_dropped_on_rejoin", steps_->counts().dropped_on_rejoin);
     spdlog::warn("steps {}..{}: ticks without evidence (joined mid-run); continuing at step {}", dropped.front(),
                  dropped.back(), step);
+  }
+
+  /// True if a tick was seen and `step` is more than max_pending_steps beyond it. The player
+  /// writes step k's evidence just before step k's tick, so such a sample is not the player's: it
+  /// could only hold a pending slot (and, max_pending_steps of them, push the real steps out of
+  /// the assembler). The window is that wide, not one or two steps, because a tick can arrive late
+  /// (a lost tick is repaired by the reliable protocol after its heartbeat period) while the
+  /// evidence of the next steps is already there. Before the first tick every step of the run is
+  /// admitted (a service started mid-run).
+  bool from_the_future(int64_t step) const {
+    return newest_tick_ >= 0 && step > newest_tick_ + cfg_.max_pending_steps;
   }
 
   FusionStep* slot(int64_t step) {
@@ -173,6 +202,7 @@ class FusionService {
   std::unique_ptr<scenario::FusionStage> stage_;
   std::unique_ptr<StepAssembler<FusionStep>> steps_;
   int64_t newest_evidence_step_ = -1;  ///< the newest step with evidence of this run
+  int64_t newest_tick_ = -1;  ///< the newest scenario step (tick) of the run, -1 before the first
 };
 
 }  // namespace
