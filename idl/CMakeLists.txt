@@ -41,8 +41,13 @@ add_custom_command(
   DEPENDS ${BFTSMPC_IDL}
   COMMENT "fastddsgen bftsmpc_wire.idl"
   VERBATIM)
+# One target runs the generator, once, before anything of bftsmpc_wire_fastdds compiles: with the
+# outputs only as sources, make -j could compile bftsmpc_wire_fastdds_ops.cpp (which includes the
+# generated headers) before fastddsgen had run, or run fastddsgen twice at once.
+add_custom_target(bftsmpc_wire_fastdds_gen DEPENDS ${FGEN_OUT})
 add_library(bftsmpc_wire_fastdds STATIC
   ${FGEN}/bftsmpc_wire.cxx ${FGEN}/bftsmpc_wirePubSubTypes.cxx ${FGEN}/bftsmpc_wire_fastdds_ops.cpp)
+add_dependencies(bftsmpc_wire_fastdds bftsmpc_wire_fastdds_gen)
 target_include_directories(bftsmpc_wire_fastdds PUBLIC ${FGEN})
 target_link_libraries(bftsmpc_wire_fastdds PUBLIC bftsmpc_msg fastrtps fastcdr)
 

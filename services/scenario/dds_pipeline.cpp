@@ -93,7 +93,9 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
   auto hs = part.create_subscriber(topics::heartbeat, [self, run_id](const msg::Heartbeat& h, const transport::SampleInfo&) {
     std::lock_guard<std::mutex> lk(self->mutex_);
     self->heartbeats_[{h.service_name, h.pid}] = h;
-    self->heartbeat_rx_[{h.service_name, h.pid}] = steady_clock::now();
+    const auto now = steady_clock::now();
+    self->heartbeat_rx_[{h.service_name, h.pid}] = now;
+    self->heartbeat_first_rx_.try_emplace({h.service_name, h.pid}, now);
     if (h.run_id != 0 && h.run_id != run_id && h.state != "stopped" && !self->other_runs_.count(h.run_id))
       self->other_runs_[h.run_id] = "";
     self->cv_.notify_all();
@@ -185,11 +187,27 @@ std::string DdsPipeline::missing_tp_inputs_locked(int64_t k, int64_t t_pub, cons
 service::ShardSet DdsPipeline::live_shards_locked(const char* name, bool recent_only) const {
   service::ShardSet shards(name);
   const auto now = steady_clock::now();
+  std::vector<const msg::Heartbeat*> serving;
   for (const auto& [key, h] : heartbeats_) {
     if (key.first != name || h.run_id != spec_->run_id || !(h.state == "ready" || h.state == "running")) continue;
     if (recent_only && now - heartbeat_rx_.at(key) > kLiveHeartbeat) continue;
-    shards.add(service::shard_of_heartbeat(h), h.pid);
+    serving.push_back(&h);
   }
+  // With recent_only: a process whose last heartbeat came before another process of the same
+  // shard was first heard is presumed dead and replaced (a killed service restarted within
+  // kLiveHeartbeat), not a duplicate; two live processes both keep heartbeating, so each is heard
+  // after the other appeared.
+  auto superseded = [&](const msg::Heartbeat& h) {
+    if (!recent_only) return false;
+    const auto last = heartbeat_rx_.at({h.service_name, h.pid});
+    for (const msg::Heartbeat* o : serving)
+      if (o->pid != h.pid && service::shard_of_heartbeat(*o) == service::shard_of_heartbeat(h) &&
+          heartbeat_first_rx_.at({o->service_name, o->pid}) > last)
+        return true;
+    return false;
+  };
+  for (const msg::Heartbeat* h : serving)
+    if (!superseded(*h)) shards.add(service::shard_of_heartbeat(*h), h->pid);
   return shards;
 }
 

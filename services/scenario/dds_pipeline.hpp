@@ -123,6 +123,9 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   std::map<int64_t, Received> rx_;
   std::map<std::pair<std::string, uint32_t>, msg::Heartbeat> heartbeats_;  // (service, pid)
   std::map<std::pair<std::string, uint32_t>, std::chrono::steady_clock::time_point> heartbeat_rx_;
+  /// When each (service, pid) was first heard: a successor's first heartbeat after a process's
+  /// last one marks that process as replaced (live_shards_locked).
+  std::map<std::pair<std::string, uint32_t>, std::chrono::steady_clock::time_point> heartbeat_first_rx_;
   std::map<uint32_t, std::string> other_runs_;                             // run id -> scenario
   int64_t foreign_ = 0;
 

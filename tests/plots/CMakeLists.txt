@@ -10,6 +10,12 @@ file(GLOB PLOT_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenarios/*.yaml 
 # *.vary.yaml are a campaign's scenario families (docs/campaign.md), not scenarios.
 list(FILTER PLOT_SCENARIOS EXCLUDE REGEX "\\.vary\\.yaml$")
 foreach(file ${PLOT_SCENARIOS})
+  # A scenario with several EVs (`other_egos`) has its own simpler recording, which plot_run.py
+  # does not draw yet (docs/scenarios.md "Several ego vehicles"): not a plot test.
+  file(STRINGS ${file} _other_egos REGEX "^other_egos:")
+  if(_other_egos)
+    continue()
+  endif()
   get_filename_component(name ${file} NAME_WE)
   get_filename_component(dir ${file} DIRECTORY)
   get_filename_component(group ${dir} NAME)

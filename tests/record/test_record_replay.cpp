@@ -143,11 +143,16 @@ TEST(RecordReplay, ReplayedRunShowsTheRecordedCountsInTheMonitor) {
                  dir + "/replay.log");
   ASSERT_TRUE(replay.wait_exit(120s)) << dir << "/replay.log";
   ASSERT_EQ(replay.exit_code(), 0) << slurp(dir + "/replay.log");
+  // Every sample of the streams; of a keyed_latest topic (heartbeat, run_spec, run_control: the
+  // newest per key) at least one and at most the recorded count, since a key's burst (a service's
+  // heartbeats at its state changes, milliseconds apart) may replace a sample before delivery.
   auto same_counts = [&](const json& r) {
     for (const auto& t : r.at("topics")) {
       const auto it = rec.counts.find(t.at("topic").get<std::string>());
       const int64_t want = it == rec.counts.end() ? 0 : it->second;
-      if (t.at("samples").get<int64_t>() != want) return false;
+      const int64_t got = t.at("samples").get<int64_t>();
+      const bool latest_only = t.at("profile").get<std::string>() == "keyed_latest";
+      if (latest_only ? (got > want || (got == 0) != (want == 0)) : got != want) return false;
     }
     return true;
   };

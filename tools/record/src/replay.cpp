@@ -190,24 +190,34 @@ Result<RecordedRun> load_run(const Bag& bag) {
   RecordedRun run;
   bool have_spec = false;
   std::optional<Error> error;
+  // Decodes message m of topic n into `into`; false (and `error` set) when it does not decode.
+  auto decode_into = [&](const BagMessage& m, const std::string& n, auto& into) {
+    using T = std::decay_t<decltype(into)>;
+    auto s = decode<T>(m, n);
+    if (!s) {
+      error = s.error();
+      return false;
+    }
+    into = std::move(*s);
+    return true;
+  };
   auto st = bag.for_each_message({}, [&](const BagMessage& m) {
     const std::string& n = names[m.topic_id];
-    auto take = [&](auto& into, auto tag) {
-      using T = typename decltype(tag)::type;
-      auto s = decode<T>(m, n);
-      if (!s) {
-        error = s.error();
-        return false;
-      }
-      into = std::move(*s);
-      return true;
-    };
+    auto take = [&](auto& into, auto) { return decode_into(m, n, into); };
     if (n == topics::run_spec.name && !have_spec) {
       if (!take(run.spec, std::type_identity<msg::RunSpec>{})) return false;
       have_spec = true;
-      return true;
     }
-    if (!have_spec) return true;
+    return true;
+  });
+  if (!st) return st.error();
+  if (error) return *error;
+  if (!have_spec) return make_error("no bftsmpc/run_spec in the recording: nothing to feed a planner");
+  // A second pass for the run's samples: the run spec (transient-local) can reach the recorder
+  // after the first step's samples when its writer matched the recorder later.
+  st = bag.for_each_message({}, [&](const BagMessage& m) {
+    const std::string& n = names[m.topic_id];
+    auto take = [&](auto& into, auto) { return decode_into(m, n, into); };
     const uint32_t rid = run.spec.run_id;
     if (n == topics::scenario_step.name) {
       msg::ScenarioStep s;
@@ -234,7 +244,6 @@ Result<RecordedRun> load_run(const Bag& bag) {
   });
   if (!st) return st.error();
   if (error) return *error;
-  if (!have_spec) return make_error("no bftsmpc/run_spec in the recording: nothing to feed a planner");
   for (auto it = run.steps.begin(); it != run.steps.end();)  // a step without tick/ego/command cannot be compared
     it = it->second.tick && it->second.ego && it->second.command ? std::next(it) : run.steps.erase(it);
   if (run.steps.empty()) return make_error("run " + std::to_string(run.spec.run_id) + ": no complete recorded step");
