@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "bftsmpc/scenario/runner.hpp"
+#include "in_process_reference.hpp"
 #include "service_test_support.hpp"
 
 using namespace bftsmpc;
@@ -20,46 +21,10 @@ using nlohmann::json;
 
 namespace {
 
-struct InProcess {
-  json summary;
-  std::vector<json> steps;  // record lines of type "step"
-};
-
-std::vector<json> step_lines(std::istream& in) {
-  std::vector<json> out;
-  std::string line;
-  while (std::getline(in, line)) {
-    json j = json::parse(line);
-    if (j["type"] == "step") {
-      j.erase("solve_ms");  // wall time of the solve: the only field allowed to differ
-      out.push_back(j);
-    }
-  }
-  return out;
-}
-
-const InProcess& in_process(const std::string& scenario, const std::string& method) {
-  static std::map<std::string, InProcess> cache;
-  const std::string key = scenario + "/" + method;
-  if (auto it = cache.find(key); it != cache.end()) return it->second;
-  auto sc = scenario::load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/" + scenario + ".yaml");
-  EXPECT_TRUE(sc.ok()) << (sc.ok() ? "" : sc.error().message);
-  scenario::RunOptions opt{belief::parse_risk_method(method).value(), sc->seed, sc->planner.size_law};
-  std::stringstream rec;
-  auto r = scenario::run_in_process(sc.value(), opt, &rec);
-  EXPECT_TRUE(r.ok());
-  InProcess ip;
-  ip.summary = scenario::to_json(r.value());
-  ip.steps = step_lines(rec);
-  return cache[key] = ip;
-}
-
-const char* const kMetricKeys[] = {"scenario",       "method",       "seed",          "steps",
-                                   "j_sim",          "collisions",   "collisions_ev_moving", "collisions_ev_standing",
-                                   "safety_violations", "min_safety_value",
-                                   "min_distance_m", "mean_speed_mps", "progress_m",  "min_speed_mps",
-                                   "tp_collisions",  "tp_safety_violations", "degraded_steps", "status_counts",
-                                   "overtake_time_s"};
+using test::InProcess;
+using test::in_process;
+using test::kMetricKeys;
+using test::step_lines;
 
 struct Case {
   std::string scenario;

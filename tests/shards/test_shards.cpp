@@ -19,6 +19,7 @@
 
 #include "bftsmpc/scenario/runner.hpp"
 #include "bftsmpc/service/shard.hpp"
+#include "in_process_reference.hpp"
 #include "service_test_support.hpp"
 
 using namespace bftsmpc;
@@ -123,40 +124,9 @@ TEST(ShardSpec, ABadShardOrShardCountIsRefusedNamingTheValue) {
 // ---------------------------------------------------------------------------------------------
 // Sharded runs against the in-process run
 
-struct InProcess {
-  json summary;
-  std::vector<json> steps;  // record lines of type "step"
-};
-
-std::vector<json> step_lines(std::istream& in) {
-  std::vector<json> out;
-  std::string line;
-  while (std::getline(in, line)) {
-    json j = json::parse(line);
-    if (j["type"] == "step") {
-      j.erase("solve_ms");  // wall time of the solve: the only field allowed to differ
-      out.push_back(j);
-    }
-  }
-  return out;
-}
-
-InProcess in_process(const std::string& scenario, const std::string& method) {
-  auto sc = scenario::load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/" + scenario + ".yaml");
-  EXPECT_TRUE(sc.ok()) << (sc.ok() ? "" : sc.error().message);
-  scenario::RunOptions opt{belief::parse_risk_method(method).value(), sc->seed, sc->planner.size_law};
-  std::stringstream rec;
-  auto r = scenario::run_in_process(sc.value(), opt, &rec);
-  EXPECT_TRUE(r.ok());
-  return {scenario::to_json(r.value()), step_lines(rec)};
-}
-
-const char* const kMetricKeys[] = {"scenario",       "method",       "seed",          "steps",
-                                   "j_sim",          "collisions",   "collisions_ev_moving", "collisions_ev_standing",
-                                   "safety_violations", "min_safety_value",
-                                   "min_distance_m", "mean_speed_mps", "progress_m",  "min_speed_mps",
-                                   "tp_collisions",  "tp_safety_violations", "degraded_steps", "status_counts",
-                                   "overtake_time_s"};
+using test::InProcess;
+using test::in_process;
+using test::kMetricKeys;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -193,7 +163,7 @@ void expect_sharded_run_equals_in_process(const std::string& scenario, const std
   ASSERT_EQ(p.exit_code(), 0) << "see " << dir << "/launcher.log and " << dir << "/out/logs";
   const json got = read_json(dir + "/out/summary.json");
   ASSERT_TRUE(got.value("completed", false)) << got.dump(2);
-  const InProcess want = in_process(scenario, method);
+  const InProcess& want = in_process(scenario, method);
   for (const char* k : kMetricKeys) EXPECT_EQ(got[k], want.summary[k]) << "summary key " << k;  // exact doubles
   EXPECT_EQ(got["shards"]["fusion"], fusion);
   EXPECT_EQ(got["shards"]["belief"], belief);
@@ -204,7 +174,7 @@ void expect_sharded_run_equals_in_process(const std::string& scenario, const std
     }
   std::ifstream rec(dir + "/out/record.jsonl");
   ASSERT_TRUE(rec.good());
-  const auto steps = step_lines(rec);
+  const auto steps = test::step_lines(rec);
   ASSERT_EQ(steps.size(), want.steps.size());
   for (std::size_t i = 0; i < steps.size(); ++i) {
     if (steps[i] != want.steps[i]) {
