@@ -18,7 +18,7 @@ Steps (docs/deploy.md, "The compose test"):
      the player's container to exit, `docker-compose stop -t 2` and `down -t 2`.
 
 Pass criteria: the player completed the run; its summary equals the reference's on every metric
-key (kMetricKeys of tests/e2e/test_e2e_services.cpp) and its per-step commands (record.jsonl)
+key (kMetricKeys of tests/services/in_process_reference.hpp) and its per-step commands (record.jsonl)
 equal the reference's; every stage container exited 0 on SIGTERM within the 2 s of `stop -t 2`;
 `down` left no container. Anything that cannot be set up (not root, a tool missing, the engine
 not starting) is a failure with the reason, never a skip. Containers, the network and the
@@ -237,7 +237,7 @@ def outer(a):
         if not os.path.isfile(compose_file):
             raise Failure(f"compose file {compose_file} not found")
         if e2e_metric_keys(source_dir) is None:
-            raise Failure("kMetricKeys not found in tests/e2e/test_e2e_services.cpp: nothing to compare")
+            raise Failure("kMetricKeys not found in tests/services/in_process_reference.hpp: nothing to compare")
         shutil.rmtree(work, ignore_errors=True)
         os.makedirs(work)
         sweep_stale(env)

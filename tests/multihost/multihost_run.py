@@ -37,7 +37,7 @@ import subprocess
 import sys
 import time
 
-# The summary keys tests/e2e/test_e2e_services.cpp (kMetricKeys) compares with the in-process run.
+# The summary keys tests/services/in_process_reference.hpp (kMetricKeys) compares with the in-process run.
 METRIC_KEYS = ["scenario", "method", "seed", "steps", "j_sim", "collisions", "collisions_ev_moving",
                "collisions_ev_standing", "safety_violations",
                "min_safety_value", "min_distance_m", "mean_speed_mps", "progress_m", "min_speed_mps",
@@ -309,9 +309,9 @@ def shm_files(pid, exe):
 
 
 def e2e_metric_keys(source_dir):
-    """kMetricKeys of tests/e2e/test_e2e_services.cpp, or None if it is not found there."""
+    """kMetricKeys of tests/services/in_process_reference.hpp, or None if it is not found there."""
     try:
-        with open(os.path.join(source_dir, "tests", "e2e", "test_e2e_services.cpp")) as f:
+        with open(os.path.join(source_dir, "tests", "services", "in_process_reference.hpp")) as f:
             m = re.search(r"kMetricKeys\[\]\s*=\s*\{(.*?)\};", f.read(), re.S)
     except OSError:
         return None
@@ -368,9 +368,9 @@ def main():
             raise Failure(f"scenario file {scenario_src} not found")
         e2e_keys = e2e_metric_keys(source_dir)
         if e2e_keys is None:
-            log("kMetricKeys not found in tests/e2e/test_e2e_services.cpp: using this script's list")
+            log("kMetricKeys not found in tests/services/in_process_reference.hpp: using this script's list")
         elif e2e_keys != METRIC_KEYS:
-            raise Failure(f"METRIC_KEYS here {METRIC_KEYS} differ from kMetricKeys of tests/e2e/test_e2e_services.cpp "
+            raise Failure(f"METRIC_KEYS here {METRIC_KEYS} differ from kMetricKeys of tests/services/in_process_reference.hpp "
                           f"{e2e_keys}: update this script")
 
         shutil.rmtree(work, ignore_errors=True)
