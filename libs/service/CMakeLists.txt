@@ -5,7 +5,7 @@ if(NOT (TARGET bftsmpc_transport AND TARGET bftsmpc_scenario))
   return()
 endif()
 
-add_library(bftsmpc_service STATIC src/config.cpp src/runtime.cpp src/codec.cpp src/app.cpp src/paths.cpp src/shard.cpp)
+add_library(bftsmpc_service STATIC src/config.cpp src/runtime.cpp src/codec.cpp src/app.cpp src/paths.cpp src/shard.cpp src/reader_match.cpp)
 target_compile_definitions(bftsmpc_service PRIVATE BFTSMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_library(bftsmpc::service ALIAS bftsmpc_service)
 target_compile_options(bftsmpc_service PRIVATE ${BFTSMPC_WARNINGS})

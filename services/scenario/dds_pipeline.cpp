@@ -8,6 +8,7 @@
 
 #include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/reader_match.hpp"
 #include "bftsmpc/service/shard.hpp"
 
 namespace bftsmpc::scenario_service {
@@ -27,6 +28,8 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
   p->options_ = options;
   p->shutdown_ = &shutdown;
   p->health_ = &health;
+  p->part_ = &part;
+  p->created_ = steady_clock::now();
   auto fail = [](const std::string& what, const Error& e) { return make_error(what + ": " + e.message); };
   auto rp = part.create_publisher(topics::run_spec);
   if (!rp) return fail("run_spec publisher", rp.error());
@@ -270,12 +273,32 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
     return m;
   };
   std::string m;
+  std::optional<steady_clock::time_point> stages_ready_at;
   for (;;) {
     m = missing();
-    if (m.empty()) return Ok{};
+    if (m.empty()) {
+      // Every stage is ready: the run starts once every reader on the domain is matched (a
+      // recorder or monitor that came first gets the run from its first sample), or after
+      // kReaderMatchWait with a warning.
+      // Only once this participant has listened long enough to have heard every observer's
+      // announcement (they announce every transport::kObserverAnnouncePeriod): a reader it does
+      // not know of is not waited for.
+      const auto now = steady_clock::now();
+      const auto unmatched = unmatched_readers_now();
+      if (unmatched.empty() && now >= created_ + 3 * transport::kObserverAnnouncePeriod) return Ok{};
+      if (!stages_ready_at) stages_ready_at = now;
+      if (!unmatched.empty() && (now - *stages_ready_at >= service::kReaderMatchWait || now >= deadline)) {
+        std::string list;
+        for (const auto& u : unmatched) list += (list.empty() ? "" : "; ") + u;
+        spdlog::warn("run {}: starting although not every reader on the DDS domain is matched after {} ms ({}); "
+                     "such a reader (a recorder or monitor) may miss the first samples of the run",
+                     run_id, std::chrono::duration_cast<milliseconds>(now - *stages_ready_at).count(), list);
+        return Ok{};
+      }
+    }
     if (m.find("FAILED") != std::string::npos || m.find("DUPLICATED") != std::string::npos) break;
     if (shutdown_->requested()) return make_error("interrupted while waiting for the services");
-    if (steady_clock::now() >= deadline) break;
+    if (!m.empty() && steady_clock::now() >= deadline) break;
     std::unique_lock<std::mutex> lk(mutex_);
     cv_.wait_for(lk, milliseconds(20));
   }
@@ -284,6 +307,25 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
   if (auto others = other_runs(); !others.empty())
     msg += "; other runs on this DDS domain: " + others + " (a stage serves one run at a time: use another --domain)";
   return make_error(msg);
+}
+
+std::vector<std::string> DdsPipeline::unmatched_readers_now() const {
+  auto graph = part_->discovered();
+  if (!graph) return {};  // no discovery data: nothing to wait for
+  const auto own = part_->endpoints();
+  std::vector<service::WriterMatches> writers{{"scenario", service::matched_readers_by_topic(own)}};
+  {
+    std::lock_guard<std::mutex> lk(mutex_);
+    const auto now = steady_clock::now();
+    for (const auto& [key, h] : heartbeats_) {
+      if (h.run_id != spec_->run_id || !(h.state == "ready" || h.state == "running")) continue;
+      if (now - heartbeat_rx_.at(key) > kLiveHeartbeat) continue;
+      const std::string who = service::shard_name(key.first, service::shard_of_heartbeat(h)) + " (pid " +
+                              std::to_string(key.second) + ")";
+      if (auto w = service::writer_matches_of(h, who)) writers.push_back(std::move(*w));
+    }
+  }
+  return service::unmatched_readers(service::readers_by_topic(*graph, own), writers);
 }
 
 void DdsPipeline::clear() {

@@ -56,8 +56,9 @@ class DdsPipeline final : public scenario::DecisionPipeline {
 
   /// Publishes the run spec (latched: stages that start later receive it too).
   Status publish_spec();
-  /// Waits until the stage services report "ready" for this run (heartbeats) and the volatile
-  /// topics are matched. Error: timeout (names what is missing, and any other run seen on the
+  /// Waits until the stage services report "ready" for this run (heartbeats), the volatile
+  /// topics are matched, and (for at most service::kReaderMatchWait more, then with a warning)
+  /// every reader on the domain is matched by the run's writers (reader_match.hpp). Error: timeout (names what is missing, and any other run seen on the
   /// domain) or shutdown.
   Status wait_ready(std::chrono::milliseconds timeout);
   /// Forgets everything received so far (stale transient-local samples of earlier runs).
@@ -94,6 +95,9 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   /// empty if none. mutex_ held.
   std::string shard_conflicts_locked() const;
   static constexpr std::chrono::milliseconds kLiveHeartbeat{3000};
+  /// "who: topic m of n readers" for each writer of this run (the player's own, and every ready
+  /// stage's heartbeat) that matches fewer readers than the domain has; empty when none.
+  std::vector<std::string> unmatched_readers_now() const;
   /// Real time, no command for `silent_s` >= emergency_after_s: the emergency braking decision.
   scenario::Decision emergency(const scenario::Observation& obs, double silent_s);
   struct Received {
@@ -107,6 +111,8 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   Options options_;
   service::ShutdownWatcher* shutdown_ = nullptr;
   service::HealthReporter* health_ = nullptr;
+  transport::Participant* part_ = nullptr;
+  std::chrono::steady_clock::time_point created_;
   std::unique_ptr<transport::Publisher<msg::RunSpec>> spec_pub_;
   std::unique_ptr<transport::Publisher<msg::ScenarioStep>> step_pub_;
   std::unique_ptr<transport::Publisher<msg::EgoState>> ego_pub_;

@@ -1,4 +1,4 @@
-# `bftsmpc record` / `bftsmpc replay` with the real processes. DDS domains 38, 95..98 of the pool
+# `bftsmpc record` / `bftsmpc replay` with the real processes. DDS domain 36, and 38, 95..98 of the pool
 # shared under BFTSMPC_DDS_POOL_LOCK (cmake/BftsmpcTargets.cmake).
 if(NOT TARGET bftsmpc_record OR NOT TARGET bftsmpc-monitor)
   return()

@@ -1,6 +1,7 @@
 // `bftsmpc record` / `bftsmpc replay` with the real processes (Fast DDS): record a lockstep run,
 // replay it onto another domain and count with bftsmpc-monitor; replay its planner inputs into a
-// planner of the same build and get identical commands. DDS domains 38 (the run), 96 (the
+// planner of the same build and get identical commands; a reader that came first gets the whole
+// run. DDS domains 36 (that reader's run), 38 (the run), 96 (the
 // timed replay; recorded on 95), 98 (--into planner; recorded on 97), all in the pool shared under
 // BFTSMPC_DDS_POOL_LOCK; the bad-input test opens no participant.
 
@@ -8,7 +9,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "bag.hpp"
@@ -130,6 +133,55 @@ TEST(RecordReplay, RecordsEveryStepOfARunWithASummary) {
   }));
   EXPECT_GT(n, 0u);
   EXPECT_EQ(missing, 0u);
+}
+
+// The guarantee behind the test above, for any observer: a participant that joined the domain
+// first and announces itself as the recorder and the monitor do (every
+// transport::kObserverAnnouncePeriod) receives every sample of a lockstep run, because the player
+// starts a run only once every writer of the run has matched every reader it sees on the domain
+// (service/reader_match.hpp). Without that rule a stage that matched such a reader late handed it
+// only the newest risk assessment per TP (keyed_latest): on a loaded CI host a recording began at
+// step 22. (With Fast DDS's default 3 s announcements the player itself may not know of the
+// reader when the run starts: one run in the full suite here got no scenario_step at all.)
+// DDS domain 36.
+TEST(RecordReplay, AReaderThatCameFirstReceivesEverySampleOfTheRun) {
+  const int domain = 36;
+  const auto dir = temp_dir("reader-first");
+  auto part = transport::make_participant(
+      "fastdds", domain, {.name = "test_observer", .announce_period = transport::kObserverAnnouncePeriod});
+  ASSERT_TRUE(part) << part.error().message;
+  std::mutex mu;
+  std::set<std::pair<int64_t, int32_t>> risks;
+  std::set<int64_t> steps;
+  auto risk_sub = (*part)->create_subscriber(topics::risk_assessment,
+                                             [&](const msg::RiskAssessment& r, const transport::SampleInfo&) {
+                                               std::lock_guard<std::mutex> lk(mu);
+                                               risks.insert({r.step, r.tp_id});
+                                             });
+  ASSERT_TRUE(risk_sub) << risk_sub.error().message;
+  auto step_sub = (*part)->create_subscriber(topics::scenario_step,
+                                             [&](const msg::ScenarioStep& s, const transport::SampleInfo&) {
+                                               std::lock_guard<std::mutex> lk(mu);
+                                               steps.insert(s.step);
+                                             });
+  ASSERT_TRUE(step_sub) << step_sub.error().message;
+  Process run({bin("bftsmpc"), "run", "highway", "--domain", std::to_string(domain), "--out", dir + "/out",
+               "--no-plots"},
+              dir + "/run.log");
+  ASSERT_TRUE(run.wait_exit(180s)) << dir << "/run.log";
+  ASSERT_EQ(run.exit_code(), 0) << slurp(dir + "/run.log");
+  // The highway run: 75 steps, two TPs. Delivery of the last samples may trail the exit a little.
+  auto all_here = [&] {
+    std::lock_guard<std::mutex> lk(mu);
+    return risks.size() == 150 && steps.size() == 75;
+  };
+  transport::wait_until(all_here, std::chrono::steady_clock::now() + 10s, nullptr, 50ms);
+  std::lock_guard<std::mutex> lk(mu);
+  EXPECT_EQ(steps.size(), 75u) << "first step received: " << (steps.empty() ? -1 : *steps.begin());
+  EXPECT_EQ(risks.size(), 150u) << "first risk assessment received at step "
+                                << (risks.empty() ? -1 : risks.begin()->first) << "; see " << dir << "/run.log";
+  EXPECT_EQ(slurp(dir + "/run.log").find("not every reader on the DDS domain is matched"), std::string::npos)
+      << slurp(dir + "/run.log");
 }
 
 TEST(RecordReplay, ReplayedRunShowsTheRecordedCountsInTheMonitor) {

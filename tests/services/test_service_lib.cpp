@@ -10,6 +10,7 @@
 #include "bftsmpc/service/step_assembler.hpp"
 #include "bftsmpc/service/config.hpp"
 #include "bftsmpc/service/paths.hpp"
+#include "bftsmpc/service/reader_match.hpp"
 #include "service_test_support.hpp"
 
 using namespace bftsmpc;
@@ -366,4 +367,75 @@ TEST(Codec, RejectsAStepOutsideTheRun) {
   EXPECT_TRUE(service::decode_opinion(o, &spec).ok());
   o.step = 1'000'000;
   EXPECT_TRUE(service::decode_opinion(o).ok()) << "without the spec the step is not checked";
+}
+
+// Whether a run's writers match every reader of the domain (reader_match.hpp): known answers.
+namespace {
+transport::EndpointStatus endpoint(transport::EndpointKind kind, std::string topic, int32_t matched) {
+  transport::EndpointStatus e;
+  e.kind = kind;
+  e.topic = std::move(topic);
+  e.matched = matched;
+  return e;
+}
+transport::DiscoveredParticipant participant(std::string name, uint32_t pid,
+                                             std::vector<std::pair<transport::EndpointKind, std::string>> eps) {
+  transport::DiscoveredParticipant p;
+  p.name = std::move(name);
+  p.pid = pid;
+  for (auto& [kind, topic] : eps) {
+    transport::DiscoveredEndpoint e;
+    e.kind = kind;
+    e.topic = std::move(topic);
+    p.endpoints.push_back(std::move(e));
+  }
+  return p;
+}
+}  // namespace
+
+TEST(ReaderMatch, CountsTheDomainsReadersAndNamesEachWriterShortOfThem) {
+  using K = transport::EndpointKind;
+  // The player's own endpoints: it publishes scenario_step, ego_state and heartbeat and reads
+  // heartbeat.
+  const std::vector<transport::EndpointStatus> own = {
+      endpoint(K::publisher, "bftsmpc/scenario_step", 2), endpoint(K::publisher, "bftsmpc/ego_state", 2),
+      endpoint(K::subscriber, "bftsmpc/heartbeat", 0), endpoint(K::publisher, "bftsmpc/heartbeat", 3)};
+  const std::vector<transport::DiscoveredParticipant> graph = {
+      participant("bftsmpc-planner", 11, {{K::subscriber, "bftsmpc/ego_state"}, {K::subscriber, "bftsmpc/scenario_step"},
+                                          {K::publisher, "bftsmpc/heartbeat"}}),
+      participant("bftsmpc-fusion", 12, {{K::subscriber, "bftsmpc/scenario_step"}, {K::subscriber, "bftsmpc/heartbeat"}}),
+      participant("bftsmpc-record", 13, {{K::subscriber, "bftsmpc/scenario_step"}, {K::subscriber, "bftsmpc/ego_state"},
+                                         {K::subscriber, "bftsmpc/heartbeat"}})};
+  const auto readers = readers_by_topic(graph, own);
+  EXPECT_EQ(readers, (std::map<std::string, int64_t>{
+                         {"bftsmpc/ego_state", 2}, {"bftsmpc/heartbeat", 3}, {"bftsmpc/scenario_step", 3}}));
+  const auto mine = matched_readers_by_topic(own);
+  EXPECT_EQ(mine, (std::map<std::string, int64_t>{
+                      {"bftsmpc/ego_state", 2}, {"bftsmpc/heartbeat", 3}, {"bftsmpc/scenario_step", 2}}));
+  // The recorder's scenario_step reader is not matched yet by the player; the planner's
+  // heartbeat writer has matched 2 of the 3 heartbeat readers.
+  msg::Heartbeat hb;
+  hb.counters = {{"run_id", 7}, {"matched_readers:bftsmpc/heartbeat", 2}};
+  const auto planner = writer_matches_of(hb, "planner");
+  ASSERT_TRUE(planner.has_value());
+  EXPECT_EQ(planner->matched, (std::map<std::string, int64_t>{{"bftsmpc/heartbeat", 2}}));
+  EXPECT_EQ(unmatched_readers(readers, {{"scenario", mine}, *planner}),
+            (std::vector<std::string>{"scenario: bftsmpc/scenario_step 2 of 3 readers",
+                                      "planner: bftsmpc/heartbeat 2 of 3 readers"}));
+  // Once matched (more than counted is fine: a reader that left is still matched for a while),
+  // nothing is missing; a heartbeat without the counters is not checked.
+  hb.counters = {{"matched_readers:bftsmpc/heartbeat", 4}};
+  EXPECT_TRUE(unmatched_readers(readers, {{"scenario", {{"bftsmpc/scenario_step", 3}}}, *writer_matches_of(hb, "planner")})
+                  .empty());
+  EXPECT_FALSE(writer_matches_of(msg::Heartbeat{}, "old build").has_value());
+  EXPECT_EQ(readers_of(graph, {"bftsmpc/ego_state"}),
+            (std::vector<std::string>{"bftsmpc-planner (pid 11)", "bftsmpc-record (pid 13)"}));
+}
+
+TEST(ReaderMatch, AParticipantWithSeveralWritersOfATopicCountsItsFewest) {
+  using K = transport::EndpointKind;
+  const auto m = matched_readers_by_topic({endpoint(K::publisher, "bftsmpc/evidence", 3),
+                                           endpoint(K::publisher, "bftsmpc/evidence", 1),
+                                           endpoint(K::subscriber, "bftsmpc/evidence", 9)});
+  EXPECT_EQ(m, (std::map<std::string, int64_t>{{"bftsmpc/evidence", 1}}));
 }

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "bftsmpc/common/check.hpp"
+#include "bftsmpc/service/reader_match.hpp"
 
 namespace bftsmpc::service {
 
@@ -131,6 +132,7 @@ Result<std::unique_ptr<HealthReporter>> HealthReporter::create(transport::Partic
   auto pub = participant.create_publisher(topics::heartbeat);
   if (!pub) return make_error("heartbeat publisher: " + pub.error().message);
   std::unique_ptr<HealthReporter> h(new HealthReporter());
+  h->participant_ = &participant;
   h->pub_ = std::move(pub.value());
   h->name_ = std::move(service_name);
   h->transport_ = std::move(transport_name);
@@ -153,12 +155,22 @@ msg::Heartbeat HealthReporter::snapshot_locked() const {
   if (auto it = counters_.find("run_id"); it != counters_.end()) hb.run_id = static_cast<uint32_t>(it->second);
   hb.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   for (const auto& [k, v] : counters_) hb.counters.push_back({k, v});
+  for (const auto& [topic, n] : matched_) hb.counters.push_back({std::string(kMatchedReadersPrefix) + topic, n});
   hb.last_error = last_error_;
   hb.last_error_step = last_error_step_;
   return hb;
 }
 
+bool HealthReporter::refresh_matched() {
+  auto matched = matched_readers_by_topic(participant_->endpoints());
+  std::lock_guard<std::mutex> lk(mutex_);
+  if (matched == matched_) return false;
+  matched_ = std::move(matched);
+  return true;
+}
+
 void HealthReporter::publish_now() {
+  refresh_matched();
   msg::Heartbeat hb;
   {
     std::lock_guard<std::mutex> lk(mutex_);
@@ -171,13 +183,22 @@ void HealthReporter::publish_now() {
 }
 
 void HealthReporter::loop() {
+  refresh_matched();
   std::unique_lock<std::mutex> lk(mutex_);
+  auto next_periodic = std::chrono::steady_clock::now();
   while (!stop_) {
-    // A change (state or diagnostic) is published at once, otherwise one heartbeat per period.
-    cv_.wait_for(lk, period_, [&] { return stop_ || changed_; });
+    // A change (state, diagnostic, or the readers the writers match) is published at once,
+    // otherwise one heartbeat per period.
+    cv_.wait_until(lk, std::min(next_periodic, std::chrono::steady_clock::now() + kMatchPoll),
+                   [&] { return stop_ || changed_; });
     if (stop_) break;
-    const bool triggered = changed_;
+    lk.unlock();
+    const bool match_changed = refresh_matched();
+    lk.lock();
+    const bool triggered = changed_ || match_changed;
+    if (!triggered && std::chrono::steady_clock::now() < next_periodic) continue;
     changed_ = false;
+    next_periodic = std::chrono::steady_clock::now() + period_;
     msg::Heartbeat hb = snapshot_locked();
     lk.unlock();
     if (auto st = pub_->write(hb); !st) spdlog::warn("heartbeat write failed: {}", st.error().message);

@@ -108,8 +108,12 @@ class HealthReporter {
  public:
   static constexpr int kWarningsPerSecond = 10;
   static constexpr std::chrono::milliseconds kMinDiagnosticInterval{100};
+  /// How often the reporter looks at its participant's writers: a change of the readers they
+  /// match ("matched_readers:<topic>" counters, reader_match.hpp) is published at once.
+  static constexpr std::chrono::milliseconds kMatchPoll{100};
 
-  /// Errors: the heartbeat publisher could not be created.
+  /// `participant` must outlive the reporter; its writers' matched readers travel in every
+  /// heartbeat. Errors: the heartbeat publisher could not be created.
   static Result<std::unique_ptr<HealthReporter>> create(transport::Participant& participant,
                                                         std::string service_name, std::string transport_name,
                                                         double period_s);
@@ -134,7 +138,11 @@ class HealthReporter {
   /// Wakes the reporter thread to publish the current snapshot (mutex_ held).
   void publish_soon_locked();
   void loop();
+  /// Reads the participant's writers' matched readers (without mutex_: the transport takes its own
+  /// locks, and its callbacks call into this reporter); true when they changed since last time.
+  bool refresh_matched();
 
+  transport::Participant* participant_ = nullptr;
   std::unique_ptr<transport::Publisher<msg::Heartbeat>> pub_;
   std::string name_, transport_;
   std::chrono::steady_clock::time_point start_;
@@ -146,6 +154,7 @@ class HealthReporter {
   std::string state_ = "starting";
   int64_t step_ = -1;
   std::map<std::string, int64_t> counters_;
+  std::map<std::string, int64_t> matched_;  ///< readers matched per topic by the participant's writers
   std::string last_error_;
   int64_t last_error_step_ = -1;
   WarningLimiter warnings_{kWarningsPerSecond};
