@@ -68,6 +68,8 @@ def main():
     ap.add_argument("--scenario", default="highway")
     ap.add_argument("--sample-s", type=float, default=5.0)
     ap.add_argument("--out", default="out/soak")
+    ap.add_argument("--lockstep", action="store_true",
+                    help="play the runs in lockstep (as fast as the services answer) instead of real time")
     a = ap.parse_args()
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     bindir = os.path.join(os.path.abspath(a.build), "bin")
@@ -101,7 +103,7 @@ def main():
             out = os.path.join(a.out, f"run-{run_id}")
             start = time.monotonic() - t0
             rc = subprocess.call([os.path.join(bindir, "bftsmpc-scenario"), "--config", os.path.join(cfg, "scenario.yaml"),
-                                  "--scenario", a.scenario, "--realtime", "--run-id", str(run_id), "--out", out,
+                                  "--scenario", a.scenario] + ([] if a.lockstep else ["--realtime"]) + ["--run-id", str(run_id), "--out", out,
                                   "--no-plots"] + common,
                                  stdout=subprocess.DEVNULL, stderr=open(os.path.join(out + ".log"), "w"))
             try:

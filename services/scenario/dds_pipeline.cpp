@@ -493,6 +493,10 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     t.complete = true;
   }
   timings_.push_back(t);
+  spdlog::debug("step {}: latency {:.2f} ms (fusion hop {:.2f}, belief hop {:.2f}, planner in {:.2f}, solve {:.2f}, "
+                "command hop {:.2f}{})",
+                k, t.latency_ms, t.fusion_hop_ms, t.belief_hop_ms, t.planner_in_ms, t.solve_ms, t.command_hop_ms,
+                t.complete ? "" : "; hops unknown: opinion or risk not fresh");
 
   last_command_ = d->command;
   last_decision_ = d.value();
