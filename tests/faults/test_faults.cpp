@@ -330,8 +330,11 @@ msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
     run.note_children();
     const pid_t replacement = run.child(svc, victim);
     EXPECT_GT(replacement, 0) << svc << " was not restarted: " << run.output();
-    // Up again (configured for the run) before the next fault.
-    EXPECT_EQ(run.stage_pid(heartbeat_name, victim), replacement) << svc << ": " << run.output();
+    // Up again (configured for the run) before the next fault. After the last one the run may
+    // end (lockstep: within a second or two) before its heartbeat is looked at, and the replaced
+    // stage then counts in the completed run below.
+    if (svc != kStages[1].first)
+      EXPECT_EQ(run.stage_pid(heartbeat_name, victim), replacement) << svc << ": " << run.output();
     if (svc == "planner") new_planner = replacement;
   }
   const int code = run.wait_exit();
@@ -360,11 +363,14 @@ TEST(FaultLockstep, KillingEachStageWithoutRestartFailsNamingIt) {
   kill_each_without_restart("fault-ls-norestart", 11, {"highway"}, 5);
 }
 
-// Known defect (docs/services.md, "Failure modes"): a stage service restarted mid-run in lockstep
-// can receive the current step's samples (transient-local) before its run spec; the RunGate drops
-// samples of a run that has not started, nothing re-sends them in lockstep, and the step times
-// out (seen: belief and planner restarted at step 8 stayed "ready", the run failed after 60 s).
-// Real time recovers with the next period's samples (FaultRealtime.KilledStages...).
+// Known defect (docs/services.md, "Failure modes"). A stage service restarted mid-run in
+// lockstep receives the current step's samples (transient-local history) and its run spec in any
+// order; the RunGate now holds the samples that come first until the run starts (before, it
+// dropped them and the step timed out). With that, 3 of 6 runs here completed with all three
+// restarts; in the other 3 a replacement (fusion or belief) never received the run spec at all
+// ("waiting for a run_spec" for the whole 60 s step timeout, the planner's replacement in the
+// same run got it within 1.5 s): a Fast DDS participant restarted after a SIGKILL on the same host
+// does not always match the player's latched run_spec writer. Not diagnosed further.
 TEST(FaultLockstep, DISABLED_KilledStagesAreRestartedAndTheRunCompletes) {
   // A restarted Fast DDS participant learns of the player at its next announcement (every 3 s)
   // and only then gets the run spec; on a loaded host (load 20) that took more than the default

@@ -11,6 +11,7 @@
 #include "bftsmpc/service/config.hpp"
 #include "bftsmpc/service/paths.hpp"
 #include "bftsmpc/service/reader_match.hpp"
+#include "bftsmpc/service/run_gate.hpp"
 #include "service_test_support.hpp"
 
 using namespace bftsmpc;
@@ -438,4 +439,53 @@ TEST(ReaderMatch, AParticipantWithSeveralWritersOfATopicCountsItsFewest) {
                                            endpoint(K::publisher, "bftsmpc/evidence", 1),
                                            endpoint(K::subscriber, "bftsmpc/evidence", 9)});
   EXPECT_EQ(m, (std::map<std::string, int64_t>{{"bftsmpc/evidence", 1}}));
+}
+
+// RunGate holds a sample that comes before its run's spec (a stage restarted mid-run) and hands
+// it over, in order, when that run starts. DDS domain 37 (the heartbeat publisher of the
+// HealthReporter; nothing is exchanged).
+TEST(RunGate, HoldsSamplesThatComeBeforeTheirRunSpecAndHandsThemOverWhenTheRunStarts) {
+  auto part = transport::make_participant("fastdds", 37, {.name = "test_run_gate"});
+  ASSERT_TRUE(part) << part.error().message;
+  auto health = HealthReporter::create(**part, "test", "fastdds", 1.0);
+  ASSERT_TRUE(health) << health.error().message;
+  HealthReporter& h = **health;
+  RunGate gate(h, {});
+  std::vector<int> handled;
+  auto push = [&](int v) { return [&handled, v] { handled.push_back(v); }; };
+  EXPECT_TRUE(gate.hold_if_early(5, push(1)));
+  EXPECT_TRUE(gate.hold_if_early(6, push(99)));  // another run's: dropped when run 5 starts
+  EXPECT_TRUE(gate.hold_if_early(5, push(2)));
+  EXPECT_FALSE(gate.hold_if_early(0, push(98)));  // run id 0 is no run
+  EXPECT_TRUE(handled.empty());
+  msg::RunSpec spec;
+  spec.run_id = 5;
+  ASSERT_TRUE(gate.on_spec(spec).has_value());
+  gate.started(5);
+  for (auto& handle : gate.take_held(5)) handle();
+  EXPECT_EQ(handled, (std::vector<int>{1, 2}));
+  EXPECT_EQ(h.counter("held_samples"), 3);
+  EXPECT_EQ(h.counter("ignored_samples"), 1);
+  EXPECT_TRUE(gate.take_held(5).empty());
+  // While a run is served nothing is held: the caller handles (admits or counts) the sample.
+  EXPECT_FALSE(gate.hold_if_early(5, push(97)));
+  EXPECT_FALSE(gate.hold_if_early(7, push(96)));
+  // A stopped run's late samples are not held; a gate limited to run 9 holds only run 9's.
+  msg::RunControl stop;
+  stop.run_id = 5;
+  stop.command = "stop";
+  EXPECT_EQ(gate.on_control(stop), RunGate::Action::stop);
+  EXPECT_FALSE(gate.hold_if_early(5, push(95)));
+  RunGate only9(h, {9});
+  EXPECT_FALSE(only9.hold_if_early(8, push(94)));
+  EXPECT_TRUE(only9.hold_if_early(9, push(3)));
+  // Bounded: beyond kMaxHeld the oldest are dropped (and counted as ignored).
+  RunGate many(h, {});
+  int n = 0;
+  for (std::size_t i = 0; i < RunGate::kMaxHeld + 10; ++i) many.hold_if_early(4, [&n] { ++n; });
+  const int64_t ignored_before = h.counter("ignored_samples");
+  EXPECT_EQ(many.take_held(4).size(), RunGate::kMaxHeld);
+  EXPECT_EQ(h.counter("ignored_samples"), ignored_before);
+  EXPECT_EQ(ignored_before, 1 + 10);
+  EXPECT_EQ(handled, (std::vector<int>{1, 2}));
 }

@@ -5,6 +5,10 @@
 //  - serving run R: RunSpecs of other runs are counted (`foreign_run_specs`) and the newest is
 //    kept as pending; every sample whose run_id is not R is counted (`foreign_samples`) and
 //    ignored, never mixed into R's steps;
+//  - idle, a sample of a run it may serve arrives before that run's RunSpec (a stage restarted
+//    mid-run gets the current step's samples, transient-local history, and the run spec in any
+//    order): the sample is held (`held_samples`, at most kMaxHeld, the oldest dropped) and handed
+//    to the service when that run starts, as if the spec had come first;
 //  - RunControl "stop" of R: the service becomes idle and starts the pending run, if any;
 //    "shutdown" of R (or of an allowed run) ends the process; commands of other runs are counted.
 // Two runs on one DDS domain therefore never corrupt each other (docs/services.md, "Isolated
@@ -15,6 +19,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <deque>
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
@@ -27,6 +33,9 @@ namespace bftsmpc::service {
 
 class RunGate {
  public:
+  /// Samples held for runs that have not started yet, at most.
+  static constexpr std::size_t kMaxHeld = 4096;
+
   /// `allowed`: the run ids this service may serve; empty = any.
   RunGate(HealthReporter& health, std::vector<uint32_t> allowed) : health_(health), allowed_(std::move(allowed)) {}
 
@@ -98,6 +107,32 @@ class RunGate {
   /// After a stop: the RunSpec that waited, if any (handed out once).
   std::optional<msg::RunSpec> take_pending() { return std::exchange(pending_, std::nullopt); }
 
+  /// A sample of `run_id` that arrives while no run is served, of a run this service may serve and
+  /// that has not finished: keeps `handle` (which hands the sample to the service) and returns
+  /// true; otherwise false (the caller handles the sample now).
+  bool hold_if_early(uint32_t run_id, std::function<void()> handle) {
+    if (current_ || run_id == 0 || !may_serve(run_id) || finished_.count(run_id)) return false;
+    if (held_.size() >= kMaxHeld) {
+      held_.pop_front();
+      health_.add_counter("ignored_samples");
+    }
+    held_.push_back({run_id, std::move(handle)});
+    health_.add_counter("held_samples");
+    return true;
+  }
+  /// Once run `run_id` has started: the held samples of it, in arrival order (the others are
+  /// dropped and counted as ignored).
+  std::vector<std::function<void()>> take_held(uint32_t run_id) {
+    std::vector<std::function<void()>> out;
+    for (auto& h : held_)
+      if (h.run_id == run_id)
+        out.push_back(std::move(h.handle));
+      else
+        health_.add_counter("ignored_samples");
+    held_.clear();
+    return out;
+  }
+
   /// True if a sample of `run_id` belongs to the served run; otherwise counts it and returns false.
   bool admits(uint32_t run_id) {
     if (current_ && run_id == *current_) return true;
@@ -118,6 +153,11 @@ class RunGate {
   std::optional<uint32_t> current_;
   std::optional<msg::RunSpec> pending_;
   std::set<uint32_t> finished_;  ///< stopped or failed runs: their latched specs never start
+  struct Held {
+    uint32_t run_id;
+    std::function<void()> handle;
+  };
+  std::deque<Held> held_;  ///< samples that came before their run's spec (hold_if_early)
 };
 
 }  // namespace bftsmpc::service

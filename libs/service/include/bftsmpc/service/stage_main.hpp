@@ -36,6 +36,7 @@
 #include <functional>
 #include <optional>
 #include <vector>
+#include <type_traits>
 
 #include "bftsmpc/common/result.hpp"
 #include "bftsmpc/scenario/run_spec.hpp"
@@ -120,6 +121,8 @@ class StageRuns {
     spdlog::info("run {}: scenario '{}', method {}, {} mode, {} TPs, {} sources", m.run_id, m.scenario, m.method, m.mode,
                  m.tps.size(), m.sources.size());
     health_.set_state("ready");
+    // The samples of this run that came before its spec (RunGate::hold_if_early), now in order.
+    for (auto& handle : gate_.take_held(m.run_id)) handle();
   }
 
   Service& svc_;
@@ -133,8 +136,8 @@ template <typename Service>
 class StageInputs {
  public:
   StageInputs(transport::Participant& part, EventQueue& queue, std::mutex& core_mutex, StageDispatch dispatch,
-              Service& svc)
-      : part_(part), queue_(queue), core_mutex_(core_mutex), dispatch_(dispatch), svc_(svc) {}
+              Service& svc, RunGate& gate)
+      : part_(part), queue_(queue), core_mutex_(core_mutex), dispatch_(dispatch), svc_(svc), gate_(gate) {}
 
   /// Subscribes to `topic`; every sample is handed to (svc.*handler)(sample), on the main thread
   /// or the DDS thread (StageDispatch), under the service's lock. A failure is remembered and
@@ -148,6 +151,13 @@ class StageInputs {
   /// As above, with any handler.
   template <typename T>
   void subscribe(const transport::Topic<T>& topic, std::function<void(const T&)> handler) {
+    if constexpr (!std::is_same_v<T, msg::RunSpec> && !std::is_same_v<T, msg::RunControl>) {
+      // A sample that comes before its run's spec is held until the run starts (RunGate).
+      RunGate* gate = &gate_;
+      handler = [gate, handler](const T& m) {
+        if (!gate->hold_if_early(m.run_id, [handler, m] { handler(m); })) handler(m);
+      };
+    }
     EventQueue* queue = &queue_;
     std::mutex* core = &core_mutex_;
     typename transport::Subscriber<T>::Callback cb;
@@ -183,6 +193,7 @@ class StageInputs {
   std::mutex& core_mutex_;  ///< held while a handler runs: the core is single-threaded
   StageDispatch dispatch_;
   Service& svc_;
+  RunGate& gate_;
   std::vector<std::shared_ptr<void>> subscribers_;
   std::string error_;
 };
@@ -258,7 +269,7 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
                shard->count > 1 ? ", shard " + to_string(shard.value()) : std::string());
   health.value()->set_state("idle");
   std::mutex core_mutex;
-  StageInputs<Service> inputs(part, queue, core_mutex, spec.dispatch, svc);
+  StageInputs<Service> inputs(part, queue, core_mutex, spec.dispatch, svc, gate);
   inputs.subscribe(topics::run_spec, std::function<void(const msg::RunSpec&)>(
                                          [&runs](const msg::RunSpec& m) { runs.on_spec(m); }));
   inputs.subscribe(topics::run_control, std::function<void(const msg::RunControl&)>(
