@@ -94,6 +94,10 @@ Result<Connection> connect(const CommonConfig& config, const std::optional<std::
   transport::ParticipantOptions opt;
   opt.name = participant_name;
   opt.security = config.security;
+  // Every service announces itself as often as the observers do: with Fast DDS's 3 s a process
+  // that starts after another (a player after its stages, a stage restarted mid-run) learns of it
+  // only at its next announcement, and a short lockstep run can start and end before that.
+  opt.announce_period = transport::kObserverAnnouncePeriod;
   auto p = transport::make_participant(c.backend, c.domain_id, opt);
   if (!p) return make_error(p.error().message);
   c.participant = std::move(p.value());
