@@ -11,6 +11,13 @@
 # The DDS libraries (Fast DDS, Cyclone DDS) and Ipopt come from Debian and are NOT instrumented;
 # what is reported inside them is filtered by the suppression files in scripts/sanitizers/, each
 # entry with its reason. Any other report fails the test that produced it (halt_on_error).
+# Every process writes its reports to build-*/sanitizer-reports/ (log_path), the services a test
+# starts as child processes included (their stderr goes to log files no one reads): after ctest,
+# any report file there fails the run and is printed.
+# Not run by `asan` (ASAN_EXCLUDE below): the container tests (deploy.*: they build and run their
+# own images), the Slurm tests (*Slurm*: a cluster of uninstrumented daemons) and MultiHost.*
+# (network namespaces of their own). The ctest arguments given come after that -E (a -E of
+# their own replaces it).
 # Exit status: 0 when every selected suite passed, 1 otherwise. Slow: about an hour on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -43,22 +50,42 @@ run_suite() {  # dir, ctest args...
   local t0=$SECONDS rc=0
   ctest --test-dir "$dir" --output-on-failure -j"$jobs" "$@" || rc=$?
   echo "sanitize: $dir: ctest exit $rc after $((SECONDS - t0)) s"
+  local reports=("$dir"/sanitizer-reports/*)
+  if [ -e "${reports[0]}" ]; then
+    echo "sanitize: $dir: ${#reports[@]} sanitizer report file(s) in $dir/sanitizer-reports:"
+    for f in "${reports[@]}"; do echo "== $f"; head -n 60 "$f"; done
+    rc=1
+  fi
   return $rc
+}
+
+reports_dir() {  # dir: an empty report directory for this run; prints its path
+  rm -rf "$root/$1/sanitizer-reports"
+  mkdir -p "$root/$1/sanitizer-reports"
+  echo "$root/$1/sanitizer-reports"
 }
 
 status=0
 if [ "$which" = asan ] || [ "$which" = all ]; then
-  export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=0:suppressions=$supp/asan.supp"
-  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
-  export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
   configure_build build-asan "-fsanitize=address,undefined -fno-omit-frame-pointer -g"
-  run_suite build-asan "$@" || status=1
+  log="log_path=$(reports_dir build-asan)/report:log_exe_name=1"
+  # new_delete_type_mismatch=0: Fast DDS 2.9 (Debian's build, with statistics) deletes the
+  # StatisticsWriterImpl / StatisticsReaderImpl part of every writer and reader through a base
+  # without a virtual destructor (in RTPSWriter::~RTPSWriter / RTPSReader::~RTPSReader), so
+  # every deleted DDS endpoint was reported; ASan cannot suppress this report by stack (asan.supp
+  # filters interceptor reports only). The same mistake in the project's code is a compile
+  # warning (-Wdelete-non-virtual-dtor, in -Wall).
+  export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=0:new_delete_type_mismatch=0:suppressions=$supp/asan.supp:$log"
+  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0:$log"
+  export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp:$log"
+  ASAN_EXCLUDE='^(deploy|MultiHost)\.|Slurm'
+  run_suite build-asan -E "$ASAN_EXCLUDE" "$@" || status=1
   unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
 fi
 if [ "$which" = tsan ] || [ "$which" = all ]; then
   TSAN_TESTS='^(Transport|FusionService|BeliefService|PlannerService|ScenarioService|Service|Launcher|BftsmpcRun|BftsmpcCompare|ConcurrentRuns|E2e)'
-  export TSAN_OPTIONS="halt_on_error=0:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   configure_build build-tsan "-fsanitize=thread -fno-omit-frame-pointer -g"
+  export TSAN_OPTIONS="halt_on_error=0:second_deadlock_stack=1:suppressions=$supp/tsan.supp:log_path=$(reports_dir build-tsan)/report:log_exe_name=1"
   # The code with threads: transport (DDS listeners), the services and their library, the launcher.
   run_suite build-tsan -R "$TSAN_TESTS" "$@" || status=1
   unset TSAN_OPTIONS

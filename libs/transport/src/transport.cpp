@@ -208,8 +208,12 @@ void CallbackGate::drain(ReaderImpl& reader) {
   for (;;) {
     if (draining_.exchange(true)) return;  // another thread dispatches; it will see pending_
     {
-      std::lock_guard<std::mutex> lk(run_mutex_);
-      while (open_.load() && pending_.exchange(false)) {
+      // Only close() can hold run_mutex_ here (draining_ admits one dispatcher): a try-lock
+      // that fails goes round again until close() has cleared open_. Never a blocking lock: the
+      // notifier may hold the vendor's reader lock, which the callback's take() needs
+      // (ThreadSanitizer reported the order reader lock -> run_mutex_ -> reader lock).
+      std::unique_lock<std::mutex> lk(run_mutex_, std::try_to_lock);
+      while (lk.owns_lock() && open_.load() && pending_.exchange(false)) {
         try {
           callback_(reader);
         } catch (const std::exception& e) {
