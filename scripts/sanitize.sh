@@ -18,7 +18,8 @@
 # own images), the Slurm tests (*Slurm*: a cluster of uninstrumented daemons) and MultiHost.*
 # (network namespaces of their own). The ctest arguments given come after that -E (a -E of
 # their own replaces it).
-# Exit status: 0 when every selected suite passed, 1 otherwise. Slow: about an hour on 2 cores.
+# Exit status: 0 when every selected suite passed, 1 otherwise. Slow: on 2 busy cores the ASan
+# build alone took well over an hour (docs/testing.md "Sanitizers": what has run so far).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)

@@ -15,8 +15,39 @@
 #include "backend.hpp"
 #include "bftsmpc_wire_cyclone_ops.hpp"
 
+#if defined(__SANITIZE_THREAD__)
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+#endif
+
 namespace bftsmpc::transport::detail {
 namespace {
+
+/// ThreadSanitizer builds only (scripts/sanitize.sh tsan): the ordering Cyclone gives an
+/// endpoint and its listeners, which TSan cannot see inside the uninstrumented libddsc
+/// (tsan.supp ignores libddsc's own calls): creation happens before every listener call, every
+/// listener call before the next one and before dds_delete() returns. No-ops otherwise.
+void tsan_release(void* endpoint) {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_release(endpoint);
+#else
+  (void)endpoint;
+#endif
+}
+void tsan_acquire(void* endpoint) {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_acquire(endpoint);
+#else
+  (void)endpoint;
+#endif
+}
+/// Runs a listener body between tsan_acquire and tsan_release of its endpoint.
+template <typename F>
+void listener_call(void* endpoint, F&& body) {
+  tsan_acquire(endpoint);
+  body();
+  tsan_release(endpoint);
+}
 
 Error fail(std::string_view topic, const std::string& what, dds_return_t rc) {
   const std::string why = rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY
@@ -124,14 +155,16 @@ class CycWriter final : public WriterImpl {
       : core_(std::move(core)), type_(type), topic_(std::move(topic)), state_(std::move(st)) {}
   ~CycWriter() override {
     if (writer_ > 0) dds_delete(writer_);  // waits for a running listener call
+    tsan_acquire(this);
   }
 
   Status create(dds_entity_t topic, const Qos& qos) {
     QosHolder q(qos);
     ListenerHolder l(this);
     dds_lset_publication_matched(l.l, [](dds_entity_t, const dds_publication_matched_status_t st, void* arg) {
-      static_cast<CycWriter*>(arg)->state_->set_matched(static_cast<int32_t>(st.current_count));
+      listener_call(arg, [&] { static_cast<CycWriter*>(arg)->state_->set_matched(static_cast<int32_t>(st.current_count)); });
     });
+    tsan_release(this);
     dds_entity_t w = dds_create_writer(core_->participant, topic, q.q, l.l);
     if (w < 0) return fail(topic_, "dds_create_writer", w);
     writer_ = w;
@@ -171,6 +204,7 @@ class CycReader final : public ReaderImpl {
   ~CycReader() override {
     gate_.close();
     if (reader_ > 0) dds_delete(reader_);  // waits for a running listener call
+    tsan_acquire(this);
     std::lock_guard<std::mutex> lk(fetch_mutex_);
     free_buffers();
   }
@@ -179,16 +213,21 @@ class CycReader final : public ReaderImpl {
     QosHolder q(qos);
     ListenerHolder l(this);
     dds_lset_data_available(l.l, [](dds_entity_t, void* arg) {
-      auto* self = static_cast<CycReader*>(arg);
-      self->state_->bump_data();
-      if (self->reader_ > 0) self->gate_.notify(*self);
+      listener_call(arg, [&] {
+        auto* self = static_cast<CycReader*>(arg);
+        self->state_->bump_data();
+        if (self->reader_ > 0) self->gate_.notify(*self);
+      });
     });
     dds_lset_subscription_matched(l.l, [](dds_entity_t, const dds_subscription_matched_status_t st, void* arg) {
-      static_cast<CycReader*>(arg)->state_->set_matched(static_cast<int32_t>(st.current_count));
+      listener_call(arg, [&] { static_cast<CycReader*>(arg)->state_->set_matched(static_cast<int32_t>(st.current_count)); });
     });
     dds_lset_sample_lost(l.l, [](dds_entity_t, const dds_sample_lost_status_t st, void* arg) {
-      if (st.total_count_change > 0) static_cast<CycReader*>(arg)->state_->add_lost(st.total_count_change);
+      listener_call(arg, [&] {
+        if (st.total_count_change > 0) static_cast<CycReader*>(arg)->state_->add_lost(st.total_count_change);
+      });
     });
+    tsan_release(this);
     dds_entity_t r = dds_create_reader(core_->participant, topic, q.q, l.l);
     if (r < 0) return fail(topic_, "dds_create_reader", r);
     reader_ = r;
