@@ -22,7 +22,7 @@ if(DOCKER_COMPOSE)
   set_tests_properties(deploy.compose_config_valid PROPERTIES TIMEOUT 60)
 endif()
 
-foreach(sub services e2e launcher faults campaign standalone multihost commonroad plots monitor record deploy security)
+foreach(sub services e2e two_ev launcher faults campaign standalone multihost commonroad plots monitor record deploy security)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -132,6 +132,7 @@ struct Plan {
   std::string out;
   std::map<std::string, int> shards = {{"fusion", 1}, {"belief", 1}};  // processes of a shardable stage
   std::string secure_dir;  // absolute; empty: no DDS Security
+  std::vector<std::string> evs;  // the scenario's EVs: one planner process each (--ev) when several
 };
 
 /// The DDS Security identity (NAME_cert.pem in --secure DIR) of each service.
@@ -278,9 +279,12 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
       std::istringstream lines(sc.error().message);
       for (std::string l; std::getline(lines, l);) indented += "\n  " + l;
       errors.push_back("invalid scenario " + p.scenario_path + ":" + indented);
-    } else if (const std::size_t evs = scenario::ev_count(sc.value()); evs > 1) {
-      errors.push_back("scenario " + p.scenario_path + " declares " + std::to_string(evs) +
-                       " EVs; bftsmpc run starts one planner, for one EV (several EVs run in-process: bftsmpc-sim)");
+    } else {
+      const std::size_t evs = scenario::ev_count(sc.value());
+      for (std::size_t i = 0; i < evs && evs > 1; ++i) p.evs.push_back(scenario::ev_id(sc.value(), i));
+      if (evs > 1 && p.realtime)
+        errors.push_back("scenario " + p.scenario_path + " declares " + std::to_string(evs) +
+                         " EVs: several EVs run in lockstep only (drop --realtime)");
     }
   }
 
@@ -603,6 +607,11 @@ class Session {
                                         "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  max_pending_steps: 16\n  solver: {}\n")})
       if (!st) return st;
     for (const auto& s : kStageServices) {
+      if (s == "planner" && !p_.evs.empty()) {  // several EVs: one planner per EV
+        for (const auto& ev : p_.evs)
+          if (auto st = start_stage(s, {1, 1}, ev); !st) return st;
+        continue;
+      }
       const int n = p_.shards.count(s) ? p_.shards.at(s) : 1;
       for (int k = 1; k <= n; ++k)
         if (auto st = start_stage(s, {k, n}); !st) return st;
@@ -611,13 +620,15 @@ class Session {
   }
 
   /// One stage process: shard `shard` of service `s` (1/1: unsharded), named "fusion" or
-  /// "fusion-2of3" (its log: logs/NAME.log).
-  Status start_stage(const std::string& s, const service::Shard& shard) {
+  /// "fusion-2of3"; with `ev` the planner of that EV, "planner-ev1" (its log: logs/NAME.log).
+  Status start_stage(const std::string& s, const service::Shard& shard, const std::string& ev = "") {
     auto c = std::make_unique<Child>();
     c->name = shard.count == 1 ? s : s + "-" + std::to_string(shard.index) + "of" + std::to_string(shard.count);
+    if (!ev.empty()) c->name = s + "-" + ev;
     std::vector<std::string> argv = {p_.exe_dir + "/bftsmpc-" + s, "--config", dir_ + "/config/" + s + ".yaml",
                                      "--domain", std::to_string(p_.domain), "--transport", p_.transport.at(s)};
     if (shard.count > 1) argv.insert(argv.end(), {"--shard", service::to_string(shard)});
+    if (!ev.empty()) argv.insert(argv.end(), {"--ev", ev});
     for (uint32_t id : run_ids_) {
       argv.push_back("--run-id");
       argv.push_back(std::to_string(id));
@@ -836,6 +847,29 @@ void print_summary(const json& s, const Plan& p) {
   }
   if (!s.value("completed", false)) {
     std::cout << "  FAILED: " << s.value("reason", "") << "\n";
+    return;
+  }
+  if (s.contains("evs") && s["evs"].is_array()) {  // several EVs: the in-process multi-EV summary
+    std::cout << "  result             " << (s.value("total_collisions", 0) == 0 ? "no collision" : "COLLISION") << ", "
+              << s["evs"].size() << " EVs, one planner process each; " << s["evs"].front().value("steps", 0)
+              << " steps in " << num(s, "wall_s", 2) << " s wall (services ready after " << num(s, "startup_wait_s", 2)
+              << " s)\n";
+    for (const auto& e : s["evs"])
+      std::cout << "  EV " << e.value("id", "") << "  J_sim " << num(e, "j_sim", 1) << ", collisions "
+                << e.value("collisions", 0) << ", safety violations " << e.value("safety_violations", 0)
+                << ", min distance " << num(e, "min_distance_m", 2) << " m, mean speed " << num(e, "mean_speed_mps", 2)
+                << " m/s, degraded steps " << e.value("degraded_steps", 0) << ", solve median "
+                << sub(e, "solve_ms", "median", 2) << " ms\n";
+    for (const auto& pr : s.value("ev_pairs", json::array())) {
+      std::cout << "  EVs " << pr["evs"][0].get<std::string>() << "-" << pr["evs"][1].get<std::string>()
+                << "  collisions " << pr.value("collisions", 0) << ", min distance " << num(pr, "min_distance_m", 2)
+                << " m, ";
+      if (pr["overtaker"].is_null()) std::cout << "no overtake\n";
+      else std::cout << pr["overtaker"].get<std::string>() << " ahead from t = " << num(pr, "overtake_time_s", 1) << " s\n";
+    }
+    std::cout << "  step latency       median " << sub(s, "step_latency_ms", "median", 2) << " ms, p99 "
+              << sub(s, "step_latency_ms", "p99", 2) << " ms   (all EVs' commands)\n"
+              << "  output             " << dir << "/summary.json, record.jsonl; logs in " << dir << "/logs/\n";
     return;
   }
   std::cout << "  result             " << (s.value("collisions", 0) == 0 ? "no collision" : "COLLISION")

@@ -7,11 +7,19 @@
 // library's real-time limits in real-time runs. Inputs, outputs, QoS and failure modes:
 // docs/services.md.
 //
-//   bftsmpc-planner --config deploy/config/planner.yaml [--transport T] [--domain N] [--log-level L]
-//                   [--run-id ID]...
+// With several EVs (docs/services.md "Several ego vehicles") one planner process plans one EV
+// (--ev ID, or the config key planner.ev; default ev0): it takes only that EV's ego_state, plans
+// against every other TP of the run (the other EVs included, as the run spec lists them) and
+// publishes control_command with its EV id; its heartbeat names the EV (ev_id) and announces it
+// as "shard" K/N (K = the EV's place in the run spec's EVs, N = their number).
+//
+//   bftsmpc-planner --config deploy/config/planner.yaml [--ev ID] [--transport T] [--domain N]
+//                   [--log-level L] [--run-id ID]...
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <map>
 #include <set>
@@ -20,6 +28,7 @@
 #include "bftsmpc/common/check.hpp"
 
 #include "bftsmpc/planner/config_yaml.hpp"
+#include "bftsmpc/scenario/multi_ev.hpp"
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/codec.hpp"
@@ -47,7 +56,18 @@ struct PlannerServiceConfig {
   /// Solver settings under the run's problem (planner.solver: every key of a planner settings
   /// file is allowed except the problem's, which come from the run spec; {} = the library's).
   planner::PlannerConfig solver;
+  /// The EV this process plans (optional key `ev`; --ev overrides it).
+  std::string ev = scenario::kDefaultEvId;
 };
+
+/// An EV id as a scenario names its EVs. Error: names the value.
+Status check_ev_id(const std::string& id) {
+  const bool ok = !id.empty() && std::all_of(id.begin(), id.end(), [](unsigned char ch) {
+    return std::isalnum(ch) || ch == '_' || ch == '-';
+  });
+  if (ok) return Ok{};
+  return make_error("EV id '" + id + "' is not an EV id (letters, digits, '_' and '-', e.g. ev0)");
+}
 
 Result<PlannerServiceConfig> load_config(const std::string& path) {
   auto doc = load_yaml_file(path);
@@ -60,6 +80,10 @@ Result<PlannerServiceConfig> load_config(const std::string& path) {
   c.deadline_s = r.number("deadline_s", 0.001, 60.0);
   c.max_pending_steps = static_cast<int>(r.integer("max_pending_steps", 1, 1000));
   if (auto t = r.optional_number("input_timeout_s", 0.001, 60.0)) c.input_timeout_s = *t;
+  if (auto ev = r.optional_string("ev")) {
+    if (auto st = check_ev_id(*ev); !st) r.error("ev", st.error().message);
+    c.ev = *ev;
+  }
   if (auto solver = planner::read_planner_config(r, "solver")) {
     c.solver = solver.value();
     for (const auto& key : scenario::problem_fields_differing(c.solver, planner::PlannerConfig{}))
@@ -101,14 +125,33 @@ class PlannerService {
  public:
   PlannerService(const PlannerServiceConfig& cfg, HealthReporter& health,
                  std::unique_ptr<transport::Publisher<msg::ControlCommand>> pub, RunGate& gate)
-      : cfg_(cfg), health_(health), pub_(std::move(pub)), gate_(gate) {}
+      : cfg_(cfg), health_(health), pub_(std::move(pub)), gate_(gate), ev_(cfg.ev) {
+    health_.set_ev_id(ev_);
+  }
+
+  /// --ev: the EV this process plans (checked by check_ev_id before).
+  void set_ev(const std::string& ev) {
+    ev_ = ev;
+    health_.set_ev_id(ev_);
+  }
+  static Status check_ev(const std::string& ev) { return check_ev_id(ev); }
 
   /// The configured solver settings; the run spec adds the problem (and, in lockstep, the
   /// lockstep limits; in real time the configured per-solve and per-step limits stay).
   planner::PlannerConfig solver_settings() const { return cfg_.solver; }
 
-  Status configure(const scenario::RunSpec& spec) {
+  Status configure(const scenario::RunSpec& run) {
+    // This EV's view of the run: its own TP left out, its planning problem.
+    auto ev = scenario::find_run_ev(run, ev_);
+    if (!ev) return make_error("planner --ev " + ev_ + ": " + ev.error().message);
+    run_tps_ = run.tps.size();
+    local_tp_ = scenario::ev_view_tps(run, ev.value());
+    scenario::RunSpec spec = scenario::ev_view(run, ev.value());
+    health_.set_counter(kShardIndexCounter, static_cast<int64_t>(ev.value()) + 1);
+    health_.set_counter(kShardCountCounter, static_cast<int64_t>(std::max<std::size_t>(1, run.evs.size())));
     spec_ = spec;
+    plan_uncertainty_.reset();
+    if (!run.evs.empty()) plan_uncertainty_ = run.evs[ev.value()].plan_uncertainty;
     if (cfg_.size_law != "from_run") {
       spec_.planner.size_law = cfg_.size_law == "confidence_region" ? planner::SizeLaw::confidence_region
                                                                     : planner::SizeLaw::linearized_gaussian;
@@ -128,6 +171,9 @@ class PlannerService {
   }
 
   void unload() {
+    health_.set_counter(kShardIndexCounter, 1);
+    health_.set_counter(kShardCountCounter, 1);
+    local_tp_.clear();
     stage_.reset();
     steps_.reset();
     first_seen_.clear();
@@ -150,15 +196,23 @@ class PlannerService {
 
   void on_step(const msg::ScenarioStep& s) {
     if (!gate_.admits(s.run_id)) return;
-    for (int32_t t : s.tp_ids)
-      if (t < 0 || static_cast<std::size_t>(t) >= spec_.tps.size())
+    msg::ScenarioStep mine = s;  // the TPs of this EV's view
+    mine.tp_ids.clear();
+    for (int32_t t : s.tp_ids) {
+      if (t < 0 || static_cast<std::size_t>(t) >= run_tps_)
         return malformed("scenario_step " + std::to_string(s.step) + ": unknown tp_id " + std::to_string(t), s.step);
-    if (auto* p = slot(s.step)) p->tick = s;
+      if (local_tp_[t] >= 0) mine.tp_ids.push_back(local_tp_[t]);
+    }
+    if (auto* p = slot(s.step)) p->tick = std::move(mine);
     try_plan();
   }
 
   void on_ego(const msg::EgoState& e) {
     if (!gate_.admits(e.run_id)) return;
+    if (e.ev_id != ev_) {  // another EV's planner serves it
+      health_.add_counter("other_ev_samples");
+      return;
+    }
     auto d = decode_ego(e);
     if (!d) return malformed(d.error().message, e.step);
     if (auto* p = slot(e.step)) p->ego = std::make_pair(d.value(), e);
@@ -167,21 +221,37 @@ class PlannerService {
 
   void on_candidates(const msg::CandidateTrajectories& c) {
     if (!gate_.admits(c.run_id)) return;
-    auto d = decode_candidates(c, spec_);
+    auto local = localised(c);
+    if (!local) return;
+    auto d = decode_candidates(*local, spec_);
     if (!d) return malformed(d.error().message, c.step);
-    if (auto* p = slot(c.step)) p->candidates[c.tp_id] = std::move(d.value());
+    if (auto* p = slot(c.step)) p->candidates[local->tp_id] = std::move(d.value());
     try_plan();
   }
 
   void on_risk(const msg::RiskAssessment& r) {
     if (!gate_.admits(r.run_id)) return;
-    auto d = decode_risk(r, &spec_);
+    auto local = localised(r);
+    if (!local) return;
+    auto d = decode_risk(*local, &spec_);
     if (!d) return malformed(d.error().message, r.step);
-    if (auto* p = slot(r.step)) p->risk[r.tp_id] = std::move(d.value());
+    if (auto* p = slot(r.step)) p->risk[local->tp_id] = std::move(d.value());
     try_plan();
   }
 
  private:
+  /// A sample about a TP of the run with the tp_id of this EV's view; nullopt for this EV's own TP.
+  /// An unknown tp_id is left as is (it is out of the view's range too): the decoder reports it.
+  template <typename M>
+  std::optional<M> localised(const M& m) const {
+    M out = m;
+    if (m.tp_id >= 0 && static_cast<std::size_t>(m.tp_id) < local_tp_.size()) {
+      if (local_tp_[m.tp_id] < 0) return std::nullopt;
+      out.tp_id = local_tp_[m.tp_id];
+    }
+    return out;
+  }
+
   void malformed(const std::string& what, int64_t step) {
     health_.add_counter("malformed_samples");
     health_.report_error(what, step);
@@ -221,7 +291,8 @@ class PlannerService {
                    fmt::format("total ignorance for TP {} (no risk within input_timeout_s={} s)", ignorance,
                                cfg_.input_timeout_s);
     msg::ControlCommand c = encode_command(pr, spec_.run_id, k, p.ego->second.step, p.ego->second.source_timestamp_ns,
-                                           spec_.step_s);
+                                           spec_.step_s, ev_);
+    c.plan_uncertainty = plan_uncertainty_ ? scenario::stated_plan_uncertainty(pr.status, *plan_uncertainty_) : 1.0;
     c.source_timestamp_ns = wall_now_ns();
     if (auto st = pub_->write(c); !st) health_.report_error("command write: " + st.error().message, k);
     health_.add_counter("commands_out");
@@ -270,6 +341,10 @@ class PlannerService {
   std::unique_ptr<StepAssembler<PlannerStep>> steps_;
   std::map<int64_t, std::chrono::steady_clock::time_point> first_seen_;  ///< pending step -> first sample
   std::set<int32_t> ignorant_;  ///< TPs planned as total ignorance at the last step
+  std::string ev_;                ///< the EV this process plans
+  std::size_t run_tps_ = 0;       ///< TPs of the run (this EV's included)
+  std::vector<int> local_tp_;     ///< run tp_id -> tp_id of this EV's view (-1: this EV)
+  std::optional<double> plan_uncertainty_;  ///< several EVs: μ stated with a plan meeting every constraint
 };
 
 }  // namespace

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <spdlog/fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
+#include "bftsmpc/common/check.hpp"
 #include "bftsmpc/planner/planner.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/shard.hpp"
@@ -24,6 +26,8 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
                                                          service::HealthReporter& health) {
   std::unique_ptr<DdsPipeline> p(new DdsPipeline());
   p->spec_ = &spec;
+  if (spec.evs.empty()) p->ev_ids_ = {scenario::kDefaultEvId};
+  for (const auto& ev : spec.evs) p->ev_ids_.push_back(ev.id);
   p->options_ = options;
   p->shutdown_ = &shutdown;
   p->health_ = &health;
@@ -65,9 +69,16 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
       return;
     }
     std::lock_guard<std::mutex> lk(self->mutex_);
+    if (std::find(self->ev_ids_.begin(), self->ev_ids_.end(), c.ev_id) == self->ev_ids_.end()) {
+      self->health_->add_counter("malformed_samples");
+      self->health_->report_error("control_command step " + std::to_string(c.step) + ": unknown ev_id '" + c.ev_id +
+                                      "' (the run's EVs: " + fmt::format("{}", fmt::join(self->ev_ids_, ", ")) + ")",
+                                  c.step);
+      return;
+    }
     auto& r = self->rx_[c.step];
-    r.command = c;
-    r.command_rx_ns = now;
+    r.commands[c.ev_id] = c;
+    r.command_rx_ns[c.ev_id] = now;
     self->cv_.notify_all();
   });
   if (!cs) return fail("control_command subscriber", cs.error());
@@ -77,7 +88,7 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
     if (!mine(o.run_id)) return;
     auto& r = self->rx_[o.step];
     r.opinions[o.tp_id] = o;
-    if (r.command) self->cv_.notify_all();  // decide() waits for these only after the command
+    if (!r.commands.empty()) self->cv_.notify_all();  // decide() waits for these only after the command
   });
   if (!os) return fail("opinion subscriber", os.error());
   p->op_sub_ = std::move(os.value());
@@ -86,7 +97,7 @@ Result<std::unique_ptr<DdsPipeline>> DdsPipeline::create(transport::Participant&
     if (!mine(r.run_id)) return;
     auto& x = self->rx_[r.step];
     x.risks[r.tp_id] = r;
-    if (x.command) self->cv_.notify_all();
+    if (!x.commands.empty()) self->cv_.notify_all();
   });
   if (!rs) return fail("risk_assessment subscriber", rs.error());
   p->risk_sub_ = std::move(rs.value());
@@ -234,6 +245,13 @@ int64_t DdsPipeline::foreign_samples() const {
 Status DdsPipeline::wait_ready(milliseconds timeout) {
   const auto deadline = steady_clock::now() + timeout;
   const uint32_t run_id = spec_->run_id;
+  // With several EVs each planner announces its EV as shard K/N (K: the EV's place): named by EV.
+  auto planner_of = [&](const std::string& shard) {
+    for (std::size_t i = 0; i < ev_ids_.size() && ev_ids_.size() > 1; ++i)
+      if (shard == service::shard_name("planner", {static_cast<int>(i) + 1, static_cast<int>(ev_ids_.size())}))
+        return "planner --ev " + ev_ids_[i];
+    return shard;
+  };
   auto missing = [&]() -> std::string {
     std::string m;
     {
@@ -246,19 +264,25 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
           m += (m.empty() ? "" : ", ") + std::string("DUPLICATED: ") + c;
         std::vector<std::string> missing_shards;
         if (shards.conflicts().empty()) missing_shards = shards.missing();
-        for (const auto& missing_shard : missing_shards) m += (m.empty() ? "" : ", ") + missing_shard;
+        for (const auto& missing_shard : missing_shards) m += (m.empty() ? "" : ", ") + planner_of(missing_shard);
         // A stage that could not configure this run reports "failed" with run_id 0 and names the run.
         // Only where no other process serves that shard.
         for (const auto& [key, h] : heartbeats_) {
           if (key.first != name || h.state != "failed" || h.last_error.rfind("run " + std::to_string(run_id) + ":", 0) != 0)
             continue;
           const std::string who = service::shard_name(name, service::shard_of_heartbeat(h));
-          if (shards.empty() || std::find(missing_shards.begin(), missing_shards.end(), who) != missing_shards.end())
+          // With several EVs a planner that failed has not announced an EV yet: named while any EV's
+          // planner is missing (a planner started with an EV the run does not have).
+          const bool missing_ev = std::string(name) == "planner" && ev_ids_.size() > 1 && !missing_shards.empty();
+          if (shards.empty() || missing_ev ||
+              std::find(missing_shards.begin(), missing_shards.end(), who) != missing_shards.end())
             failed += (failed.empty() ? "" : ", ") + who + " FAILED: " + h.last_error;
         }
+        if (shards.empty() && std::string(name) == "planner" && ev_ids_.size() > 1)
+          for (std::size_t i = 0; i < ev_ids_.size(); ++i) m += (m.empty() ? "" : ", ") + std::string("planner --ev ") + ev_ids_[i];
         if (!failed.empty())
           m += (m.empty() ? "" : ", ") + failed;
-        else if (shards.empty())
+        else if (shards.empty() && !(std::string(name) == "planner" && ev_ids_.size() > 1))
           m += (m.empty() ? "" : ", ") + std::string(name);
       }
     }
@@ -311,6 +335,23 @@ scenario::Decision DdsPipeline::emergency(const scenario::Observation& obs, doub
 }
 
 Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs) {
+  BFTSMPC_CHECK(ev_ids_.size() == 1, "decide() of a run with " << ev_ids_.size() << " EVs (decide_all)");
+  auto d = decide_evs(obs, {&obs});
+  if (!d) return make_error(d.error().message);
+  return std::move(d->front());
+}
+
+Result<std::vector<scenario::Decision>> DdsPipeline::decide_all(const std::vector<scenario::Observation>& views,
+                                                                const scenario::Observation& run) {
+  BFTSMPC_CHECK(views.size() == ev_ids_.size(), views.size() << " views for " << ev_ids_.size() << " EVs");
+  BFTSMPC_CHECK(!options_.realtime, "several EVs run in lockstep only");
+  std::vector<const scenario::Observation*> v;
+  for (const auto& o : views) v.push_back(&o);
+  return decide_evs(run, v);
+}
+
+Result<std::vector<scenario::Decision>> DdsPipeline::decide_evs(const scenario::Observation& obs,
+                                                                const std::vector<const scenario::Observation*>& views) {
   const scenario::RunSpec& spec = *spec_;
   const int64_t k = obs.step;
   const auto period = duration<double>(spec.step_s);
@@ -362,15 +403,26 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     if (auto st = cand_pub_->write(c); !st) return make_error("candidate_trajectories write: " + st.error().message);
   }
   // u_{-1}: what the world applied (in real time a reused command when the planner was late).
-  msg::EgoState ego = service::encode_ego(obs.ego, obs.last_applied, spec, k, obs.time_s);
-  ego.source_timestamp_ns = service::wall_now_ns();
-  if (auto st = ego_pub_->write(ego); !st) return make_error("ego_state write: " + st.error().message);
+  std::vector<int64_t> ego_ts;  // per EV: the ego_state its command must answer
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    msg::EgoState ego = service::encode_ego(views[i]->ego, views[i]->last_applied, spec, k, obs.time_s, i);
+    ego.source_timestamp_ns = service::wall_now_ns();
+    if (auto st = ego_pub_->write(ego); !st) return make_error("ego_state write: " + st.error().message);
+    ego_ts.push_back(ego.source_timestamp_ns);
+  }
 
   health_->set_state("running", k);  // also for the steps that end without a command (real time)
   const std::size_t n_tps = obs.tps.size();
-  auto have_command = [&] {
+  auto command_of = [&](std::size_t i) {
     auto it = rx_.find(k);
-    return it != rx_.end() && it->second.command && it->second.command->input_source_timestamp_ns == ego.source_timestamp_ns;
+    if (it == rx_.end()) return false;
+    auto c = it->second.commands.find(ev_ids_[i]);
+    return c != it->second.commands.end() && c->second.input_source_timestamp_ns == ego_ts[i];
+  };
+  auto have_command = [&] {
+    for (std::size_t i = 0; i < views.size(); ++i)
+      if (!command_of(i)) return false;
+    return true;
   };
   // Opinions and risks made before this step was published are stale (e.g. the newest samples of an
   // earlier run, delivered by transient-local durability to this process's late-joining readers).
@@ -398,13 +450,16 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
       std::vector<int> tp_ids;
       for (const auto& tp : obs.tps) tp_ids.push_back(static_cast<int>(tp.tp));
       std::string inputs = missing_tp_inputs_locked(k, t_pub, tp_ids);
+      std::string evs;  // with several EVs: whose command is missing
+      for (std::size_t i = 0; i < views.size() && ev_ids_.size() > 1; ++i)
+        if (!command_of(i)) evs += (evs.empty() ? " of EV " : ", ") + ev_ids_[i];
       lk.unlock();
-      return make_error("no control_command for step " + std::to_string(k) + " within step_timeout_s=" +
+      return make_error("no control_command" + evs + " for step " + std::to_string(k) + " within step_timeout_s=" +
                         std::to_string(options_.step_timeout_s) + (inputs.empty() ? "" : " (" + inputs + ")") + " (" +
                         services_state() + ")");
     }
     const double silent_s = duration<double>(steady_clock::now() - last_command_at_).count();
-    if (silent_s >= options_.emergency_after_s) return emergency(obs, silent_s);
+    if (silent_s >= options_.emergency_after_s) return std::vector<scenario::Decision>{emergency(obs, silent_s)};
     // Real time: the planner is late; the last command is applied again.
     ++reused_;
     health_->add_counter("reused_commands");
@@ -413,14 +468,25 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     d.reason = "late planner: previous command reused";
     d.solve_ms = 0.0;
     d.tps.clear();
-    return d;
+    return std::vector<scenario::Decision>{d};
   }
   const Received r = rx_.at(k);
   lk.unlock();
 
-  auto d = service::decode_command(*r.command);
-  if (!d) return make_error(d.error().message);
-  for (std::size_t i = 0; i < n_tps; ++i) {
+  std::vector<scenario::Decision> out;
+  int64_t last_rx_ns = 0;
+  double solve_ms = 0.0;
+  for (const std::string& id : ev_ids_) {
+    auto d = service::decode_command(r.commands.at(id));
+    if (!d) return make_error(d.error().message);
+    out.push_back(std::move(d.value()));
+    last_rx_ns = std::max(last_rx_ns, r.command_rx_ns.at(id));
+    solve_ms = std::max(solve_ms, r.commands.at(id).solve_time_s * 1e3);
+  }
+  // The recording's opinions and risks per TP: the TPs of the run's observation, which are a
+  // single EV's (several EVs record plans and commands only, multi_ev.hpp).
+  for (std::size_t i = 0; i < n_tps && out.size() == 1; ++i) {
+    scenario::Decision* d = &out.front();
     const int tp = static_cast<int>(obs.tps[i].tp);
     scenario::TpDecision td;
     if (auto it = r.opinions.find(tp); it != r.opinions.end() && it->second.source_timestamp_ns >= t_pub) {
@@ -437,23 +503,25 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
     d->tps.push_back(std::move(td));
   }
 
+  // Timings: latency to the last command of the step, the longest solve; the hops of EV 0's.
+  const msg::ControlCommand& last = r.commands.at(ev_ids_.front());
   StepTiming t;
-  t.latency_ms = ms_between(t_pub, r.command_rx_ns);
-  t.solve_ms = r.command->solve_time_s * 1e3;
-  t.command_hop_ms = ms_between(r.command->source_timestamp_ns, r.command_rx_ns);
+  t.latency_ms = ms_between(t_pub, last_rx_ns);
+  t.solve_ms = solve_ms;
+  t.command_hop_ms = ms_between(last.source_timestamp_ns, r.command_rx_ns.at(ev_ids_.front()));
   if (fresh(r.opinions) >= n_tps && fresh(r.risks) >= n_tps) {
     int64_t op_ts = 0, risk_ts = 0;
     for (const auto& [id, o] : r.opinions) op_ts = std::max(op_ts, o.source_timestamp_ns);
     for (const auto& [id, x] : r.risks) risk_ts = std::max(risk_ts, x.source_timestamp_ns);
     t.fusion_hop_ms = ms_between(t_pub, op_ts);
     t.belief_hop_ms = ms_between(op_ts, risk_ts);
-    t.planner_in_ms = ms_between(risk_ts, r.command->source_timestamp_ns) - t.solve_ms;
+    t.planner_in_ms = ms_between(risk_ts, last.source_timestamp_ns) - last.solve_time_s * 1e3;
     t.complete = true;
   }
   timings_.push_back(t);
 
-  last_command_ = d->command;
-  last_decision_ = d.value();
+  last_command_ = out.front().command;
+  last_decision_ = out.front();
   last_command_at_ = steady_clock::now();
   if (options_.progress) {
     const int n = spec.total_steps;
@@ -467,7 +535,7 @@ Result<scenario::Decision> DdsPipeline::decide(const scenario::Observation& obs)
       std::fflush(stdout);
     }
   }
-  return d;
+  return out;
 }
 
 }  // namespace bftsmpc::scenario_service

@@ -11,7 +11,11 @@
 //    command has arrived for emergency_after_s, the EV gets the emergency braking input
 //    (planner::emergency_brake_input) instead, recorded as fallback_brake and counted.
 //
-// Thread-safety: decide() runs on one thread; the subscriber callbacks run on DDS threads and only
+// Several EVs (docs/services.md "Several ego vehicles"; lockstep only): decide_all publishes the
+// run's observation once (every EV a TP), one ego_state per EV (key ev_id), and waits for the
+// command of every EV; each EV's planner process (bftsmpc-planner --ev ID) answers its own.
+//
+// Thread-safety: decide()/decide_all() run on one thread; the subscriber callbacks run on DDS threads and only
 // store samples under the mutex.
 
 #include <atomic>
@@ -20,6 +24,7 @@
 #include <map>
 #include <mutex>
 
+#include "bftsmpc/scenario/multi_ev.hpp"
 #include "bftsmpc/scenario/pipeline.hpp"
 #include "bftsmpc/scenario/run_spec.hpp"
 #include "bftsmpc/service/runtime.hpp"
@@ -37,7 +42,7 @@ struct StepTiming {
   bool complete = false;        ///< all timestamps known
 };
 
-class DdsPipeline final : public scenario::DecisionPipeline {
+class DdsPipeline final : public scenario::DecisionPipeline, public scenario::MultiEvPipeline {
  public:
   struct Options {
     bool realtime = false;
@@ -68,7 +73,12 @@ class DdsPipeline final : public scenario::DecisionPipeline {
     cv_.notify_all();
   }
 
+  /// A single-EV run's step (the EV kDefaultEvId).
   Result<scenario::Decision> decide(const scenario::Observation& observation) override;
+  /// A step of a run with several EVs (the spec's evs, lockstep): `run` on the wire, one ego_state
+  /// per EV from views[i], one command per EV back.
+  Result<std::vector<scenario::Decision>> decide_all(const std::vector<scenario::Observation>& views,
+                                                     const scenario::Observation& run) override;
 
   const std::vector<StepTiming>& timings() const { return timings_; }
   int reused_commands() const { return reused_; }
@@ -96,14 +106,18 @@ class DdsPipeline final : public scenario::DecisionPipeline {
   static constexpr std::chrono::milliseconds kLiveHeartbeat{3000};
   /// Real time, no command for `silent_s` >= emergency_after_s: the emergency braking decision.
   scenario::Decision emergency(const scenario::Observation& obs, double silent_s);
+  /// The step: `run` (TPs, evidence, tick) and the state of each EV (views[i].ego, last_applied).
+  Result<std::vector<scenario::Decision>> decide_evs(const scenario::Observation& run,
+                                                     const std::vector<const scenario::Observation*>& views);
   struct Received {
-    std::optional<msg::ControlCommand> command;
-    int64_t command_rx_ns = 0;
+    std::map<std::string, msg::ControlCommand> commands;  ///< by ev_id
+    std::map<std::string, int64_t> command_rx_ns;
     std::map<int, msg::Opinion> opinions;
     std::map<int, msg::RiskAssessment> risks;
   };
 
   const scenario::RunSpec* spec_ = nullptr;
+  std::vector<std::string> ev_ids_;  ///< the run's EVs, in order (kDefaultEvId alone for one EV)
   Options options_;
   service::ShutdownWatcher* shutdown_ = nullptr;
   service::HealthReporter* health_ = nullptr;

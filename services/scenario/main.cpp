@@ -1,6 +1,9 @@
 // bftsmpc-scenario: the scenario player service. It owns the World (TP motion, sensors, EV
 // dynamics, metrics), publishes step k on DDS and applies the command the planner returns
 // (DdsPipeline), records every step and writes OUT/record.jsonl, OUT/summary.json and the plots.
+// A scenario with several EVs (lockstep only) runs through scenario::run_multi_ev, the loop of the
+// in-process multi-EV run, with one planner process per EV answering over DDS; its record and
+// summary are the in-process ones (no plots: plot_run.py draws one EV).
 // Inputs, outputs, QoS and failure modes: docs/services.md.
 //
 //   bftsmpc-scenario --config deploy/config/scenario.yaml --out DIR [--scenario S] [--method M]
@@ -115,17 +118,18 @@ int main(int argc, char** argv) {
     spdlog::error("invalid scenario:\n{}", sc.error().message);
     return kExitConfig;
   }
-  if (const std::size_t evs = scenario::ev_count(sc.value()); evs > 1) {
-    spdlog::error("scenario '{}' declares {} EVs; the DDS services run one EV per run so far (several EVs run "
-                  "in-process: bftsmpc-sim, docs/services.md \"Several ego vehicles\")", sc->name, evs);
-    return kExitConfig;
-  }
   auto method = belief::parse_risk_method(method_arg.value_or(cfg->method));
   if (!method) {
     spdlog::error("{}", method.error().message);
     return kExitConfig;
   }
   const bool rt = realtime || cfg->mode == "realtime";
+  const std::size_t n_evs = scenario::ev_count(sc.value());
+  if (n_evs > 1 && rt) {
+    spdlog::error("scenario '{}' declares {} EVs: several EVs run in lockstep only, not in real time "
+                  "(docs/services.md \"Several ego vehicles\")", sc->name, n_evs);
+    return kExitConfig;
+  }
   scenario::RunOptions opt;
   opt.method = method.value();
   opt.seed = seed_arg ? *seed_arg : (cfg->seed >= 0 ? static_cast<uint64_t>(cfg->seed) : sc->seed);
@@ -134,7 +138,7 @@ int main(int argc, char** argv) {
       run_id_arg.value_or(static_cast<uint32_t>((static_cast<uint64_t>(::getpid()) << 16) ^
                                                 static_cast<uint64_t>(wall_now_ns() / 1000)) | 1u);
   // What the stage services learn of the run: they open no scenario file.
-  const scenario::RunSpec spec = scenario::make_run_spec(
+  const scenario::RunSpec spec = scenario::make_multi_ev_run_spec(
       sc.value(), opt.method, opt.size_law, opt.seed, rt ? scenario::RunMode::realtime : scenario::RunMode::lockstep,
       run_id);
   if (auto st = scenario::validate(spec); !st) {
@@ -196,6 +200,7 @@ int main(int argc, char** argv) {
   fs::create_directories(out, ec);
   nlohmann::json summary;
   scenario::RunSummary rs;
+  std::optional<scenario::MultiEvSummary> multi;  // several EVs
   bool completed = false;
   bool ran = false;  // steps ran (completed or not): metrics, recording and plots of what ran
   std::string reason;
@@ -206,20 +211,38 @@ int main(int argc, char** argv) {
     pl.clear();
     std::ofstream rec;
     if (cfg->record) rec.open(out + "/record.jsonl");
-    scenario::RunSummary partial;
-    auto r = scenario::run_scenario(sc.value(), opt, pl, cfg->record ? &rec : nullptr, nullptr, &partial);
-    if (r) {
-      rs = r.value();
-      completed = true;
+    if (n_evs > 1) {
+      const auto t_loop = std::chrono::steady_clock::now();
+      auto r = scenario::run_multi_ev(sc.value(), opt, pl, cfg->record ? &rec : nullptr);
+      if (r) {
+        multi = r.value();
+        completed = true;
+        rs.metrics = multi->evs.front().metrics;  // the wire's RunSummary: EV ev0 (details_json: every EV)
+        rs.metrics.collisions = multi->total_collisions();
+        rs.degraded_steps = multi->evs.front().degraded_steps;
+        rs.solve_ms = multi->evs.front().solve_ms;
+        rs.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
+      } else {
+        reason = r.error().message;
+      }
     } else {
-      reason = r.error().message;
-      rs = partial;
+      scenario::RunSummary partial;
+      auto r = scenario::run_scenario(sc.value(), opt, pl, cfg->record ? &rec : nullptr, nullptr, &partial);
+      if (r) {
+        rs = r.value();
+        completed = true;
+      } else {
+        reason = r.error().message;
+        rs = partial;
+      }
+      ran = rs.metrics.steps > 0;
     }
-    ran = rs.metrics.steps > 0;
   }
   const bool interrupted = !completed && shutdown.requested();
   const int exit_code = completed ? kExitOk : (interrupted ? kExitInterrupted : kExitRunFailed);
-  if (completed || ran) {
+  if (multi) {
+    summary = scenario::to_json(*multi);
+  } else if (completed || ran) {
     summary = scenario::to_json(rs);
   } else {
     summary["scenario"] = sc->name;
@@ -303,7 +326,7 @@ int main(int argc, char** argv) {
   if (!rc_pub.value()->wait_for_acknowledgments(std::chrono::seconds(2)))
     spdlog::warn("run {}: the stop was not acknowledged by every stage within 2 s", run_id);
 
-  if ((completed || ran) && cfg->plots && !no_plots) {
+  if ((completed || ran) && !multi && cfg->plots && !no_plots) {
     if (auto st = make_plots({out}, out); !st) spdlog::warn("{}", st.error().message);
   }
   if (completed)

@@ -72,10 +72,11 @@ TEST_F(BadInput, ScenarioWithATypodKey) {
   EXPECT_NE(r.output.find("simulation.steps: missing key"), std::string::npos) << "all errors at once: " << r.output;
 }
 
-TEST_F(BadInput, MultiEvScenarioIsRefusedNamingItsEvs) {
-  // The DDS run starts one planner: a scenario with several EVs is refused, not run with its
-  // first EV alone (docs/services.md "Several ego vehicles").
-  expect_refused(run({"run", "two_ev_highway"}), "two_ev_highway.yaml declares 2 EVs; bftsmpc run starts one planner");
+TEST_F(BadInput, MultiEvScenarioInRealTimeIsRefusedNamingItsEvs) {
+  // Several EVs run in lockstep only (one planner process per EV; docs/services.md "Several ego
+  // vehicles"): a real-time run of one is refused before any service starts.
+  expect_refused(run({"run", "two_ev_highway", "--realtime"}),
+                 "two_ev_highway.yaml declares 2 EVs: several EVs run in lockstep only (drop --realtime)");
 }
 
 TEST_F(BadInput, NegativeSeed) {

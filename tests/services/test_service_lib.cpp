@@ -2,6 +2,8 @@
 // the codec's round trips (doubles bit-exact) and validation errors.
 #include <gtest/gtest.h>
 
+#include "bftsmpc/scenario/multi_ev.hpp"
+
 #include <cmath>
 #include <fstream>
 
@@ -203,6 +205,38 @@ TEST(ServiceCodec, ValidationErrorsNameTheTopicKeyAndValue) {
   auto cd = decode_command(c);
   ASSERT_FALSE(cd.ok());
   EXPECT_NE(cd.error().message.find("unknown solver_status 'great'"), std::string::npos);
+}
+
+// Several EVs: every EV's id, TP, problem and stated μ survive the wire; ego_state and
+// control_command carry the EV id (ev0 for a single-EV run).
+TEST(ServiceCodec, RunSpecOfSeveralEvsRoundTripsAndSamplesNameTheirEv) {
+  auto sc = scenario::load_scenario(std::string(BFTSMPC_SCENARIOS_DIR) + "/two_ev_highway.yaml");
+  ASSERT_TRUE(sc.ok());
+  const scenario::RunSpec spec = scenario::make_multi_ev_run_spec(
+      sc.value(), belief::RiskMethod::all, sc->planner.size_law, 1, scenario::RunMode::lockstep, 5);
+  auto back = decode_run_spec(encode_run_spec(spec), {});
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  ASSERT_EQ(back->evs.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(back->evs[i].id, spec.evs[i].id);
+    EXPECT_EQ(back->evs[i].tp, spec.evs[i].tp);
+    EXPECT_EQ(back->evs[i].plan_uncertainty, spec.evs[i].plan_uncertainty);
+    EXPECT_TRUE(scenario::problem_fields_differing(back->evs[i].planner, spec.evs[i].planner).empty()) << i;
+  }
+  msg::EgoState e = encode_ego({1, 2, 3, 4}, {}, spec, 0, 0.0, 1);
+  EXPECT_EQ(e.ev_id, "ev1");
+  EXPECT_EQ(encode_ego({1, 2, 3, 4}, {}, test::run_spec_of(std::string(BFTSMPC_SCENARIOS_DIR) + "/highway.yaml",
+                                                            "all", 5), 0, 0.0).ev_id, "ev0");
+  planner::PlanResult plan;
+  EXPECT_EQ(encode_command(plan, 5, 0, 0, 0, 0.2, "ev1").ev_id, "ev1");
+  EXPECT_EQ(encode_command(plan, 5, 0, 0, 0, 0.2).ev_id, "ev0");
+  // A stated μ outside [0, 1] is refused naming it.
+  msg::ControlCommand c = encode_command(plan, 5, 0, 0, 0, 0.2, "ev1");
+  c.solver_status = "optimal";
+  c.plan_uncertainty = 1.5;
+  auto d = decode_command(c);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("plan_uncertainty 1.500000 outside [0, 1]"), std::string::npos) << d.error().message;
 }
 
 TEST(ServiceCodec, RunSpecRoundTripsAndTakesTheSolverSettingsOfTheReceiver) {

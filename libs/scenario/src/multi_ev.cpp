@@ -42,21 +42,70 @@ Scenario single_ev_view(const Scenario& sc, std::size_t ev) {
   return view;
 }
 
-RunSpec make_ev_run_spec(const Scenario& sc, std::size_t ev, belief::RiskMethod method, SizeLaw size_law,
-                         std::uint64_t seed, RunMode mode, std::uint32_t run_id) {
-  RunSpec spec = make_run_spec(single_ev_view(sc, ev), method, size_law, seed, mode, run_id);
+RunSpec make_multi_ev_run_spec(const Scenario& sc, belief::RiskMethod method, SizeLaw size_law, std::uint64_t seed,
+                               RunMode mode, std::uint32_t run_id) {
+  if (ev_count(sc) == 1) return make_run_spec(sc, method, size_law, seed, mode, run_id);
+  RunSpec spec = make_run_spec(single_ev_view(sc, 0), method, size_law, seed, mode, run_id);
   SourceModel plans;
   plans.name = kEvPlanSource;
   plans.kind = EvidenceKind::scripted;
   for (std::size_t j = 0; j < ev_count(sc); ++j) {
-    if (j == ev) continue;
     const EgoSpec& e = ev_spec(sc, j);
     plans.tps.push_back(spec.tps.size());
+    spec.evs.push_back({ev_id(sc, j), spec.tps.size(),
+                        make_run_spec(single_ev_view(sc, j), method, size_law, seed, mode, run_id).planner,
+                        sc.other_egos.plan_uncertainty});
     spec.tps.push_back({ev_id(sc, j), planner::TpType::vehicle, e.length_m, e.width_m,
                         {kEvPlanCandidate, kEvDeviatesCandidate}});
   }
-  if (!plans.tps.empty()) spec.sources.push_back(std::move(plans));
+  spec.sources.push_back(std::move(plans));
   return spec;
+}
+
+std::vector<int> ev_view_tps(const RunSpec& run, std::size_t ev) {
+  BFTSMPC_CHECK(run.evs.empty() ? ev == 0 : ev < run.evs.size(), "EV " << ev << " of " << run.evs.size());
+  std::vector<int> local;
+  int next = 0;
+  for (std::size_t t = 0; t < run.tps.size(); ++t) local.push_back(!run.evs.empty() && run.evs[ev].tp == t ? -1 : next++);
+  return local;
+}
+
+RunSpec ev_view(const RunSpec& run, std::size_t ev) {
+  const std::vector<int> local = ev_view_tps(run, ev);
+  if (run.evs.empty()) return run;
+  RunSpec v = run;
+  v.tps.clear();
+  for (std::size_t t = 0; t < run.tps.size(); ++t)
+    if (local[t] >= 0) v.tps.push_back(run.tps[t]);
+  for (SourceModel& src : v.sources) {
+    std::vector<std::size_t> tps;
+    for (std::size_t t : src.tps)
+      if (local[t] >= 0) tps.push_back(static_cast<std::size_t>(local[t]));
+    src.tps = std::move(tps);
+  }
+  v.planner = run.evs[ev].planner;
+  v.evs.clear();
+  return v;
+}
+
+Result<std::size_t> find_run_ev(const RunSpec& run, const std::string& id) {
+  if (run.evs.empty()) {
+    if (id == kDefaultEvId) return std::size_t{0};
+    return make_error("unknown EV '" + id + "' in run " + std::to_string(run.run_id) + " of scenario '" + run.scenario +
+                      "' (its one EV: " + kDefaultEvId + ")");
+  }
+  std::string valid;
+  for (std::size_t i = 0; i < run.evs.size(); ++i) {
+    if (run.evs[i].id == id) return i;
+    valid += (i ? ", " : "") + run.evs[i].id;
+  }
+  return make_error("unknown EV '" + id + "' in run " + std::to_string(run.run_id) + " of scenario '" + run.scenario +
+                    "' (its EVs: " + valid + ")");
+}
+
+RunSpec make_ev_run_spec(const Scenario& sc, std::size_t ev, belief::RiskMethod method, SizeLaw size_law,
+                         std::uint64_t seed, RunMode mode, std::uint32_t run_id) {
+  return ev_view(make_multi_ev_run_spec(sc, method, size_law, seed, mode, run_id), ev);
 }
 
 double stated_plan_uncertainty(planner::PlanStatus status, double plan_uncertainty) {
@@ -129,20 +178,64 @@ EvidenceSample ev_plan_evidence(std::size_t source, std::size_t tp, const Publis
   return e;
 }
 
-void add_other_evs(Observation& obs, const Scenario& sc, std::size_t ev, const std::vector<EgoState>& states,
-                   const std::vector<PublishedPlan>& plans) {
+namespace {
+
+// Every EV but `skip` (none when skip >= the EV count) as TPs M, M+1, ... in EV order.
+void add_evs(Observation& obs, const Scenario& sc, std::size_t skip, const std::vector<EgoState>& states,
+             const std::vector<PublishedPlan>& plans) {
   const std::size_t n = ev_count(sc);
   BFTSMPC_CHECK(states.size() == n && plans.size() == n, states.size() << " states, " << plans.size() << " plans, " << n
                                                                        << " EVs");
   std::size_t tp = sc.tps.size();
   const std::size_t source = sc.evidence.size();
   for (std::size_t j = 0; j < n; ++j) {
-    if (j == ev) continue;
+    if (j == skip) continue;
     obs.tps.push_back(ev_as_tp(tp, states[j], ev_spec(sc, j), plans[j], sc.tp_model, sc.simulation.step_s,
                                sc.planner.horizon_steps));
     obs.evidence.push_back(ev_plan_evidence(source, tp, plans[j]));
     ++tp;
   }
+}
+
+// Every EV planned by its own in-process pipeline.
+class InProcessMultiEv final : public MultiEvPipeline {
+ public:
+  static Result<std::unique_ptr<InProcessMultiEv>> create(const Scenario& sc, const RunOptions& opt) {
+    std::unique_ptr<InProcessMultiEv> m(new InProcessMultiEv());
+    for (std::size_t i = 0; i < ev_count(sc); ++i) {
+      auto p = InProcessPipeline::create(make_ev_run_spec(sc, i, opt.method, opt.size_law, opt.seed, RunMode::lockstep, 0));
+      if (!p) return make_error("EV '" + ev_id(sc, i) + "': " + p.error().message);
+      m->ids_.push_back(ev_id(sc, i));
+      m->pipelines_.push_back(std::move(p.value()));
+    }
+    return m;
+  }
+  Result<std::vector<Decision>> decide_all(const std::vector<Observation>& views, const Observation&) override {
+    std::vector<Decision> out;
+    for (std::size_t i = 0; i < pipelines_.size(); ++i) {
+      auto d = pipelines_[i]->decide(views[i]);
+      if (!d) return make_error("EV '" + ids_[i] + "': " + d.error().message);
+      out.push_back(std::move(d.value()));
+    }
+    return out;
+  }
+
+ private:
+  InProcessMultiEv() = default;
+  std::vector<std::string> ids_;
+  std::vector<std::unique_ptr<InProcessPipeline>> pipelines_;
+};
+
+}  // namespace
+
+void add_other_evs(Observation& obs, const Scenario& sc, std::size_t ev, const std::vector<EgoState>& states,
+                   const std::vector<PublishedPlan>& plans) {
+  add_evs(obs, sc, ev, states, plans);
+}
+
+void add_all_evs(Observation& obs, const Scenario& sc, const std::vector<EgoState>& states,
+                 const std::vector<PublishedPlan>& plans) {
+  add_evs(obs, sc, ev_count(sc), states, plans);
 }
 
 int MultiEvSummary::total_collisions() const {
@@ -193,17 +286,18 @@ void add_pair_step(EvPairSummary& pr, const Scenario& sc, const std::vector<EgoS
 }  // namespace
 
 Result<MultiEvSummary> run_multi_ev(const Scenario& sc, const RunOptions& opt, std::ostream* record) {
+  auto pipeline = InProcessMultiEv::create(sc, opt);
+  if (!pipeline) return make_error(pipeline.error().message);
+  return run_multi_ev(sc, opt, *pipeline.value(), record);
+}
+
+Result<MultiEvSummary> run_multi_ev(const Scenario& sc, const RunOptions& opt, MultiEvPipeline& pipeline,
+                                    std::ostream* record) {
   const std::size_t n = ev_count(sc);
   std::vector<Scenario> views;
   std::vector<std::unique_ptr<World>> worlds;
-  std::vector<std::unique_ptr<InProcessPipeline>> pipelines;
   for (std::size_t i = 0; i < n; ++i) views.push_back(single_ev_view(sc, i));
-  for (std::size_t i = 0; i < n; ++i) {
-    worlds.push_back(std::make_unique<World>(views[i], opt.seed, cost_weights(views[i])));
-    auto p = InProcessPipeline::create(make_ev_run_spec(sc, i, opt.method, opt.size_law, opt.seed, RunMode::lockstep, 0));
-    if (!p) return make_error("EV '" + ev_id(sc, i) + "': " + p.error().message);
-    pipelines.push_back(std::move(p.value()));
-  }
+  for (std::size_t i = 0; i < n; ++i) worlds.push_back(std::make_unique<World>(views[i], opt.seed, cost_weights(views[i])));
   MultiEvSummary s;
   s.scenario = sc.name;
   s.method = belief::to_string(opt.method);
@@ -231,18 +325,27 @@ Result<MultiEvSummary> run_multi_ev(const Scenario& sc, const RunOptions& opt, s
     std::vector<EgoState> states;
     for (const auto& w : worlds) states.push_back(w->ego());
     const int k = worlds[0]->step_index();
-    std::vector<Decision> decisions;
+    // The scenario's TPs do not react to the EVs: every World observes the same traffic, so the
+    // run's observation takes them from EV 0's.
+    std::vector<Observation> obs;
+    Observation run;
     for (std::size_t i = 0; i < n; ++i) {
-      Observation obs = worlds[i]->observe();
-      add_other_evs(obs, sc, i, states, plans);
-      auto d = pipelines[i]->decide(obs);
-      if (!d) return make_error("EV '" + ev_id(sc, i) + "', step " + std::to_string(k) + ": " + d.error().message);
-      decisions.push_back(std::move(d.value()));
+      obs.push_back(worlds[i]->observe());
+      if (i == 0) {
+        run = obs[0];
+        add_all_evs(run, sc, states, plans);
+      }
+      add_other_evs(obs[i], sc, i, states, plans);
     }
+    auto decided = pipeline.decide_all(obs, run);
+    if (!decided) return make_error("step " + std::to_string(k) + ": " + decided.error().message);
+    BFTSMPC_CHECK(decided->size() == n, decided->size() << " decisions for " << n << " EVs");
+    const std::vector<Decision>& decisions = decided.value();
     nlohmann::json line = {{"type", "step"}, {"k", k}, {"t_s", worlds[0]->time_s()}, {"evs", nlohmann::json::array()}};
     for (std::size_t i = 0; i < n; ++i) {
       const Decision& d = decisions[i];
-      plans[i] = {d.plan, stated_plan_uncertainty(d.status, sc.other_egos.plan_uncertainty)};
+      // The μ the EV stated on the wire (its planner computes it the same way), else computed here.
+      plans[i] = {d.plan, d.plan_uncertainty.value_or(stated_plan_uncertainty(d.status, sc.other_egos.plan_uncertainty))};
       const StepMetrics m = worlds[i]->step(d.command);
       EvRunSummary& e = s.evs[i];
       solve[i].push_back(d.solve_ms);

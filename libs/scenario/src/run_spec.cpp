@@ -106,6 +106,24 @@ Status validate(const RunSpec& s) {
   if (s.planner.sample_time_s != s.step_s)
     bad("planner sample_time_s=" + std::to_string(s.planner.sample_time_s) + " differs from dt_s=" +
         std::to_string(s.step_s));
+  std::set<std::string> ev_ids;
+  std::set<std::size_t> ev_tps;
+  for (std::size_t i = 0; i < s.evs.size(); ++i) {
+    const RunEv& ev = s.evs[i];
+    const std::string w = "evs[" + std::to_string(i) + "] '" + ev.id + "': ";
+    if (ev.id.empty()) bad(w + "empty id");
+    if (!ev_ids.insert(ev.id).second) bad(w + "id listed twice");
+    if (ev.tp >= s.tps.size()) bad(w + "tp_id " + std::to_string(ev.tp) + " unknown (" + std::to_string(s.tps.size()) + " TPs)");
+    else if (!ev_tps.insert(ev.tp).second) bad(w + "tp_id " + std::to_string(ev.tp) + " taken by another EV");
+    if (auto st = planner::validate(ev.planner); !st) bad(w + st.error().message);
+    if (!(ev.plan_uncertainty >= 0.0 && ev.plan_uncertainty <= 1.0))
+      bad(w + "plan_uncertainty=" + std::to_string(ev.plan_uncertainty) + " must be in [0, 1]");
+    if (ev.planner.sample_time_s != s.step_s || ev.planner.horizon_steps != s.planner.horizon_steps)
+      bad(w + "planner sample_time_s/horizon_steps differ from the run's");
+  }
+  if (s.evs.size() == 1) bad("evs: one entry (a single-EV run lists none)");
+  if (!s.evs.empty() && s.evs.front().id != kDefaultEvId)
+    bad("evs[0]: id '" + s.evs.front().id + "', must be '" + kDefaultEvId + "'");
   if (err.tellp() > 0) return make_error("run spec " + std::to_string(s.run_id) + ": " + err.str());
   return Ok{};
 }

@@ -141,6 +141,55 @@ TEST(MultiEv, RunSpecOfAnEvHasTheOtherEvsAsTps) {
   EXPECT_TRUE(problem_fields_differing(a.planner, b.planner).empty());
 }
 
+// The run's spec (what the services see on the wire) lists every EV as a TP and in `evs`; each
+// EV's view of it leaves out its own TP and takes its own problem, and is its pipeline's spec.
+TEST(MultiEv, RunSpecListsEveryEvAndEachEvsViewLeavesOutItself) {
+  const Scenario sc = load("two_ev_highway");
+  const RunSpec run = make_multi_ev_run_spec(sc, belief::RiskMethod::inverse_plausibility, sc.planner.size_law, 1,
+                                             RunMode::lockstep, 9);
+  ASSERT_TRUE(validate(run).ok()) << validate(run).error().message;
+  ASSERT_EQ(run.tps.size(), 4u);  // TP1, TP2, ev0, ev1
+  EXPECT_EQ(run.tps[2].name, "ev0");
+  EXPECT_EQ(run.tps[3].name, "ev1");
+  ASSERT_EQ(run.evs.size(), 2u);
+  EXPECT_EQ(run.evs[0].id, "ev0");
+  EXPECT_EQ(run.evs[0].tp, 2u);
+  EXPECT_EQ(run.evs[1].id, "ev1");
+  EXPECT_EQ(run.evs[1].tp, 3u);
+  EXPECT_EQ(run.evs[1].planner.v_ref_mps, 32.0);
+  EXPECT_EQ(run.evs[1].plan_uncertainty, 0.1);
+  EXPECT_TRUE(problem_fields_differing(run.planner, run.evs[0].planner).empty());
+  EXPECT_EQ(run.sources.back().tps, (std::vector<std::size_t>{2, 3}));
+  EXPECT_EQ(ev_view_tps(run, 0), (std::vector<int>{0, 1, -1, 2}));
+  EXPECT_EQ(ev_view_tps(run, 1), (std::vector<int>{0, 1, 2, -1}));
+  const RunSpec v1 = ev_view(run, 1);
+  ASSERT_EQ(v1.tps.size(), 3u);
+  EXPECT_EQ(v1.tps[2].name, "ev0");
+  EXPECT_EQ(v1.sources.back().tps, (std::vector<std::size_t>{2}));
+  EXPECT_EQ(v1.planner.v_ref_mps, 32.0);
+  EXPECT_TRUE(v1.evs.empty());
+  ASSERT_TRUE(validate(v1).ok()) << validate(v1).error().message;
+  EXPECT_EQ(find_run_ev(run, "ev1").value(), 1u);
+  auto bad = find_run_ev(run, "ev7");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "unknown EV 'ev7' in run 9 of scenario 'two_ev_highway' (its EVs: ev0, ev1)");
+  // A spec naming an EV twice, or an EV on a TP that does not exist, is refused naming it.
+  RunSpec twice = run;
+  twice.evs[1].id = "ev0";
+  twice.evs[1].tp = 7;
+  auto st = validate(twice);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("evs[1] 'ev0': id listed twice"), std::string::npos) << st.error().message;
+  EXPECT_NE(st.error().message.find("evs[1] 'ev0': tp_id 7 unknown (4 TPs)"), std::string::npos) << st.error().message;
+  // A single-EV scenario: make_run_spec's spec, no evs, its one EV ev0.
+  const Scenario hw = load("highway");
+  const RunSpec one = make_multi_ev_run_spec(hw, belief::RiskMethod::all, hw.planner.size_law, 3, RunMode::lockstep, 7);
+  EXPECT_TRUE(one.evs.empty());
+  EXPECT_EQ(one.tps.size(), hw.tps.size());
+  EXPECT_EQ(find_run_ev(one, "ev0").value(), 0u);
+  EXPECT_FALSE(find_run_ev(one, "ev1").ok());
+}
+
 TEST(MultiEv, PlanCandidateIsThePublishedPlanOneStepOn) {
   EgoSpec spec;
   PublishedPlan plan;

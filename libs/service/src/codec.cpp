@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "bftsmpc/belief/frame.hpp"
+#include "bftsmpc/common/check.hpp"
 #include "bftsmpc/belief/fusion.hpp"
 
 namespace bftsmpc::service {
@@ -49,6 +50,19 @@ Result<scenario::EvidenceKind> parse_wire_kind(const std::string& name) {
   return make_error("kind '" + name + "' unknown (valid: mass_function, measurement)");
 }
 
+// The problem's fields under the same names; enums travel by name.
+msg::RunSpecPlanner encode_problem(const planner::PlannerConfig& core_config) {
+  msg::RunSpecPlanner m;
+  scenario::for_each_problem_field(m, core_config, [](const char*, auto& wire, const auto& core) {
+    using W = std::decay_t<decltype(wire)>;
+    if constexpr (std::is_same_v<W, std::string>)
+      wire = to_string(core);
+    else
+      wire = core;
+  });
+  return m;
+}
+
 }  // namespace
 
 msg::RunSpec encode_run_spec(const scenario::RunSpec& s) {
@@ -86,14 +100,9 @@ msg::RunSpec encode_run_spec(const scenario::RunSpec& s) {
   m.beta_all = s.risk.beta_all;
   m.gamma = s.risk.gamma;
   m.alpha = s.risk.alpha;
-  // The problem's fields under the same names; enums travel by name.
-  scenario::for_each_problem_field(m.planner, s.planner, [](const char*, auto& wire, const auto& core) {
-    using W = std::decay_t<decltype(wire)>;
-    if constexpr (std::is_same_v<W, std::string>)
-      wire = to_string(core);
-    else
-      wire = core;
-  });
+  m.planner = encode_problem(s.planner);
+  for (const auto& ev : s.evs)
+    m.evs.push_back({ev.id, static_cast<int32_t>(ev.tp), encode_problem(ev.planner), ev.plan_uncertainty});
   return m;
 }
 
@@ -142,18 +151,32 @@ Result<scenario::RunSpec> decode_run_spec(const msg::RunSpec& m, const planner::
   s.risk.beta_all = m.beta_all;
   s.risk.gamma = m.gamma;
   s.risk.alpha = m.alpha;
-  planner::PlannerConfig c;
-  scenario::for_each_problem_field(c, m.planner, [&note](const char* name, auto& core, const auto& wire) {
-    using C = std::decay_t<decltype(core)>;
-    if constexpr (std::is_enum_v<C>) {
-      if (auto v = planner::parse_name(all_values(C{}), wire, std::string("planner.") + name)) core = *v;
-      else note(v.error().message);
-    } else {
-      core = wire;
-    }
-  });
-  s.planner = scenario::with_problem(settings, c);
-  if (s.mode == scenario::RunMode::lockstep) s.planner = scenario::apply_lockstep_limits(s.planner);
+  // The problem from the wire on the service's solver settings (and the lockstep limits).
+  auto problem = [&](const msg::RunSpecPlanner& w, const std::string& where) {
+    planner::PlannerConfig c;
+    scenario::for_each_problem_field(c, w, [&](const char* name, auto& core, const auto& wire) {
+      using C = std::decay_t<decltype(core)>;
+      if constexpr (std::is_enum_v<C>) {
+        if (auto v = planner::parse_name(all_values(C{}), wire, where + "." + name)) core = *v;
+        else note(v.error().message);
+      } else {
+        core = wire;
+      }
+    });
+    c = scenario::with_problem(settings, c);
+    return s.mode == scenario::RunMode::lockstep ? scenario::apply_lockstep_limits(c) : c;
+  };
+  s.planner = problem(m.planner, "planner");
+  for (std::size_t i = 0; i < m.evs.size(); ++i) {
+    const auto& w = m.evs[i];
+    scenario::RunEv ev;
+    ev.id = w.ev_id;
+    if (w.tp_id < 0) note("evs[" + std::to_string(i) + "]: tp_id " + std::to_string(w.tp_id) + " negative");
+    else ev.tp = static_cast<std::size_t>(w.tp_id);
+    ev.planner = problem(w.planner, "evs[" + std::to_string(i) + "].planner");
+    ev.plan_uncertainty = w.plan_uncertainty;
+    s.evs.push_back(std::move(ev));
+  }
   if (errors.empty())
     if (auto st = scenario::validate(s); !st) errors.push_back(st.error().message);
   if (!errors.empty()) {
@@ -321,8 +344,11 @@ Result<std::vector<belief::CandidateRisk>> decode_risk(const msg::RiskAssessment
 }
 
 msg::EgoState encode_ego(const scenario::EgoState& ego, const scenario::Command& last_u, const scenario::RunSpec& spec,
-                         int64_t step, double time_s) {
+                         int64_t step, double time_s, std::size_t ev) {
+  BFTSMPC_CHECK(spec.evs.empty() ? ev == 0 : ev < spec.evs.size(), "EV " << ev << " of " << spec.evs.size());
+  const planner::PlannerConfig& problem = spec.evs.empty() ? spec.planner : spec.evs[ev].planner;
   msg::EgoState e;
+  e.ev_id = spec.evs.empty() ? std::string(scenario::kDefaultEvId) : spec.evs[ev].id;
   e.step = step;
   e.run_id = spec.run_id;
   e.time_s = time_s;
@@ -332,8 +358,8 @@ msg::EgoState encode_ego(const scenario::EgoState& ego, const scenario::Command&
   e.vy_mps = ego.vy_mps;
   e.ax_mps2 = last_u.ax_mps2;
   e.ay_mps2 = last_u.ay_mps2;
-  e.length_m = spec.planner.ev_length_m;
-  e.width_m = spec.planner.ev_width_m;
+  e.length_m = problem.ev_length_m;
+  e.width_m = problem.ev_width_m;
   return e;
 }
 
@@ -441,8 +467,9 @@ Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectori
 }
 
 msg::ControlCommand encode_command(const planner::PlanResult& plan, uint32_t run_id, int64_t step, int64_t input_step,
-                                   int64_t input_source_timestamp_ns, double step_s) {
+                                   int64_t input_source_timestamp_ns, double step_s, const std::string& ev_id) {
   msg::ControlCommand c;
+  c.ev_id = ev_id;
   c.step = step;
   c.run_id = run_id;
   c.ax_mps2 = plan.u0(0);
@@ -492,6 +519,9 @@ Result<scenario::Decision> decode_command(const msg::ControlCommand& c) {
   d.solve_ms = c.solve_time_s * 1e3;
   d.iterations = c.iterations;
   for (const auto& p : c.planned) d.plan.push_back({p.x_m, p.vx_mps, p.y_m, p.vy_mps});
+  if (!(c.plan_uncertainty >= 0.0 && c.plan_uncertainty <= 1.0))
+    return make_error(where + "plan_uncertainty " + std::to_string(c.plan_uncertainty) + " outside [0, 1]");
+  d.plan_uncertainty = c.plan_uncertainty;
   return d;
 }
 

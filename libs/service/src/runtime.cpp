@@ -155,6 +155,7 @@ msg::Heartbeat HealthReporter::snapshot_locked() const {
   for (const auto& [k, v] : counters_) hb.counters.push_back({k, v});
   hb.last_error = last_error_;
   hb.last_error_step = last_error_step_;
+  hb.ev_id = ev_id_;
   return hb;
 }
 
@@ -216,6 +217,13 @@ void HealthReporter::set_counter(const std::string& name, int64_t value) {
 void HealthReporter::add_counter(const std::string& name, int64_t delta) {
   std::lock_guard<std::mutex> lk(mutex_);
   counters_[name] += delta;
+}
+
+void HealthReporter::set_ev_id(const std::string& ev_id) {
+  std::lock_guard<std::mutex> lk(mutex_);
+  if (ev_id_ == ev_id) return;
+  ev_id_ = ev_id;
+  publish_soon_locked();
 }
 
 int64_t HealthReporter::counter(const std::string& name) const {

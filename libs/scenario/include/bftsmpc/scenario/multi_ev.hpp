@@ -53,9 +53,26 @@ Result<std::size_t> find_ev(const Scenario& scenario, const std::string& id);
 /// For a single-EV scenario and ev 0 it equals the scenario.
 Scenario single_ev_view(const Scenario& scenario, std::size_t ev);
 
-/// The run spec of EV `ev`'s stages: make_run_spec of its single-EV view, then one RunTp per other
-/// EV (type vehicle, its footprint, candidates plan and deviates) and the scripted source ev_plans
-/// reporting on them.
+/// The run spec of the whole run, as the services see it on the wire (docs/topics.md, RunSpec.evs):
+/// make_run_spec of EV 0's single-EV view, then one RunTp per EV (type vehicle, its footprint,
+/// candidates plan and deviates; EV j is TP M + j, M the scenario's TPs), the scripted source
+/// ev_plans reporting on them, and `evs`: each EV's id, TP and planning problem (that of
+/// make_run_spec of its single-EV view). For a single-EV scenario: make_run_spec, `evs` empty.
+RunSpec make_multi_ev_run_spec(const Scenario& scenario, belief::RiskMethod method, SizeLaw size_law,
+                               std::uint64_t seed, RunMode mode, std::uint32_t run_id);
+
+/// EV `ev`'s view of a run spec: its own TP left out (the others renumbered in order, the sources'
+/// TP lists too), `planner` = its problem, `evs` empty. A single-EV spec (evs empty, ev 0) is
+/// returned as is. Precondition: ev < max(1, run.evs.size()) (checked).
+RunSpec ev_view(const RunSpec& run, std::size_t ev);
+/// For every TP of `run`, its index in ev_view(run, ev), or -1 for EV `ev`'s own TP.
+std::vector<int> ev_view_tps(const RunSpec& run, std::size_t ev);
+/// The index in run.evs of the EV with this id (a single-EV spec has the one EV kDefaultEvId), or
+/// an error naming the id and the run's EVs.
+Result<std::size_t> find_run_ev(const RunSpec& run, const std::string& id);
+
+/// The run spec of EV `ev`'s stages: ev_view(make_multi_ev_run_spec(...), ev), i.e. its single-EV
+/// view's spec, then one RunTp per other EV and the source ev_plans reporting on them.
 RunSpec make_ev_run_spec(const Scenario& scenario, std::size_t ev, belief::RiskMethod method, SizeLaw size_law,
                          std::uint64_t seed, RunMode mode, std::uint32_t run_id);
 
@@ -85,6 +102,20 @@ EvidenceSample ev_plan_evidence(std::size_t source, std::size_t tp, const Publis
 /// in the header comment). `states` and `plans` hold every EV's, in EV order (checked).
 void add_other_evs(Observation& observation, const Scenario& scenario, std::size_t ev,
                    const std::vector<EgoState>& states, const std::vector<PublishedPlan>& plans);
+/// Adds every EV as a TP (ev_as_tp, ev_plan_evidence; EV j is TP M + j, as in
+/// make_multi_ev_run_spec) to an observation of the scenario's TPs: the run's observation, as the
+/// services see it on the wire.
+void add_all_evs(Observation& observation, const Scenario& scenario, const std::vector<EgoState>& states,
+                 const std::vector<PublishedPlan>& plans);
+
+/// The decision stages of every EV for one step. run_multi_ev calls decide_all once per step.
+class MultiEvPipeline {
+ public:
+  virtual ~MultiEvPipeline() = default;
+  /// `views[i]`: EV i's observation (the other EVs added, add_other_evs); `run`: the run's
+  /// observation (every EV added, add_all_evs). Returns one decision per EV, in EV order.
+  virtual Result<std::vector<Decision>> decide_all(const std::vector<Observation>& views, const Observation& run) = 0;
+};
 
 /// One EV's part of a run with several EVs.
 struct EvRunSummary {
@@ -121,6 +152,10 @@ struct MultiEvSummary {
 /// command, planner status, plan and stated μ) and the summary (docs/scenarios.md).
 /// Errors: an EV's pipeline failed (names the EV and the step).
 Result<MultiEvSummary> run_multi_ev(const Scenario& scenario, const RunOptions& options, std::ostream* record);
+/// As above with the EVs' decision stages `pipeline` (e.g. the services over DDS): the same loop,
+/// recording and metrics, so a lockstep run over DDS gives the in-process result.
+Result<MultiEvSummary> run_multi_ev(const Scenario& scenario, const RunOptions& options, MultiEvPipeline& pipeline,
+                                    std::ostream* record);
 
 nlohmann::json to_json(const MultiEvSummary& summary);
 /// One line per EV and per EV pair.

@@ -11,6 +11,7 @@
 
 #include <memory>
 #include <string>
+#include <optional>
 #include <vector>
 
 #include "bftsmpc/belief/fusion.hpp"
@@ -92,6 +93,9 @@ struct Decision {
   int iterations = 0;
   std::vector<TpDecision> tps;
   std::vector<planner::EgoState> plan;  ///< planned ξ_0..ξ_N
+  /// μ the EV stated with `plan` when it came from a planner over DDS (ControlCommand.
+  /// plan_uncertainty); unset in-process, where run_multi_ev computes it (stated_plan_uncertainty).
+  std::optional<double> plan_uncertainty;
 };
 
 /// Builds the planner input from predictions and risk, and plans.

@@ -46,6 +46,19 @@ struct SourceModel {
   int perturbation_window_steps = 10;  ///< measurement: window of the perturbation estimate, >= 1
 };
 
+/// One EV of a run with several EVs (multi_ev.hpp): its id, the TP the other EVs see it as, and
+/// its own planning problem.
+struct RunEv {
+  std::string id;
+  std::size_t tp = 0;  ///< index into RunSpec::tps
+  planner::PlannerConfig planner;
+  /// μ it states with a plan that met every constraint (stated_plan_uncertainty, multi_ev.hpp).
+  double plan_uncertainty = 0.1;
+};
+
+/// The EV id of a single-EV run (and of the scenario's `ego` among several EVs).
+inline constexpr const char* kDefaultEvId = "ev0";
+
 enum class RunMode { lockstep, realtime };
 const char* to_string(RunMode mode);
 /// "lockstep" | "realtime"; the error names the value.
@@ -69,6 +82,10 @@ struct RunSpec {
   /// solver settings. In a spec made by make_run_spec the solver settings are the library's
   /// defaults, with the lockstep limits (apply_lockstep_limits) in lockstep mode.
   planner::PlannerConfig planner;
+  /// Several EVs: every EV in EV order (ev0 first, its planner equal to `planner`); empty for a
+  /// single-EV run (EV kDefaultEvId planned with `planner`). multi_ev.hpp makes it and the view of
+  /// one EV (ev_view).
+  std::vector<RunEv> evs;
 };
 
 /// The run specification of a scenario run. `size_law` overrides the scenario's planner.size_law.

@@ -73,8 +73,10 @@ Result<std::vector<belief::CandidateRisk>> decode_risk(const msg::RiskAssessment
 
 // --- Ego state and candidates (scenario player -> planner)
 
+/// The state of EV `ev` (index into spec.evs; 0 and EV kDefaultEvId for a single-EV run): its
+/// ev_id and footprint from the spec. Precondition: ev in range (checked).
 msg::EgoState encode_ego(const scenario::EgoState& ego, const scenario::Command& last_u, const scenario::RunSpec& spec,
-                         int64_t step, double time_s);
+                         int64_t step, double time_s, std::size_t ev = 0);
 /// Error: a non-finite state or applied input.
 Result<scenario::EgoState> decode_ego(const msg::EgoState& e);
 
@@ -87,7 +89,8 @@ Result<scenario::TpObservation> decode_candidates(const msg::CandidateTrajectori
 // --- Command (planner -> scenario player)
 
 msg::ControlCommand encode_command(const planner::PlanResult& plan, uint32_t run_id, int64_t step, int64_t input_step,
-                                   int64_t input_source_timestamp_ns, double step_s);
+                                   int64_t input_source_timestamp_ns, double step_s,
+                                   const std::string& ev_id = scenario::kDefaultEvId);
 /// Fills command, status, reason, solve_ms, iterations and plan of a Decision. Errors: non-finite
 /// command, unknown solver_status.
 Result<scenario::Decision> decode_command(const msg::ControlCommand& c);

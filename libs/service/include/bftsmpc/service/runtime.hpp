@@ -120,6 +120,8 @@ class HealthReporter {
   void set_counter(const std::string& name, int64_t value);
   void add_counter(const std::string& name, int64_t delta = 1);
   int64_t counter(const std::string& name) const;
+  /// The EV a planner serves (Heartbeat.ev_id); published at once.
+  void set_ev_id(const std::string& ev_id);
   /// Records a diagnostic (last_error, counter "errors" + 1, warn log); published at once (by
   /// the reporter thread).
   void report_error(const std::string& message, int64_t step = -1);
@@ -148,6 +150,7 @@ class HealthReporter {
   std::map<std::string, int64_t> counters_;
   std::string last_error_;
   int64_t last_error_step_ = -1;
+  std::string ev_id_;
   WarningLimiter warnings_{kWarningsPerSecond};
   std::thread thread_;
 };

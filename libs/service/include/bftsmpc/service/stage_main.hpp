@@ -206,10 +206,25 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
   if constexpr (kShardable)
     app.add_option("--shard", shard_text, "K/N: serve only the TPs of shard K of N (tp_id mod N = K - 1)")
         ->capture_default_str();
+  // A service that plans one EV of several (the planner): --ev ID (docs/services.md).
+  constexpr bool kPerEv = requires(Service& s, const std::string& ev) {
+    s.set_ev(ev);
+    Service::check_ev(ev);
+  };
+  std::optional<std::string> ev_arg;
+  if constexpr (kPerEv)
+    app.add_option("--ev", ev_arg, "the EV to plan (an id of the run's EVs; default: the config's, else ev0)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitConfig;  // --help: 0; every bad command line: 2
+  }
+  if constexpr (kPerEv) {
+    if (ev_arg)
+      if (auto st = Service::check_ev(*ev_arg); !st) {
+        std::fprintf(stderr, "%s: --ev: %s\n", spec.executable, st.error().message.c_str());
+        return kExitConfig;
+      }
   }
   auto shard = parse_shard(shard_text);
   if (!shard) {
@@ -241,6 +256,9 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
   }
   RunGate gate(*health.value(), serve_runs);
   Service svc(cfg.value(), *health.value(), std::move(pub.value()), gate);
+  if constexpr (kPerEv) {
+    if (ev_arg) svc.set_ev(*ev_arg);
+  }
   if constexpr (kShardable) {
     svc.set_shard(shard.value());
     health.value()->set_counter(kShardIndexCounter, shard->index);

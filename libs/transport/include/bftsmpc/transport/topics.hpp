@@ -30,7 +30,7 @@ inline constexpr Topic<msg::RunControl> run_control{"bftsmpc/run_control", QosPr
 /// Scenario player -> launcher: the metrics of the finished run. Key run_id, latched.
 inline constexpr Topic<msg::RunSummary> run_summary{"bftsmpc/run_summary", QosProfile::latched_command};
 
-/// Scenario player -> planner: EV state after step k. Unkeyed.
+/// Scenario player -> planner: EV state after step k, one per EV. Key (run_id, ev_id).
 inline constexpr Topic<msg::EgoState> ego_state{"bftsmpc/ego_state", QosProfile::reliable};
 /// Scenario player -> perception_fusion: what each source sees of each TP. Key (tp_id, source_id).
 inline constexpr Topic<msg::TpObservation> tp_observation{"bftsmpc/tp_observation", QosProfile::reliable};
@@ -44,7 +44,8 @@ inline constexpr Topic<msg::Evidence> evidence{"bftsmpc/evidence", QosProfile::k
 inline constexpr Topic<msg::Opinion> opinion{"bftsmpc/opinion", QosProfile::keyed_latest};
 /// belief -> planner: per-candidate risk parameters per TP. Key tp_id.
 inline constexpr Topic<msg::RiskAssessment> risk_assessment{"bftsmpc/risk_assessment", QosProfile::keyed_latest};
-/// planner -> scenario player: the command for step k. Key run_id, latched (the newest per run).
+/// planner -> scenario player: the command for step k. Key (run_id, ev_id), latched (the newest per
+/// run and EV).
 inline constexpr Topic<msg::ControlCommand> control_command{"bftsmpc/control_command",
                                                             QosProfile::latched_command};
 /// every service -> monitor/launcher: heartbeat and diagnostics. Key (service_name, pid).
