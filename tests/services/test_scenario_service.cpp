@@ -73,6 +73,7 @@ TEST(ScenarioService, LockstepAdvancesOnlyOnTheCommandOfTheStep) {
   // A command for another EV state (stale input timestamp): still no step 1.
   msg::ControlCommand c;
   c.run_id = run_id;
+  c.ev_id = "ev0";  // the single EV's
   c.step = 0;
   c.ax_mps2 = 1.0;
   c.ay_mps2 = 0.0;
@@ -158,6 +159,7 @@ TEST(ScenarioService, RealtimeReusesTheLastCommandWhenThePlannerIsLate) {
   const msg::EgoState ego1 = egos.matching([](const msg::EgoState& e) { return e.step == 1; }).back();
   msg::ControlCommand c;
   c.run_id = run_id;
+  c.ev_id = "ev0";  // the single EV's
   c.step = 1;
   c.ax_mps2 = -0.5;
   c.solver_status = "optimal";
