@@ -85,7 +85,7 @@ TEST(MonitorCore, JsonFieldsAreTheIdlFieldsInIdlOrder) {
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
   EXPECT_EQ(keys,
             (std::vector<std::string>{"source_timestamp_ns", "step", "run_id", "service_name", "state", "transport",
-                                      "pid", "uptime_s", "counters", "last_error", "last_error_step"}));
+                                      "pid", "uptime_s", "counters", "last_error", "last_error_step", "ev_id"}));
   EXPECT_EQ(j["counters"][0]["name"], "solves");
   EXPECT_EQ(j["counters"][0]["value"], 3);
   EXPECT_THROW(nlohmann::json::object({{"step", 1}}).get<msg::Heartbeat>(), nlohmann::json::out_of_range);
@@ -96,13 +96,14 @@ TEST(MonitorCore, CdrSizeFollowsXcdr1Alignment) {
   msg::Heartbeat hb{};
   // 2 x int64 = 16; run_id 16 + 4 = 20; service_name "ab": 20 + 4 + 3 = 27; state "": 27 -> 28 + 4 + 1
   // = 33; transport "": 33 -> 36 + 5 = 41; pid: 41 -> 44 + 4 = 48; uptime_s: 48 + 8 = 56;
-  // counters (empty): 56 + 4 = 60; last_error "": 60 + 5 = 65; last_error_step: 65 -> 72 + 8 = 80.
+  // counters (empty): 56 + 4 = 60; last_error "": 60 + 5 = 65; last_error_step: 65 -> 72 + 8 = 80;
+  // ev_id "": 80 + 5 = 85.
   hb.service_name = "ab";
-  EXPECT_EQ(cdr_size(hb), 4u + 80u);
+  EXPECT_EQ(cdr_size(hb), 4u + 85u);
   // One counter {"x", 1}: count 56 -> 60, name 60 + 4 + 2 = 66, value 66 -> 72 + 8 = 80,
-  // last_error 80 + 5 = 85, last_error_step 85 -> 88 + 8 = 96.
+  // last_error 80 + 5 = 85, last_error_step 85 -> 88 + 8 = 96, ev_id 96 + 5 = 101.
   hb.counters = {{"x", 1}};
-  EXPECT_EQ(cdr_size(hb), 4u + 96u);
+  EXPECT_EQ(cdr_size(hb), 4u + 101u);
   msg::TpObservation obs{};  // 2 x int64, 3 x int32, double, string "", 5 doubles, double[4], 2 doubles
   // 16 + 12 = 28; time_s 28 -> 32 + 8 = 40; tp_kind 40 + 5 = 45; x_m 45 -> 48 + 5*8 = 88; cov 88 + 32 =
   // 120; length_m, width_m 120 + 16 = 136.
@@ -119,7 +120,11 @@ TEST(MonitorCore, KeyTextNamesEveryKeyField) {
   hb.service_name = "belief";
   hb.pid = 42;
   EXPECT_EQ(key_text(hb), "service_name=belief,pid=42");
-  EXPECT_EQ(key_text(msg::EgoState{}), "run_id=0");
+  EXPECT_EQ(key_text(msg::EgoState{}), "run_id=0,ev_id=");
+  msg::ControlCommand c{};
+  c.run_id = 9;
+  c.ev_id = "ev1";
+  EXPECT_EQ(key_text(c), "run_id=9,ev_id=ev1");
 }
 
 TEST(MonitorCore, TopicStatsRateLatencyAndHistory) {
