@@ -1049,6 +1049,21 @@ int do_run(const Options& o, const std::vector<std::string>& methods, bool compa
                 << (s["status"] == "interrupted" ? interrupted_text(s) : "FAILED: " + s.value("reason", "")) << "\n";
       continue;
     }
+    if (s.contains("evs") && s["evs"].is_array()) {  // several EVs: one row per EV, then the EV pairs
+      for (const auto& e : s["evs"]) {
+        std::snprintf(line, sizeof line, "%-22s %10s %5d %5d %8s %8s %8s %5d %9s %9s\n",
+                      (s.value("method", "") + " " + e.value("id", "")).c_str(), num(e, "j_sim", 1).c_str(),
+                      e.value("collisions", 0), e.value("safety_violations", 0), "-", num(e, "min_distance_m", 2).c_str(),
+                      num(e, "mean_speed_mps", 2).c_str(), e.value("degraded_steps", 0),
+                      sub(e, "solve_ms", "median", 2).c_str(), sub(s, "step_latency_ms", "median", 2).c_str());
+        std::cout << line;
+      }
+      for (const auto& pr : s.value("ev_pairs", json::array()))
+        std::cout << "  EVs " << pr["evs"][0].get<std::string>() << "-" << pr["evs"][1].get<std::string>()
+                  << ": collisions " << pr.value("collisions", 0) << ", min distance " << num(pr, "min_distance_m", 2)
+                  << " m\n";
+      continue;
+    }
     std::snprintf(line, sizeof line, "%-22s %10s %5d %5d %8s %8s %8s %5d %9s %9s\n", s.value("method", "").c_str(),
                   num(s, "j_sim", 1).c_str(), s.value("collisions", 0), s.value("safety_violations", 0),
                   num(s, "min_safety_value", 3).c_str(), num(s, "min_distance_m", 2).c_str(),
