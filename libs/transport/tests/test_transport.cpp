@@ -276,7 +276,8 @@ TEST(TransportLatchedCommand, LateJoinerGetsTheLastCommandOnEveryRoute) {
     for (int step = 0; step < 5; ++step) {
       last = random_sample<msg::ControlCommand>(static_cast<uint64_t>(step), 8);
       last.step = step;
-      last.run_id = 7;  // one run: the newest command per run is latched
+      last.run_id = 7;  // one run and one EV: the newest command per (run, EV) is latched
+      last.ev_id = "ev0";
       ASSERT_TRUE(pub->write(last).ok());
     }
     auto rp = participant(rb, domain, "r");  // joins after the writes
