@@ -107,11 +107,15 @@ class RunGate {
   /// After a stop: the RunSpec that waited, if any (handed out once).
   std::optional<msg::RunSpec> take_pending() { return std::exchange(pending_, std::nullopt); }
 
+  /// Whether a sample of `run_id` would be held now (see hold_if_early).
+  bool is_early(uint32_t run_id) const {
+    return !current_ && run_id != 0 && may_serve(run_id) && !finished_.count(run_id);
+  }
   /// A sample of `run_id` that arrives while no run is served, of a run this service may serve and
   /// that has not finished: keeps `handle` (which hands the sample to the service) and returns
   /// true; otherwise false (the caller handles the sample now).
   bool hold_if_early(uint32_t run_id, std::function<void()> handle) {
-    if (current_ || run_id == 0 || !may_serve(run_id) || finished_.count(run_id)) return false;
+    if (!is_early(run_id)) return false;
     if (held_.size() >= kMaxHeld) {
       held_.pop_front();
       health_.add_counter("ignored_samples");

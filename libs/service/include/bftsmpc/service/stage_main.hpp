@@ -155,7 +155,12 @@ class StageInputs {
       // A sample that comes before its run's spec is held until the run starts (RunGate).
       RunGate* gate = &gate_;
       handler = [gate, handler](const T& m) {
-        if (!gate->hold_if_early(m.run_id, [handler, m] { handler(m); })) handler(m);
+        // (is_early first: the closure copies the sample, which only a held one needs)
+        if (gate->is_early(m.run_id)) {
+          gate->hold_if_early(m.run_id, [handler, m] { handler(m); });
+          return;
+        }
+        handler(m);
       };
     }
     EventQueue* queue = &queue_;
