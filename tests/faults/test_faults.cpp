@@ -370,7 +370,11 @@ TEST(FaultLockstep, KillingEachStageWithoutRestartFailsNamingIt) {
 // restarts; in the other 3 a replacement (fusion or belief) never received the run spec at all
 // ("waiting for a run_spec" for the whole 60 s step timeout, the planner's replacement in the
 // same run got it within 1.5 s): a Fast DDS participant restarted after a SIGKILL on the same host
-// does not always match the player's latched run_spec writer. Not diagnosed further.
+// does not always match the player's latched run_spec writer. With every process on UDPv4 only
+// (a FASTRTPS_DEFAULT_PROFILES_FILE without shared memory and data sharing) that never happened in
+// 6 runs, so the shared-memory transport's state of the killed process is the suspect; but then
+// restarts took ~0.1 s and in 5 of 6 runs the 0.8 s lockstep run ended before the next fault
+// could be injected: this test also needs a run that lasts longer than its three faults.
 TEST(FaultLockstep, DISABLED_KilledStagesAreRestartedAndTheRunCompletes) {
   // A restarted Fast DDS participant learns of the player at its next announcement (every 3 s)
   // and only then gets the run spec; on a loaded host (load 20) that took more than the default
