@@ -303,10 +303,9 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
     if (m.empty()) {
       // Every stage is ready: the run starts once every reader on the domain is matched (a
       // recorder or monitor that came first gets the run from its first sample), or after
-      // kReaderMatchWait with a warning.
-      // Only once this participant has listened long enough to have heard every observer's
-      // announcement (they announce every transport::kObserverAnnouncePeriod): a reader it does
-      // not know of is not waited for.
+      // kReaderMatchWait with a warning; and not before this participant has listened long
+      // enough to have heard every observer's announcement (every kObserverAnnouncePeriod): a
+      // reader it does not know of is not waited for.
       const auto now = steady_clock::now();
       const auto unmatched = unmatched_readers_now();
       if (unmatched.empty() && now >= created_ + 3 * transport::kObserverAnnouncePeriod) return Ok{};

@@ -463,8 +463,6 @@ TEST(ReaderMatch, CountsTheDomainsReadersAndNamesEachWriterShortOfThem) {
   EXPECT_TRUE(unmatched_readers(readers, {{"scenario", {{"bftsmpc/scenario_step", 3}}}, *writer_matches_of(hb, "planner")})
                   .empty());
   EXPECT_FALSE(writer_matches_of(msg::Heartbeat{}, "old build").has_value());
-  EXPECT_EQ(readers_of(graph, {"bftsmpc/ego_state"}),
-            (std::vector<std::string>{"bftsmpc-planner (pid 11)", "bftsmpc-record (pid 13)"}));
 }
 
 TEST(ReaderMatch, AParticipantWithSeveralWritersOfATopicCountsItsFewest) {

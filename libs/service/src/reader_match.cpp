@@ -47,17 +47,4 @@ std::vector<std::string> unmatched_readers(const std::map<std::string, int64_t>&
   return out;
 }
 
-std::vector<std::string> readers_of(const std::vector<transport::DiscoveredParticipant>& graph,
-                                    const std::vector<std::string>& topics) {
-  std::vector<std::string> out;
-  for (const auto& p : graph)
-    for (const auto& e : p.endpoints)
-      if (e.kind == transport::EndpointKind::subscriber &&
-          std::find(topics.begin(), topics.end(), e.topic) != topics.end()) {
-        out.push_back((p.name.empty() ? p.guid : p.name) + " (pid " + std::to_string(p.pid) + ")");
-        break;
-      }
-  return out;
-}
-
 }  // namespace bftsmpc::service

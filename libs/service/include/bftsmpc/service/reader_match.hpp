@@ -53,9 +53,4 @@ std::optional<WriterMatches> writer_matches_of(const msg::Heartbeat& heartbeat, 
 std::vector<std::string> unmatched_readers(const std::map<std::string, int64_t>& readers,
                                            const std::vector<WriterMatches>& writers);
 
-/// The participants with a reader on one of `topics`, "name (pid P)", for the warning of a start
-/// without them.
-std::vector<std::string> readers_of(const std::vector<transport::DiscoveredParticipant>& graph,
-                                    const std::vector<std::string>& topics);
-
 }  // namespace bftsmpc::service
