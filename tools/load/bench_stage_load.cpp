@@ -328,6 +328,7 @@ int run(const Options& o) {
     hf = hb["perception_fusion"];
     hbl = hb["belief"];
   }
+  const transport::EndpointStatus risk_status = (*risk_sub)->status();
   ::kill(fusion, SIGTERM);
   ::kill(belief, SIGTERM);
   int st = 0;
@@ -353,17 +354,21 @@ int run(const Options& o) {
       " \"complete_steps\": %zu, \"latency_ms\": {\"median\": %.2f, \"p99\": %.2f, \"max\": %.2f},\n"
       " \"step_latency_ms\": {\"median\": %.2f, \"p99\": %.2f, \"max\": %.2f},\n"
       " \"fusion\": {\"cpu_pct\": %.1f, \"rss_kb_first\": %lld, \"rss_kb_last\": %lld, \"rss_kb_max\": %lld, "
-      "\"steps_fused\": %lld, \"dropped_or_malformed\": %lld},\n"
+      "\"evidence_in\": %lld, \"steps_fused\": %lld, \"dropped_or_malformed\": %lld, \"stale_samples\": %lld, "
+      "\"future_samples\": %lld},\n"
       " \"belief\": {\"cpu_pct\": %.1f, \"rss_kb_first\": %lld, \"rss_kb_last\": %lld, \"rss_kb_max\": %lld, "
-      "\"risk_out\": %lld, \"errors\": %lld}}\n",
+      "\"opinions_in\": %lld, \"risk_out\": %lld, \"stale_samples\": %lld, \"errors\": %lld},\n"
+      " \"bench_risk_reader\": {\"samples\": %llu, \"lost_reported_by_dds\": %llu}}\n",
       o.tps, o.candidates, o.sources, o.hz, steps, send_s, static_cast<double>(written) / send_s,
       static_cast<double>(r.total) / wall_s, r.total, steps * static_cast<std::size_t>(o.tps), r.complete_steps,
       quantile(r.sample_ms, 0.5), quantile(r.sample_ms, 0.99), quantile(r.sample_ms, 1.0), quantile(r.step_ms, 0.5),
       quantile(r.step_ms, 0.99), quantile(r.step_ms, 1.0), 100.0 * (f1.cpu_s - f0.cpu_s) / wall_s,
       static_cast<long long>(f0.rss_kb), static_cast<long long>(f1.rss_kb), static_cast<long long>(rss_max(fs)),
-      counter(hf, "steps_fused"), counter(hf, "errors"), 100.0 * (b1.cpu_s - b0.cpu_s) / wall_s,
-      static_cast<long long>(b0.rss_kb), static_cast<long long>(b1.rss_kb), static_cast<long long>(rss_max(bs)),
-      counter(hbl, "risk_out"), counter(hbl, "errors"));
+      counter(hf, "evidence_in"), counter(hf, "steps_fused"), counter(hf, "errors"), counter(hf, "stale_samples"),
+      counter(hf, "future_samples"), 100.0 * (b1.cpu_s - b0.cpu_s) / wall_s, static_cast<long long>(b0.rss_kb),
+      static_cast<long long>(b1.rss_kb), static_cast<long long>(rss_max(bs)), counter(hbl, "opinions_in"),
+      counter(hbl, "risk_out"), counter(hbl, "stale_samples"), counter(hbl, "errors"),
+      static_cast<unsigned long long>(risk_status.samples), static_cast<unsigned long long>(risk_status.lost_or_failed));
   std::fputs(buf, stdout);
   if (!o.json.empty()) std::ofstream(o.json) << buf;
   if (r.complete_steps != steps) {

@@ -17,6 +17,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <unistd.h>
 
@@ -406,6 +407,38 @@ class FastParticipant final : public Participant {
   std::shared_ptr<Core> core_;
 };
 
+// Sized for the per-step bursts of the keyed topics (one evidence sample per (TP, source), then
+// one opinion and one risk per TP, all written back to back): Fast DDS's defaults lose most of a
+// 600-sample burst on one host — the shared-memory port of a reader's participant queues 512
+// messages and drops the rest, a UDP socket buffer is 208 KiB — and a lost sample is repaired
+// only at the writer's next heartbeat, by when the keyed_latest writer (KEEP_LAST 1 per key) has
+// replaced it with the next step's: the step never completes. With these, 200 TPs x 3 sources at
+// 10 Hz complete every step (docs/BENCHMARKS.md, "Load: fusion + belief").
+constexpr uint32_t kShmPortQueueMessages = kMaxInstances;  // a burst of one sample per key
+constexpr uint32_t kSocketBufferBytes = 4u << 20;  // the kernel caps it at net.core.[rw]mem_max
+
+std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> udp_transport() {
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->sendBufferSize = kSocketBufferBytes;
+  udp->receiveBufferSize = kSocketBufferBytes;
+  return udp;
+}
+
+/// Replaces Fast DDS's builtin transports (shared memory and UDPv4) by the same two sized for
+/// bursts, or by UDPv4 alone for udp_only. builtin leaves transports that an XML profile
+/// ($FASTRTPS_DEFAULT_PROFILES_FILE) set as they are.
+void use_burst_sized_transports(FastddsTransport kind, fdds::DomainParticipantQos& pqos) {
+  auto& t = pqos.transport();
+  if (kind == FastddsTransport::builtin) {
+    if (!t.use_builtin_transports || !t.user_transports.empty()) return;
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    shm->port_queue_capacity(kShmPortQueueMessages);
+    t.user_transports.push_back(shm);
+  }
+  t.use_builtin_transports = false;
+  t.user_transports.push_back(udp_transport());
+}
+
 /// The builtin DDS Security plugins and their files, as participant properties.
 void add_security_properties(const SecurityFiles& f, fdds::DomainParticipantQos& pqos) {
   auto& p = pqos.properties().properties();
@@ -432,10 +465,7 @@ Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, con
   pqos.name(options.name);
   const std::string ud = participant_user_data(options.name, local_host_name(), static_cast<uint32_t>(getpid()));
   pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(ud.begin(), ud.end()));
-  if (options.fastdds_transport == FastddsTransport::udp_only) {
-    pqos.transport().use_builtin_transports = false;
-    pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-  }
+  use_burst_sized_transports(options.fastdds_transport, pqos);
   if (options.announce_period) {
     const auto ns = std::chrono::nanoseconds(*options.announce_period).count();
     pqos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
