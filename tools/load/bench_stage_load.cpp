@@ -324,7 +324,12 @@ int run(const Options& o) {
   bs.push_back(b1);
   msg::Heartbeat hf, hbl;
   {
-    std::lock_guard<std::mutex> lk(hb_m);
+    // The services' counters as of the end of the run: a heartbeat made after it (1 s period).
+    const int64_t end_ns = service::wall_now_ns();
+    std::unique_lock<std::mutex> lk(hb_m);
+    hb_cv.wait_for(lk, std::chrono::seconds(3), [&] {
+      return hb["perception_fusion"].source_timestamp_ns > end_ns && hb["belief"].source_timestamp_ns > end_ns;
+    });
     hf = hb["perception_fusion"];
     hbl = hb["belief"];
   }

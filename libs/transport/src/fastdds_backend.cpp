@@ -408,13 +408,15 @@ class FastParticipant final : public Participant {
 };
 
 // Sized for the per-step bursts of the keyed topics (one evidence sample per (TP, source), then
-// one opinion and one risk per TP, all written back to back): Fast DDS's defaults lose most of a
+// one opinion and one risk per TP, all written back to back): Fast DDS's defaults lose part of a
 // 600-sample burst on one host — the shared-memory port of a reader's participant queues 512
-// messages and drops the rest, a UDP socket buffer is 208 KiB — and a lost sample is repaired
-// only at the writer's next heartbeat, by when the keyed_latest writer (KEEP_LAST 1 per key) has
-// replaced it with the next step's: the step never completes. With these, 200 TPs x 3 sources at
-// 10 Hz complete every step (docs/BENCHMARKS.md, "Load: fusion + belief").
+// messages and drops the rest, a writer's 512 KiB segment runs out of buffers while a reader
+// lags, a UDP socket buffer is 208 KiB — and a lost sample is repaired only at the writer's next
+// heartbeat, by when the keyed_latest writer (KEEP_LAST 1 per key) has replaced it with the next
+// step's: the step never completes. With these, 200 TPs x 3 sources at 10 Hz complete every step
+// (docs/BENCHMARKS.md, "Load: fusion + belief").
 constexpr uint32_t kShmPortQueueMessages = kMaxInstances;  // a burst of one sample per key
+constexpr uint32_t kShmSegmentBytes = 4u << 20;
 constexpr uint32_t kSocketBufferBytes = 4u << 20;  // the kernel caps it at net.core.[rw]mem_max
 
 std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> udp_transport() {
@@ -433,6 +435,7 @@ void use_burst_sized_transports(FastddsTransport kind, fdds::DomainParticipantQo
     if (!t.use_builtin_transports || !t.user_transports.empty()) return;
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     shm->port_queue_capacity(kShmPortQueueMessages);
+    shm->segment_size(kShmSegmentBytes);
     t.user_transports.push_back(shm);
   }
   t.use_builtin_transports = false;
