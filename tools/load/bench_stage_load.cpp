@@ -309,7 +309,8 @@ int run(const Options& o) {
     tick.step = static_cast<int64_t>(k);
     tick.run_id = run_id;
     tick.total_steps = spec->total_steps;
-    (*step_pub)->write(tick);
+    if (auto st = (*step_pub)->write(tick); !st)
+      std::fprintf(stderr, "bench_stage_load: step %zu: %s\n", k, st.error().message.c_str());
     if (BenchClock::now() >= next_sample) {
       fs.push_back(sample_proc(fusion));
       bs.push_back(sample_proc(belief));
