@@ -7,12 +7,12 @@ target_compile_definitions(bench_stage_load PRIVATE BFTSMPC_BIN_DIR="${CMAKE_BIN
                                                     BFTSMPC_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
 add_dependencies(bench_stage_load bftsmpc-fusion bftsmpc-belief)
 
-# The load target as a test (domain 65): 200 TPs x 3 candidates x 3 sources at 10 Hz for 5 s; the
+# The load target as a test (domain 32): 200 TPs x 3 candidates x 3 sources at 10 Hz for 5 s; the
 # bench exits 1 unless every step's risk assessments all arrived. Fails with Fast DDS's default
 # transport sizes (a burst of 600 evidence samples overflows a shared-memory port).
 foreach(_t fastdds cyclonedds)
   add_test(NAME LoadStage.${_t}_200TpsEveryStepCompletes
-           COMMAND bench_stage_load --domain 65 --tps 200 --candidates 3 --sources 3 --hz 10 --seconds 5
+           COMMAND bench_stage_load --domain 32 --tps 200 --candidates 3 --sources 3 --hz 10 --seconds 5
                    --transport ${_t})
-  set_tests_properties(LoadStage.${_t}_200TpsEveryStepCompletes PROPERTIES TIMEOUT 120 RESOURCE_LOCK dds_domain_65)
+  set_tests_properties(LoadStage.${_t}_200TpsEveryStepCompletes PROPERTIES TIMEOUT 120 RESOURCE_LOCK dds_domain_32)
 endforeach()
