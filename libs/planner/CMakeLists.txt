@@ -30,7 +30,7 @@ target_link_libraries(bftsmpc_planner PUBLIC bftsmpc_common Eigen3::Eigen
 
 bftsmpc_gtest(test_planner
   SOURCES tests/test_config.cpp tests/test_prediction.cpp tests/test_derivatives.cpp tests/test_planner.cpp
-          tests/test_kkt_ldlt.cpp tests/test_deadline.cpp tests/test_ipopt_reuse.cpp
+          tests/test_kkt_ldlt.cpp tests/test_deadline.cpp tests/test_ipopt_reuse.cpp tests/test_probe.cpp
   LIBS bftsmpc_planner bftsmpc_kkt_ldlt
   TIMEOUT 120)
 target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
