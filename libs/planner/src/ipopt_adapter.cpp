@@ -311,6 +311,12 @@ bool initialize_application(Ipopt::IpoptApplication& app, const PlannerConfig& c
   // residual_ratio_max): one back-solve less per iteration, -13% p99 on 2 x 2, N = 8, with the
   // same closed-loop results on 80 scenario runs (docs/BENCHMARKS.md, "Planner benchmark").
   opt->SetIntegerValue("min_refinement_steps", 0);
+  // eigen_ldlt: Ipopt takes the KKT solver's step without computing the residual of the full
+  // primal-dual system after every solve (which it would use to decide on refinement). The
+  // quasi-definite mode already refines against the unregularised matrix (kkt_ldlt.cpp). Measured
+  // on all ten bench_planner cases: the same plans and iterations where the closed loop is not
+  // chaotic, CPU medians -5..-20 %; MUMPS keeps the check (docs/planner.md, "Step time: where the tail goes").
+  if (solver == LinearSolver::eigen_ldlt) opt->SetStringValue("fast_step_computation", "yes");
   // An empty file name: Ipopt 3.11's Initialize() would read "ipopt.opt" from the working
   // directory, so a stray file there would silently change the planner (IpoptApplication skips
   // the file for ""; test IpoptOptionsFileIsIgnored).
