@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include "ocp.hpp"
 #include "probe.hpp"
@@ -152,6 +154,10 @@ TEST_P(ProbeStep, RiccatiStepEqualsDenseGaussNewtonStep) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PlannerProbe, ProbeStep, ::testing::Values(ProbeCase{8, 1}, ProbeCase{8, 2}, ProbeCase{25, 3}, ProbeCase{25, 4}),
-                         [](const auto& info) { return std::string("N") + std::to_string(info.param.n) + "_seed" + std::to_string(info.param.seed); });
+                         [](const auto& info) {
+                           char name[32];
+                           std::snprintf(name, sizeof name, "N%d_seed%u", info.param.n, info.param.seed);
+                           return std::string(name);
+                         });
 
 }  // namespace
