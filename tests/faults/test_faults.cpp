@@ -196,6 +196,38 @@ class LauncherRun {
     return ok;
   }
 
+  /// The pid the launcher restarted `service` (launcher name) as after `victim` ended, read from its
+  /// line "service NAME (pid VICTIM) ended (...); restarted it as pid NEW"; -1 if that line does
+  /// not appear within `timeout`. Remembered for the orphan check. (Not a /proc scan: the launcher
+  /// names the process it started, so a lookup can never pick the old or another process.)
+  pid_t restarted_as(const std::string& service, pid_t victim, std::chrono::milliseconds timeout = 60s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    const std::regex line("service " + service + " \\(pid " + std::to_string(victim) +
+                          "\\) ended \\([^)]*\\); restarted it as pid ([0-9]+)");
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = output();
+      std::smatch m;
+      if (std::regex_search(text, m, line)) {
+        const auto p = static_cast<pid_t>(std::stol(m[1]));
+        pids_.insert(p);
+        return p;
+      }
+      if (!alive(pid_)) return -1;
+      pause_50ms();
+    }
+    return -1;
+  }
+
+  /// Waits until the heartbeat of `service` (heartbeat name) from process `pid` says it serves a run
+  /// (ready/running); false at the deadline.
+  bool serving(const std::string& service, pid_t pid, std::chrono::milliseconds timeout = 60s) {
+    return watch_->wait(service,
+                        [&](const msg::Heartbeat& x) {
+                          return static_cast<pid_t>(x.pid) == pid && (x.state == "ready" || x.state == "running");
+                        },
+                        timeout);
+  }
+
   /// The pid of the live `service` (heartbeat name) started by this launcher, other than `not_pid`;
   /// -1 if none reports ready/running within `timeout`. Remembered for the orphan check.
   pid_t stage_pid(const std::string& service, pid_t not_pid = -1, std::chrono::milliseconds timeout = 60s) {
@@ -314,13 +346,16 @@ void kill_each_without_restart(const std::string& name, int domain, const std::v
 }
 
 /// Kills planner, fusion and belief one after the other in one run with --restart-on-failure,
-/// each once its predecessor's replacement is up; the run completes. Returns the planner's last
-/// heartbeat (of its replacement, which lived through the fusion and belief faults).
+/// each once its predecessor's replacement serves the run; the run completes, and every
+/// replacement started the run (its log names the run's scenario: it received the run spec).
+/// Returns the planner's last heartbeat (of its replacement, which lived through the fusion and
+/// belief faults).
 msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
   msg::Heartbeat planner_hb;
   const pid_t first = run.child(kStages[2].first);
   EXPECT_TRUE(run.wait_progress(at_step)) << run.output();
   pid_t new_planner = -1;
+  std::vector<std::string> replacement_logs;
   for (const auto& [svc, heartbeat_name] : {kStages[2], kStages[0], kStages[1]}) {
     // The first victim's pid was found before the step (a /proc scan is slow on a busy host).
     const pid_t victim = svc == kStages[2].first ? first : run.child(svc);
@@ -328,13 +363,14 @@ msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
     if (victim <= 0) return planner_hb;
     EXPECT_EQ(::kill(victim, SIGKILL), 0);
     run.note_children();
-    const pid_t replacement = run.child(svc, victim);
+    const pid_t replacement = run.restarted_as(svc, victim);
     EXPECT_GT(replacement, 0) << svc << " was not restarted: " << run.output();
-    // Up again (configured for the run) before the next fault. After the last one the run may
-    // end (lockstep: within a second or two) before its heartbeat is looked at, and the replaced
-    // stage then counts in the completed run below.
+    if (replacement <= 0) return planner_hb;
+    replacement_logs.push_back(run.out() + "/logs/" + svc + "-restart1.log");
+    // Up again (serving the run) before the next fault. After the last one the run may end before
+    // its heartbeat is looked at; its log is checked after the run instead.
     if (svc != kStages[1].first)
-      EXPECT_EQ(run.stage_pid(heartbeat_name, victim), replacement) << svc << ": " << run.output();
+      EXPECT_TRUE(run.serving(heartbeat_name, replacement)) << svc << " (pid " << replacement << "): " << run.output();
     if (svc == "planner") new_planner = replacement;
   }
   const int code = run.wait_exit();
@@ -352,6 +388,12 @@ msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
   }
   EXPECT_EQ(restarted, (std::set<std::string>{"fusion", "belief", "planner"})) << s.dump(2);
   for (const auto& [l, h] : kStages) EXPECT_EQ(s["service_exits"].value(l, ""), "exit code 0") << s.dump(2);
+  // The defect this guards against: a replacement that never received the run spec.
+  for (const auto& log : replacement_logs) {
+    const std::string text = test::read_text(log);
+    EXPECT_NE(text.find("run " + std::to_string(s.value("run_id", 0u)) + ": scenario '"), std::string::npos)
+        << log << ":\n" << text;
+  }
   if (new_planner > 0) planner_hb = run.last_heartbeat("planner", new_planner);
   EXPECT_TRUE(no_orphans(run.pids()));
   return planner_hb;
@@ -363,26 +405,21 @@ TEST(FaultLockstep, KillingEachStageWithoutRestartFailsNamingIt) {
   kill_each_without_restart("fault-ls-norestart", 11, {"highway"}, 5);
 }
 
-// Known defect (docs/services.md, "Failure modes"). A stage service restarted mid-run in
-// lockstep receives the current step's samples (transient-local history) and its run spec in any
-// order; the RunGate now holds the samples that come first until the run starts (before, it
-// dropped them and the step timed out). With that, 3 of 6 runs here completed with all three
-// restarts; in the other 3 a replacement (fusion or belief) never received the run spec at all
-// ("waiting for a run_spec" for the whole 60 s step timeout, the planner's replacement in the
-// same run got it within 1.5 s): a Fast DDS participant restarted after a SIGKILL on the same host
-// does not always match the player's latched run_spec writer. With every process on UDPv4 only
-// (a FASTRTPS_DEFAULT_PROFILES_FILE without shared memory and data sharing) that never happened in
-// 6 runs, so the shared-memory transport's state of the killed process is the suspect; but then
-// restarts took ~0.1 s and in 5 of 6 runs the 0.8 s lockstep run ended before the next fault
-// could be injected: this test also needs a run that lasts longer than its three faults.
-TEST(FaultLockstep, DISABLED_KilledStagesAreRestartedAndTheRunCompletes) {
-  // A restarted Fast DDS participant learns of the player at its next announcement (every 3 s)
-  // and only then gets the run spec; on a loaded host (load 20) that took more than the default
-  // 10 s step timeout, so the step may wait up to 60 s for the replacement.
-  LauncherRun run("fault-ls-restart", 12, {"highway", "--restart-on-failure", "--step-timeout", "60"});
+// A stage service restarted mid-run in lockstep receives the current step's samples
+// (transient-local history) and its run spec in any order; the RunGate holds the samples that come
+// first until the run starts. Each replacement must get the run spec: before the fix in the Fast
+// DDS backend (participant ids, libs/transport/src/fastdds_backend.cpp) a replacement took the
+// killed process's shared-memory port, which the player's Fast DDS kept writing into for the dead
+// listener, and never heard the player (run spec included): 6 of 10 runs failed. The run is
+// long_road (350 steps, ~4 s in lockstep here): with restarts of ~0.1-0.5 s the 75-step highway
+// ended before the test could inject its next fault.
+TEST(FaultLockstep, KilledStagesAreRestartedAndTheRunCompletes) {
+  // The step timeout covers a replacement's start-up on a loaded host (it is not needed for
+  // discovery any more: a replacement typically has the run spec within 0.2 s).
+  LauncherRun run("fault-ls-restart", 12, {"long_road", "--restart-on-failure", "--step-timeout", "60"});
   kill_each_with_restart(run, 5);
   const json s = run.summary();
-  EXPECT_EQ(s.value("steps", 0), 75) << s.dump(2);
+  EXPECT_EQ(s.value("steps", 0), 350) << s.dump(2);
   EXPECT_EQ(s.value("mode", ""), "lockstep") << s.dump(2);
   // Lockstep waits for the replacement: every step was planned, none replaced by the player.
   EXPECT_EQ(s.value("reused_commands", -1), 0) << s.dump(2);
@@ -393,17 +430,20 @@ TEST(FaultRealtime, KillingEachStageWithoutRestartFailsNamingIt) {
   kill_each_without_restart("fault-rt-norestart", 13, {data("highway_short.yaml"), "--realtime"}, 5);
 }
 
-// Known defect: flaky on this 2-core machine, 2 of the last 6 runs failed (once the restarted
-// planner was not seen within the test's deadline and the run went on without it, once the
-// stage's pid lookup saw the old process). The restart itself and the degraded steps worked in
-// the other runs; the real-time restart run in docs/services.md is real output.
-TEST(FaultRealtime, DISABLED_KilledStagesAreRestartedTheLostStepsAreDegraded) {
+// The real-time counterpart: the steps go on while a stage is down. It was flaky (2 of 6 runs
+// failed) for the lockstep test's reason (a restarted planner that never heard the player, so the
+// run went on without it) and because the replacement's pid came from a /proc scan that could see
+// the old process; the pid now comes from the launcher's own restart line.
+TEST(FaultRealtime, KilledStagesAreRestartedTheLostStepsAreDegraded) {
   LauncherRun run("fault-rt-restart", 14, {"highway", "--realtime", "--restart-on-failure"});
   const msg::Heartbeat planner = kill_each_with_restart(run, 5);
   const json s = run.summary();
   EXPECT_EQ(s.value("steps", 0), 75) << s.dump(2);
-  // While the planner was down the player braked (emergency after 0.5 s without a command).
-  EXPECT_GE(s.value("emergency_commands", 0), 1) << s.dump(2);
+  // While the planner was down the player stood in for it: the previous command reused, and
+  // emergency braking once no command had come for emergency_after_s (0.5 s). A replacement
+  // planner now plans again within ~0.4 s of the kill here (load 12), so the run may see reused
+  // commands only; emergency braking itself is shown by StoppedPlannerBrakesStoppedBeliefIsIgnorance.
+  EXPECT_GE(s.value("reused_commands", 0) + s.value("emergency_commands", 0), 1) << s.dump(2);
   EXPECT_GE(s.value("degraded_steps", 0), s.value("emergency_commands", 0)) << s.dump(2);
   // While fusion or belief was down the planner planned their TPs as total ignorance, and
   // recovered once the risk came back.

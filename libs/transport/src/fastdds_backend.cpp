@@ -17,10 +17,12 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <unistd.h>
 
 #include <climits>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
@@ -164,10 +166,77 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
   std::map<std::string, DiscoveredEndpoint> endpoints_;        // by guid
 };
 
+// ---------------------------------------------------------------------------------------------
+// Participant ids: never reuse the shared-memory port of a killed process
+//
+// Fast DDS 2.9 gives a new participant the lowest participant id whose ports it can open, and a
+// participant id fixes its shared-memory (SHM) unicast ports (/dev/shm/fastrtps_portN, N from the
+// RTPS port formula). A process killed (SIGKILL, crash) while the receive thread of such a port
+// was busy (e.g. in a DDS callback) leaves the port with a listener that never reads again, and
+// the Fast DDS of the processes that send to it never notices (it only detects a dead listener
+// that was waiting). A participant started later with the same id (a restarted service) opens
+// that port and hears nothing over SHM from those processes, for as long as they live: a
+// restarted stage never got its run spec (docs/services.md, "Failure modes"). Removing the port's
+// files first (`fastdds shm clean`) does not help: the senders keep the old port mapped. So a
+// participant that uses SHM takes the lowest id whose SHM unicast ports do not exist at all (an
+// existing one belongs to a live process or was left by an ended one), and no id another
+// participant of this process holds (Fast DDS refuses a duplicate id within a process).
+
+/// SHM port files of Fast DDS's default SHM domain name ("fastrtps") on Linux.
+constexpr const char* kShmPortPrefix = "/dev/shm/fastrtps_port";
+
+/// Whether `q` uses Fast DDS's SHM transport (the builtin transports include it).
+bool uses_shared_memory(const fdds::DomainParticipantQos& q) {
+  if (q.transport().use_builtin_transports) return true;
+  for (const auto& t : q.transport().user_transports)
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) return true;
+  return false;
+}
+
+/// The participant ids this process's participants hold (process-wide, as Fast DDS checks them).
+struct HeldParticipantIds {
+  std::mutex mutex;
+  std::set<int32_t> ids;
+};
+HeldParticipantIds& held_participant_ids() {
+  static HeldParticipantIds held;
+  return held;
+}
+
+/// The lowest participant id of `domain_id` whose metatraffic and user SHM unicast ports have no
+/// file and that no participant of this process holds, reserved for the caller (release it with
+/// release_participant_id); -1 (let Fast DDS choose) if every id whose ports stay inside the
+/// domain's port range is taken.
+int32_t reserve_participant_id(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port) {
+  const uint32_t base = port.portBase + port.domainIDGain * static_cast<uint32_t>(domain_id);
+  const auto exists = [](uint32_t n) {
+    std::error_code ec;
+    return std::filesystem::exists(kShmPortPrefix + std::to_string(n), ec);
+  };
+  auto& held = held_participant_ids();
+  std::lock_guard<std::mutex> lk(held.mutex);
+  for (int32_t id = 0; port.offsetd3 + port.participantIDGain * static_cast<uint32_t>(id) < port.domainIDGain; ++id) {
+    if (held.ids.count(id)) continue;
+    const uint32_t gain = port.participantIDGain * static_cast<uint32_t>(id);
+    if (exists(base + port.offsetd1 + gain) || exists(base + port.offsetd3 + gain)) continue;
+    held.ids.insert(id);
+    return id;
+  }
+  return -1;
+}
+
+void release_participant_id(int32_t id) {
+  if (id < 0) return;
+  auto& held = held_participant_ids();
+  std::lock_guard<std::mutex> lk(held.mutex);
+  held.ids.erase(id);
+}
+
 /// Owns the DomainParticipant; shared by the Participant object and all its endpoints, so the
 /// participant is deleted after the last endpoint whatever the destruction order.
 struct Core {
   int domain_id = 0;
+  int32_t participant_id = -1;  // reserved by reserve_participant_id (-1: Fast DDS chose)
   bool secured = false;  // DDS Security on: data sharing off, refusals may be access control
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
@@ -183,6 +252,7 @@ struct Core {
       participant->delete_contained_entities();
       fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
     }
+    release_participant_id(participant_id);
   }
 
   Result<fdds::Topic*> topic(msg::TypeId type, std::string_view name) {
@@ -445,6 +515,11 @@ Result<std::unique_ptr<Participant>> make_fastdds_participant(int domain_id, con
   auto core = std::make_shared<Core>();
   core->domain_id = domain_id;
   core->secured = options.security.has_value();
+  // An id set by an XML profile is the user's choice; otherwise never a killed process's SHM port.
+  if (pqos.wire_protocol().participant_id < 0 && uses_shared_memory(pqos)) {
+    core->participant_id = reserve_participant_id(domain_id, pqos.wire_protocol().port);
+    pqos.wire_protocol().participant_id = core->participant_id;
+  }
   core->participant = factory->create_participant(domain_id, pqos, &core->discovery, fdds::StatusMask::none());
   if (!core->participant)
     return make_error("fastdds: create_participant failed for domain " + std::to_string(domain_id) +
