@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 #include <filesystem>
+#include <map>
 #include <regex>
 #include <set>
 
@@ -218,14 +219,19 @@ class LauncherRun {
     return -1;
   }
 
-  /// Waits until the heartbeat of `service` (heartbeat name) from process `pid` says it serves a run
-  /// (ready/running); false at the deadline.
-  bool serving(const std::string& service, pid_t pid, std::chrono::milliseconds timeout = 60s) {
-    return watch_->wait(service,
-                        [&](const msg::Heartbeat& x) {
-                          return static_cast<pid_t>(x.pid) == pid && (x.state == "ready" || x.state == "running");
-                        },
-                        timeout);
+  /// Waits until the service log `log` shows that the service started a run ("run ID: scenario
+  /// '...'", written when it has configured the run from its run spec: it serves the run from
+  /// then on); false at the deadline. (The log, not a heartbeat: the test's participant would
+  /// first have to discover the new process, ~1 s, while a lockstep run races on.)
+  bool started_run(const std::string& log, std::chrono::milliseconds timeout = 60s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    const std::regex line("run [0-9]+: scenario '");
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = test::read_text(log);
+      if (std::regex_search(text, line)) return true;
+      pause_for(10ms);
+    }
+    return false;
   }
 
   /// The pid of the live `service` (heartbeat name) started by this launcher, other than `not_pid`;
@@ -346,31 +352,34 @@ void kill_each_without_restart(const std::string& name, int domain, const std::v
 }
 
 /// Kills planner, fusion and belief one after the other in one run with --restart-on-failure,
-/// each once its predecessor's replacement serves the run; the run completes, and every
-/// replacement started the run (its log names the run's scenario: it received the run spec).
+/// each once its predecessor's replacement serves the run (its log shows it started the run: it
+/// received the run spec); the run completes.
 /// Returns the planner's last heartbeat (of its replacement, which lived through the fusion and
 /// belief faults).
 msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
   msg::Heartbeat planner_hb;
-  const pid_t first = run.child(kStages[2].first);
+  // The victims' pids first (a /proc scan is slow on a busy host; between two faults the test
+  // must act within a few steps of the lockstep run).
+  std::map<std::string, pid_t> victims;
+  for (const auto& [svc, heartbeat_name] : kStages) {
+    victims[svc] = run.child(svc);
+    EXPECT_GT(victims[svc], 0) << svc << ": " << run.output();
+    if (victims[svc] <= 0) return planner_hb;
+  }
   EXPECT_TRUE(run.wait_progress(at_step)) << run.output();
   pid_t new_planner = -1;
-  std::vector<std::string> replacement_logs;
   for (const auto& [svc, heartbeat_name] : {kStages[2], kStages[0], kStages[1]}) {
-    // The first victim's pid was found before the step (a /proc scan is slow on a busy host).
-    const pid_t victim = svc == kStages[2].first ? first : run.child(svc);
-    EXPECT_GT(victim, 0) << svc << ": " << run.output();
-    if (victim <= 0) return planner_hb;
+    const pid_t victim = victims[svc];
     EXPECT_EQ(::kill(victim, SIGKILL), 0);
     run.note_children();
     const pid_t replacement = run.restarted_as(svc, victim);
     EXPECT_GT(replacement, 0) << svc << " was not restarted: " << run.output();
     if (replacement <= 0) return planner_hb;
-    replacement_logs.push_back(run.out() + "/logs/" + svc + "-restart1.log");
-    // Up again (serving the run) before the next fault. After the last one the run may end before
-    // its heartbeat is looked at; its log is checked after the run instead.
-    if (svc != kStages[1].first)
-      EXPECT_TRUE(run.serving(heartbeat_name, replacement)) << svc << " (pid " << replacement << "): " << run.output();
+    // The defect this guards against: a replacement that never received the run spec. It serves
+    // the run before the next fault.
+    const std::string log = run.out() + "/logs/" + svc + "-restart1.log";
+    EXPECT_TRUE(run.started_run(log)) << svc << " (pid " << replacement << ") never started the run; " << log
+                                      << ":\n" << test::read_text(log) << "\n" << run.output();
     if (svc == "planner") new_planner = replacement;
   }
   const int code = run.wait_exit();
@@ -388,12 +397,6 @@ msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
   }
   EXPECT_EQ(restarted, (std::set<std::string>{"fusion", "belief", "planner"})) << s.dump(2);
   for (const auto& [l, h] : kStages) EXPECT_EQ(s["service_exits"].value(l, ""), "exit code 0") << s.dump(2);
-  // The defect this guards against: a replacement that never received the run spec.
-  for (const auto& log : replacement_logs) {
-    const std::string text = test::read_text(log);
-    EXPECT_NE(text.find("run " + std::to_string(s.value("run_id", 0u)) + ": scenario '"), std::string::npos)
-        << log << ":\n" << text;
-  }
   if (new_planner > 0) planner_hb = run.last_heartbeat("planner", new_planner);
   EXPECT_TRUE(no_orphans(run.pids()));
   return planner_hb;
@@ -416,7 +419,10 @@ TEST(FaultLockstep, KillingEachStageWithoutRestartFailsNamingIt) {
 TEST(FaultLockstep, KilledStagesAreRestartedAndTheRunCompletes) {
   // The step timeout covers a replacement's start-up on a loaded host (it is not needed for
   // discovery any more: a replacement typically has the run spec within 0.2 s).
-  LauncherRun run("fault-ls-restart", 12, {"long_road", "--restart-on-failure", "--step-timeout", "60"});
+  const std::vector<std::string> args = {"long_road", "--restart-on-failure", "--step-timeout", "60"};
+  LauncherRun run("fault-ls-restart", 12, args);
+  // A run of this test just before (a repeat) may still look live on the domain: retry until free.
+  ASSERT_TRUE(run.started_when_domain_free(args)) << run.output();
   kill_each_with_restart(run, 5);
   const json s = run.summary();
   EXPECT_EQ(s.value("steps", 0), 350) << s.dump(2);
@@ -435,29 +441,35 @@ TEST(FaultRealtime, KillingEachStageWithoutRestartFailsNamingIt) {
 // run went on without it) and because the replacement's pid came from a /proc scan that could see
 // the old process; the pid now comes from the launcher's own restart line.
 TEST(FaultRealtime, KilledStagesAreRestartedTheLostStepsAreDegraded) {
-  LauncherRun run("fault-rt-restart", 14, {"highway", "--realtime", "--restart-on-failure"});
+  const std::vector<std::string> args = {"highway", "--realtime", "--restart-on-failure"};
+  LauncherRun run("fault-rt-restart", 14, args);
+  ASSERT_TRUE(run.started_when_domain_free(args)) << run.output();
   const msg::Heartbeat planner = kill_each_with_restart(run, 5);
   const json s = run.summary();
   EXPECT_EQ(s.value("steps", 0), 75) << s.dump(2);
-  // While the planner was down the player stood in for it: the previous command reused, and
-  // emergency braking once no command had come for emergency_after_s (0.5 s). A replacement
-  // planner now plans again within ~0.4 s of the kill here (load 12), so the run may see reused
-  // commands only; emergency braking itself is shown by StoppedPlannerBrakesStoppedBeliefIsIgnorance.
-  EXPECT_GE(s.value("reused_commands", 0) + s.value("emergency_commands", 0), 1) << s.dump(2);
+  // While the planner was down the player stood in for it: the previous command reused
+  // (`late planner`), and emergency braking once no command had come for emergency_after_s. A
+  // replacement planner now plans again within ~0.4 s of the kill, often before the player needs
+  // its command (no step lost; emergency braking itself: StoppedPlannerBrakesStoppedBeliefIsIgnorance),
+  // so what holds in every run is: every step has a command, planned or replaced (below), and the
+  // degraded steps include every emergency step.
   EXPECT_GE(s.value("degraded_steps", 0), s.value("emergency_commands", 0)) << s.dump(2);
   // While fusion or belief was down the planner planned their TPs as total ignorance, and
   // recovered once the risk came back.
   // (Recovery is read from the recording, not from the heartbeat taken after the last restart:
   // under load the restarted belief's first risks can come after that heartbeat.)
   EXPECT_GE(test::HeartbeatWatch::counter(planner, "ignorance_tp_steps"), 1);
-  int emergency = 0;
+  int emergency = 0, reused = 0;
   int64_t first_ignorance = -1, planned_with_risk_after = 0;
-  for (const auto& st : record_steps(run.out() + "/record.jsonl")) {
+  const std::vector<json> steps = record_steps(run.out() + "/record.jsonl");
+  EXPECT_EQ(steps.size(), 75u) << "one recorded step (with its command) per step";
+  for (const auto& st : steps) {
     const std::string reason = st.value("reason", "");
     if (reason.find("emergency braking") != std::string::npos) {
       ++emergency;
       EXPECT_EQ(st.value("status", ""), "fallback_brake") << st.dump();
     }
+    if (reason.find("previous command reused") != std::string::npos) ++reused;
     if (reason.find("total ignorance") != std::string::npos) {
       if (first_ignorance < 0) first_ignorance = st.value("k", int64_t{-1});
     } else if (first_ignorance >= 0 && reason.find("emergency braking") == std::string::npos) {
@@ -465,6 +477,7 @@ TEST(FaultRealtime, KilledStagesAreRestartedTheLostStepsAreDegraded) {
     }
   }
   EXPECT_EQ(emergency, s.value("emergency_commands", -1)) << "every emergency step is in the recording";
+  EXPECT_EQ(reused, s.value("reused_commands", -1)) << "every reused command is in the recording";
   EXPECT_GE(first_ignorance, 0) << "no step planned with a TP as total ignorance in the recording";
   EXPECT_GE(planned_with_risk_after, 1) << "the planner never planned with the risk again after step " << first_ignorance;
 }
