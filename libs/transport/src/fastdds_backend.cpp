@@ -178,9 +178,9 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
 // that port and hears nothing over SHM from those processes, for as long as they live: a
 // restarted stage never got its run spec (docs/services.md, "Failure modes"). Removing the port's
 // files first (`fastdds shm clean`) does not help: the senders keep the old port mapped. So a
-// participant that uses SHM takes the lowest id whose SHM unicast ports do not exist at all (an
-// existing one belongs to a live process or was left by an ended one), and no id another
-// participant of this process holds (Fast DDS refuses a duplicate id within a process).
+// participant that uses SHM takes the lowest id whose SHM unicast ports have no reader lock file
+// (which a killed reader leaves behind and a closing one removes), and no id another participant
+// of this process holds (Fast DDS refuses a duplicate id within a process).
 
 /// SHM port files of Fast DDS's default SHM domain name ("fastrtps") on Linux.
 constexpr const char* kShmPortPrefix = "/dev/shm/fastrtps_port";
@@ -204,14 +204,16 @@ HeldParticipantIds& held_participant_ids() {
 }
 
 /// The lowest participant id of `domain_id` whose metatraffic and user SHM unicast ports have no
-/// file and that no participant of this process holds, reserved for the caller (release it with
+/// reader lock file (PORT_el: a live reader holds it; a killed one leaves it behind, a reader that
+/// closed its port removes it, and its port, if still there, is safe to reuse) and that no
+/// participant of this process holds, reserved for the caller (release it with
 /// release_participant_id); -1 (let Fast DDS choose) if every id whose ports stay inside the
 /// domain's port range is taken.
 int32_t reserve_participant_id(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port) {
   const uint32_t base = port.portBase + port.domainIDGain * static_cast<uint32_t>(domain_id);
   const auto exists = [](uint32_t n) {
     std::error_code ec;
-    return std::filesystem::exists(kShmPortPrefix + std::to_string(n), ec);
+    return std::filesystem::exists(kShmPortPrefix + std::to_string(n) + "_el", ec);
   };
   auto& held = held_participant_ids();
   std::lock_guard<std::mutex> lk(held.mutex);
