@@ -533,8 +533,8 @@ class Participant {
 };
 
 /// Creates a participant of `backend` in DDS domain `domain_id`. A Fast DDS participant that uses
-/// shared memory takes the lowest participant id whose shared-memory port files do not exist
-/// (never a port that a killed process left, which the other processes' Fast DDS would keep
+/// shared memory takes the lowest participant id whose shared-memory ports have no reader lock
+/// file (never a port that a killed process left, which the other processes' Fast DDS would keep
 /// writing into for its dead reader; docs/services.md, "Shared memory after a kill"), unless a
 /// Fast DDS XML profile sets the id. Errors: domain id outside
 /// kMinDomainId..kMaxDomainId (names the value), a security file missing (check_security_files),
