@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 #include <filesystem>
+#include <map>
 #include <regex>
 #include <set>
 
@@ -196,6 +197,43 @@ class LauncherRun {
     return ok;
   }
 
+  /// The pid the launcher restarted `service` (launcher name) as after `victim` ended, read from its
+  /// line "service NAME (pid VICTIM) ended (...); restarted it as pid NEW"; -1 if that line does
+  /// not appear within `timeout`. Remembered for the orphan check. (Not a /proc scan: the launcher
+  /// names the process it started, so a lookup can never pick the old or another process.)
+  pid_t restarted_as(const std::string& service, pid_t victim, std::chrono::milliseconds timeout = 60s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    const std::regex line("service " + service + " \\(pid " + std::to_string(victim) +
+                          "\\) ended \\([^)]*\\); restarted it as pid ([0-9]+)");
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = output();
+      std::smatch m;
+      if (std::regex_search(text, m, line)) {
+        const auto p = static_cast<pid_t>(std::stol(m[1]));
+        pids_.insert(p);
+        return p;
+      }
+      if (!alive(pid_)) return -1;
+      pause_50ms();
+    }
+    return -1;
+  }
+
+  /// Waits until the service log `log` shows that the service started a run ("run ID: scenario
+  /// '...'", written when it has configured the run from its run spec: it serves the run from
+  /// then on); false at the deadline. (The log, not a heartbeat: the test's participant would
+  /// first have to discover the new process, ~1 s, while a lockstep run races on.)
+  bool started_run(const std::string& log, std::chrono::milliseconds timeout = 60s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    const std::regex line("run [0-9]+: scenario '");
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = test::read_text(log);
+      if (std::regex_search(text, line)) return true;
+      pause_for(10ms);
+    }
+    return false;
+  }
+
   /// The pid of the live `service` (heartbeat name) started by this launcher, other than `not_pid`;
   /// -1 if none reports ready/running within `timeout`. Remembered for the orphan check.
   pid_t stage_pid(const std::string& service, pid_t not_pid = -1, std::chrono::milliseconds timeout = 60s) {
@@ -314,27 +352,34 @@ void kill_each_without_restart(const std::string& name, int domain, const std::v
 }
 
 /// Kills planner, fusion and belief one after the other in one run with --restart-on-failure,
-/// each once its predecessor's replacement is up; the run completes. Returns the planner's last
-/// heartbeat (of its replacement, which lived through the fusion and belief faults).
+/// each once its predecessor's replacement serves the run (its log shows it started the run: it
+/// received the run spec); the run completes.
+/// Returns the planner's last heartbeat (of its replacement, which lived through the fusion and
+/// belief faults).
 msg::Heartbeat kill_each_with_restart(LauncherRun& run, int at_step) {
   msg::Heartbeat planner_hb;
-  const pid_t first = run.child(kStages[2].first);
+  // The victims' pids first (a /proc scan is slow on a busy host; between two faults the test
+  // must act within a few steps of the lockstep run).
+  std::map<std::string, pid_t> victims;
+  for (const auto& [svc, heartbeat_name] : kStages) {
+    victims[svc] = run.child(svc);
+    EXPECT_GT(victims[svc], 0) << svc << ": " << run.output();
+    if (victims[svc] <= 0) return planner_hb;
+  }
   EXPECT_TRUE(run.wait_progress(at_step)) << run.output();
   pid_t new_planner = -1;
   for (const auto& [svc, heartbeat_name] : {kStages[2], kStages[0], kStages[1]}) {
-    // The first victim's pid was found before the step (a /proc scan is slow on a busy host).
-    const pid_t victim = svc == kStages[2].first ? first : run.child(svc);
-    EXPECT_GT(victim, 0) << svc << ": " << run.output();
-    if (victim <= 0) return planner_hb;
+    const pid_t victim = victims[svc];
     EXPECT_EQ(::kill(victim, SIGKILL), 0);
     run.note_children();
-    const pid_t replacement = run.child(svc, victim);
+    const pid_t replacement = run.restarted_as(svc, victim);
     EXPECT_GT(replacement, 0) << svc << " was not restarted: " << run.output();
-    // Up again (configured for the run) before the next fault. After the last one the run may
-    // end (lockstep: within a second or two) before its heartbeat is looked at, and the replaced
-    // stage then counts in the completed run below.
-    if (svc != kStages[1].first)
-      EXPECT_EQ(run.stage_pid(heartbeat_name, victim), replacement) << svc << ": " << run.output();
+    if (replacement <= 0) return planner_hb;
+    // The defect this guards against: a replacement that never received the run spec. It serves
+    // the run before the next fault.
+    const std::string log = run.out() + "/logs/" + svc + "-restart1.log";
+    EXPECT_TRUE(run.started_run(log)) << svc << " (pid " << replacement << ") never started the run; " << log
+                                      << ":\n" << test::read_text(log) << "\n" << run.output();
     if (svc == "planner") new_planner = replacement;
   }
   const int code = run.wait_exit();
@@ -363,26 +408,24 @@ TEST(FaultLockstep, KillingEachStageWithoutRestartFailsNamingIt) {
   kill_each_without_restart("fault-ls-norestart", 11, {"highway"}, 5);
 }
 
-// Known defect (docs/services.md, "Failure modes"). A stage service restarted mid-run in
-// lockstep receives the current step's samples (transient-local history) and its run spec in any
-// order; the RunGate now holds the samples that come first until the run starts (before, it
-// dropped them and the step timed out). With that, 3 of 6 runs here completed with all three
-// restarts; in the other 3 a replacement (fusion or belief) never received the run spec at all
-// ("waiting for a run_spec" for the whole 60 s step timeout, the planner's replacement in the
-// same run got it within 1.5 s): a Fast DDS participant restarted after a SIGKILL on the same host
-// does not always match the player's latched run_spec writer. With every process on UDPv4 only
-// (a FASTRTPS_DEFAULT_PROFILES_FILE without shared memory and data sharing) that never happened in
-// 6 runs, so the shared-memory transport's state of the killed process is the suspect; but then
-// restarts took ~0.1 s and in 5 of 6 runs the 0.8 s lockstep run ended before the next fault
-// could be injected: this test also needs a run that lasts longer than its three faults.
-TEST(FaultLockstep, DISABLED_KilledStagesAreRestartedAndTheRunCompletes) {
-  // A restarted Fast DDS participant learns of the player at its next announcement (every 3 s)
-  // and only then gets the run spec; on a loaded host (load 20) that took more than the default
-  // 10 s step timeout, so the step may wait up to 60 s for the replacement.
-  LauncherRun run("fault-ls-restart", 12, {"highway", "--restart-on-failure", "--step-timeout", "60"});
+// A stage service restarted mid-run in lockstep receives the current step's samples
+// (transient-local history) and its run spec in any order; the RunGate holds the samples that come
+// first until the run starts. Each replacement must get the run spec: before the fix in the Fast
+// DDS backend (participant ids, libs/transport/src/fastdds_backend.cpp) a replacement took the
+// killed process's shared-memory port, which the player's Fast DDS kept writing into for the dead
+// listener, and never heard the player (run spec included): 6 of 10 runs failed. The run is
+// long_road (350 steps, ~4 s in lockstep here): with restarts of ~0.1-0.5 s the 75-step highway
+// ended before the test could inject its next fault.
+TEST(FaultLockstep, KilledStagesAreRestartedAndTheRunCompletes) {
+  // The step timeout covers a replacement's start-up on a loaded host (it is not needed for
+  // discovery any more: a replacement typically has the run spec within 0.2 s).
+  const std::vector<std::string> args = {"long_road", "--restart-on-failure", "--step-timeout", "60"};
+  LauncherRun run("fault-ls-restart", 12, args);
+  // A run of this test just before (a repeat) may still look live on the domain: retry until free.
+  ASSERT_TRUE(run.started_when_domain_free(args)) << run.output();
   kill_each_with_restart(run, 5);
   const json s = run.summary();
-  EXPECT_EQ(s.value("steps", 0), 75) << s.dump(2);
+  EXPECT_EQ(s.value("steps", 0), 350) << s.dump(2);
   EXPECT_EQ(s.value("mode", ""), "lockstep") << s.dump(2);
   // Lockstep waits for the replacement: every step was planned, none replaced by the player.
   EXPECT_EQ(s.value("reused_commands", -1), 0) << s.dump(2);
@@ -393,31 +436,40 @@ TEST(FaultRealtime, KillingEachStageWithoutRestartFailsNamingIt) {
   kill_each_without_restart("fault-rt-norestart", 13, {data("highway_short.yaml"), "--realtime"}, 5);
 }
 
-// Known defect: flaky on this 2-core machine, 2 of the last 6 runs failed (once the restarted
-// planner was not seen within the test's deadline and the run went on without it, once the
-// stage's pid lookup saw the old process). The restart itself and the degraded steps worked in
-// the other runs; the real-time restart run in docs/services.md is real output.
-TEST(FaultRealtime, DISABLED_KilledStagesAreRestartedTheLostStepsAreDegraded) {
-  LauncherRun run("fault-rt-restart", 14, {"highway", "--realtime", "--restart-on-failure"});
+// The real-time counterpart: the steps go on while a stage is down. It was flaky (2 of 6 runs
+// failed) for the lockstep test's reason (a restarted planner that never heard the player, so the
+// run went on without it) and because the replacement's pid came from a /proc scan that could see
+// the old process; the pid now comes from the launcher's own restart line.
+TEST(FaultRealtime, KilledStagesAreRestartedTheLostStepsAreDegraded) {
+  const std::vector<std::string> args = {"highway", "--realtime", "--restart-on-failure"};
+  LauncherRun run("fault-rt-restart", 14, args);
+  ASSERT_TRUE(run.started_when_domain_free(args)) << run.output();
   const msg::Heartbeat planner = kill_each_with_restart(run, 5);
   const json s = run.summary();
   EXPECT_EQ(s.value("steps", 0), 75) << s.dump(2);
-  // While the planner was down the player braked (emergency after 0.5 s without a command).
-  EXPECT_GE(s.value("emergency_commands", 0), 1) << s.dump(2);
+  // While the planner was down the player stood in for it: the previous command reused
+  // (`late planner`), and emergency braking once no command had come for emergency_after_s. A
+  // replacement planner now plans again within ~0.4 s of the kill, often before the player needs
+  // its command (no step lost; emergency braking itself: StoppedPlannerBrakesStoppedBeliefIsIgnorance),
+  // so what holds in every run is: every step has a command, planned or replaced (below), and the
+  // degraded steps include every emergency step.
   EXPECT_GE(s.value("degraded_steps", 0), s.value("emergency_commands", 0)) << s.dump(2);
   // While fusion or belief was down the planner planned their TPs as total ignorance, and
   // recovered once the risk came back.
   // (Recovery is read from the recording, not from the heartbeat taken after the last restart:
   // under load the restarted belief's first risks can come after that heartbeat.)
   EXPECT_GE(test::HeartbeatWatch::counter(planner, "ignorance_tp_steps"), 1);
-  int emergency = 0;
+  int emergency = 0, reused = 0;
   int64_t first_ignorance = -1, planned_with_risk_after = 0;
-  for (const auto& st : record_steps(run.out() + "/record.jsonl")) {
+  const std::vector<json> steps = record_steps(run.out() + "/record.jsonl");
+  EXPECT_EQ(steps.size(), 75u) << "one recorded step (with its command) per step";
+  for (const auto& st : steps) {
     const std::string reason = st.value("reason", "");
     if (reason.find("emergency braking") != std::string::npos) {
       ++emergency;
       EXPECT_EQ(st.value("status", ""), "fallback_brake") << st.dump();
     }
+    if (reason.find("previous command reused") != std::string::npos) ++reused;
     if (reason.find("total ignorance") != std::string::npos) {
       if (first_ignorance < 0) first_ignorance = st.value("k", int64_t{-1});
     } else if (first_ignorance >= 0 && reason.find("emergency braking") == std::string::npos) {
@@ -425,6 +477,7 @@ TEST(FaultRealtime, DISABLED_KilledStagesAreRestartedTheLostStepsAreDegraded) {
     }
   }
   EXPECT_EQ(emergency, s.value("emergency_commands", -1)) << "every emergency step is in the recording";
+  EXPECT_EQ(reused, s.value("reused_commands", -1)) << "every reused command is in the recording";
   EXPECT_GE(first_ignorance, 0) << "no step planned with a TP as total ignorance in the recording";
   EXPECT_GE(planned_with_risk_after, 1) << "the planner never planned with the risk again after step " << first_ignorance;
 }
