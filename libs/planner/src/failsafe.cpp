@@ -76,10 +76,35 @@ ContactOutcome contact_outcome(const ContactCheck& check, double t, const std::v
   return out;
 }
 
+bool slides_sideways(const LateralCoupling& coupling, const std::vector<Eigen::Vector4d>& xi, double ay_max_mps2,
+                     double t) {
+  BFTSMPC_CHECK(!xi.empty(), "no states");
+  const double vy0 = std::abs(xi.front()(3));
+  for (size_t k = 1; k < xi.size(); ++k) {
+    const double shed = vy0 - 0.5 * ay_max_mps2 * t * static_cast<double>(k);
+    if (std::abs(xi[k](3)) > std::max(coupling.limit_mps(xi[k](1)), shed) + 0.05) return true;
+  }
+  return false;
+}
+
+// Why the order among safe plans (docs/planner.md, "Degraded steps"): contact-free is not enough.
+// Judged by soft cost alone, a plan that stays out of the footprint but deeper inside the safety
+// ellipse could win on comfort, and so could a plan that keeps clear by sliding sideways at
+// standstill, which a car cannot do; in the closed loop both left violations that braking at once
+// avoided (safety battery).
+namespace {
+bool better_safe_plan(const FailSafeJudgement& a, const FailSafeJudgement& b) {
+  if (a.slides != b.slides) return !a.slides;
+  if (a.ellipse_violation < b.ellipse_violation - 1e-9) return true;
+  if (a.ellipse_violation > b.ellipse_violation + 1e-9) return false;
+  return a.soft_cost < b.soft_cost;
+}
+}  // namespace
+
 FailSafeChoice choose_fail_safe(const std::vector<FailSafeJudgement>& plans, double tie_mps, double sample_s) {
   BFTSMPC_CHECK(!plans.empty(), "fail-safe choice among no plans");
   // Safe plans: contact-free themselves, or with a contact-free continuation after their first
-  // step. The lowest soft cost among them.
+  // step. The best of them by better_safe_plan().
   FailSafeChoice best;
   bool have_safe = false;
   for (size_t i = 0; i < plans.size(); ++i) {
@@ -91,7 +116,7 @@ FailSafeChoice choose_fail_safe(const std::vector<FailSafeJudgement>& plans, dou
       for (size_t j = 0; j < p.continuations.size() && basis_cont == -2; ++j)
         if (!p.continuations[j].contact) basis_cont = static_cast<int>(j);
     if (basis_cont == -2) continue;
-    if (have_safe && !(p.soft_cost < plans[best.index].soft_cost)) continue;
+    if (have_safe && !better_safe_plan(p, plans[best.index])) continue;
     have_safe = true;
     best.index = i;
     best.basis = basis_cont == -1 ? FailSafeBasis::own_trajectory : FailSafeBasis::continuation;

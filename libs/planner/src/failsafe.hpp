@@ -12,7 +12,9 @@
 // Fail-safe check (after Pek & Althoff, "Fail-safe motion planning of autonomous vehicles",
 // T-RO 2020): a plan is *safe* when its own trajectory is contact-free over the horizon, or when
 // its first step followed by one of the fail-safe continuations (full braking; full braking with
-// a swerve to each adjacent lane) is. Among safe plans the lowest soft cost wins. When no plan is
+// a swerve to each adjacent lane) is. Among safe plans: first those that do not slide sideways
+// (slides_sideways()), then the least ellipse violation (the largest max(0, -h) over the plan's
+// collision rows, the chance-constraint ellipses), then the lowest soft cost. When no plan is
 // safe, the plan whose own trajectory has the lowest contact risk, sum over the candidates in
 // contact of beta x impact speed (ties within tie_mps), then the fewest TPs in contact, then the
 // latest first contact (within one sample), then the largest distance to the impact's candidate
@@ -22,6 +24,7 @@
 // crossing TP to avoid an unlikely candidate (docs/planner.md, "Degraded steps").
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <limits>
 #include <vector>
@@ -62,9 +65,30 @@ struct ContactOutcome {
 ContactOutcome contact_outcome(const ContactCheck& check, double t, const std::vector<Eigen::Vector2d>& u,
                                const std::vector<Eigen::Vector4d>& xi, const std::vector<TrafficParticipant>& tps);
 
+/// The lateral speed a car can have at a longitudinal speed: |v_y| <= per_vx * max(v_x, 0) +
+/// at_standstill_mps. The planner's point-mass model has no such coupling (it can move sideways at
+/// v_x = 0); the degraded choice and its evasive manoeuvres use it (docs/planner.md, "Degraded
+/// steps"). per_vx = 1 is a heading of 45 degrees.
+struct LateralCoupling {
+  double per_vx = 1.0;
+  double at_standstill_mps = 0.2;
+  double limit_mps(double vx_mps) const { return per_vx * std::max(vx_mps, 0.0) + at_standstill_mps; }
+};
+
+/// True when the states xi_1..xi_N (xi_0 the current state) exceed the coupling's lateral speed
+/// limit by more than 0.05 m/s at some step k while not shedding the current excess either: the
+/// allowance at step k is max(limit(v_x,k), |v_y,0| - ay_max/2 · k·t) (half the lateral authority,
+/// so that braking with lateral damping from a sliding state does not count as sliding).
+bool slides_sideways(const LateralCoupling& coupling, const std::vector<Eigen::Vector4d>& xi, double ay_max_mps2,
+                     double t);
+
 /// One plan of a degraded step as the fail-safe choice sees it.
 struct FailSafeJudgement {
   double soft_cost = 0.0;  ///< cost (10) + rho · violation
+  /// Largest ellipse violation of the plan's own trajectory: max over its collision rows of
+  /// max(0, -h) (ellipse units, ocp.hpp), i.e. how deep it enters the chance-constraint ellipses.
+  double ellipse_violation = 0.0;
+  bool slides = false;  ///< slides_sideways() of its own trajectory
   ContactOutcome own;      ///< of the plan's own trajectory
   std::vector<ContactOutcome> continuations;  ///< first step of the plan, then each fail-safe continuation
 };

@@ -174,9 +174,13 @@ struct Planner::Impl {
   std::vector<Eigen::Vector2d> policy_inputs(const OcpData& d, AxPolicy ax_of, double target_y, double omega) const {
     return policy_inputs(d, d.xi0, 0, ax_of, target_y, omega);
   }
+  // With `coupling`, a_y is further clamped so that the lateral speed does not grow beyond the
+  // coupling's limit at the next step's v_x (it is not forced down to it: the PD law and the
+  // lateral damping of braking do that).
   template <typename AxPolicy>
   std::vector<Eigen::Vector2d> policy_inputs(const OcpData& d, const Eigen::Vector4d& start, int k0, AxPolicy ax_of,
-                                             double target_y, double omega) const {
+                                             double target_y, double omega,
+                                             const internal::LateralCoupling* coupling = nullptr) const {
     std::vector<Eigen::Vector2d> u;
     Eigen::Vector4d s = start;
     const double t = d.t;
@@ -189,6 +193,12 @@ struct Planner::Impl {
       double ay = -omega * omega * (s(2) - target_y) - 2.0 * omega * s(3);
       ay = std::clamp(ay, std::max(cfg.ay_min_mps2, std::min((lo(2) - s(3)) / t, cfg.ay_max_mps2)),
                       std::min(cfg.ay_max_mps2, std::max((hi(2) - s(3)) / t, cfg.ay_min_mps2)));
+      if (coupling != nullptr) {
+        const double vy_max = coupling->limit_mps(s(1) + ax * t);
+        const double lo_ay = std::min(std::clamp((-vy_max - s(3)) / t, cfg.ay_min_mps2, cfg.ay_max_mps2), 0.0);
+        const double hi_ay = std::max(std::clamp((vy_max - s(3)) / t, cfg.ay_min_mps2, cfg.ay_max_mps2), 0.0);
+        ay = std::clamp(ay, lo_ay, hi_ay);
+      }
       u.emplace_back(ax, ay);
       s = internal::rollout(s, {u.back()}, t).back();
     }
@@ -211,15 +221,18 @@ struct Planner::Impl {
   }
 
   // Full braking (down to vx_min) while steering with a PD law to target_y: the evasive
-  // manoeuvres of a degraded step.
+  // manoeuvres of a degraded step. Under fail_safe the swerve keeps to the lateral coupling (no
+  // sideways slide while braking to a stop); collision_outcome keeps the uncoupled swerve it was
+  // measured with (A/B).
   std::vector<Eigen::Vector2d> brake_swerve_inputs(const OcpData& d, double target_y) const {
     return brake_swerve_inputs(d, d.xi0, 0, target_y);
   }
   std::vector<Eigen::Vector2d> brake_swerve_inputs(const OcpData& d, const Eigen::Vector4d& start, int k0,
                                                    double target_y) const {
+    const internal::LateralCoupling coupling;
     return policy_inputs(
         d, start, k0, [this](double vx) { return std::max(cfg.ax_min_mps2, (cfg.vx_min_mps - vx) / cfg.sample_time_s); },
-        target_y, 2.0);
+        target_y, 2.0, cfg.degraded_choice == DegradedChoice::fail_safe ? &coupling : nullptr);
   }
 
   // State bounds for k = 1..N, widened where even a recovery manoeuvre from xi0 cannot meet them
@@ -784,6 +797,8 @@ struct Planner::Impl {
         if (!c.finite) continue;
         internal::FailSafeJudgement j;
         j.soft_cost = soft(c);
+        j.ellipse_violation = c.row_violation;
+        j.slides = internal::slides_sideways(internal::LateralCoupling{}, c.xi, cfg.ay_max_mps2, d.t);
         j.own = internal::contact_outcome(check, d.t, c.u, c.xi, tps);
         if (j.own.contact)  // a contact-free plan is safe whatever follows its first step
           for (const auto& u : continuation_inputs(d, c, targets))

@@ -51,27 +51,30 @@ std::string case_name(const BatteryCase& c) {
 // gtest prints a failing case by its name instead of its bytes.
 void PrintTo(const BatteryCase& c, std::ostream* os) { *os << case_name(c); }
 
-// Known defect (docs/scenarios.md, "Safety battery"), not of the degraded rule: in
-// degraded_pedestrian with collision_outcome the EV, stopped or creeping behind the pedestrian,
-// moves sideways at up to 2 m/s (the planner's point-mass model has no coupling of v_y to v_x) and
-// its footprint, turned by its velocity (30 degrees at v = (1.6, 0.96) m/s), reaches the
-// pedestrian outside the planner's axis-aligned keep-out ellipse: inverse_plausibility collides
-// (linearized_gaussian, h 1.10 at contact), tightening and inverse_plausibility violate after
-// braking at once would have been clear. Disabled until the planner covers that (issue 11).
-//
-// Known defect of the fail_safe default (issue 11, open): no collision in any of these, but
-// inverse_plausibility or tightening keeps a safety violation (min h 0.67–0.97) after braking at
-// once would have been clear, or has one where braking keeps the ellipse:
-// cut_in_both_adjacent_lanes_occupied (linearized_gaussian), degraded_pedestrian (both laws),
-// degraded_start_inside_pedestrian (confidence_region), intersection_reacting
-// (linearized_gaussian). The fail_safe rule picks among plans by contact, not by the ellipse, so
-// a plan that stays clear of the footprint but inside the safety ellipse can win.
+// Known defects (docs/scenarios.md, "Safety battery"), measured with the fail_safe rule of
+// docs/planner.md "Degraded steps" (safe plans ranked: no sideways slide, least ellipse violation,
+// soft cost; coupled braking swerves):
+//  - degraded_pedestrian with collision_outcome (both laws; the A/B rule, not the default): the
+//    EV stops 3.9 m before the pedestrian's crossing line, then moves on while the pedestrian is
+//    still crossing in two ways the planner's point-mass model allows and a car does not.
+//    inverse_plausibility (linearized_gaussian) creeps past behind the pedestrian at
+//    v = (1.6, 0.96) m/s; the world turns the EV's footprint by its velocity (30 degrees) and its
+//    front corner reaches the pedestrian while the centre stays outside the planner's axis-aligned
+//    ellipse (1 collision step, EV moving, h 1.10 at contact). tightening (both laws) and
+//    inverse_plausibility (confidence_region) slide sideways at v_x = 0 back across the
+//    pedestrian's path (min h 0.97-0.98 at steps 10-12, braking at once is clear after step 4).
+//    The lateral coupling of the default rule is not applied to collision_outcome; the Ipopt
+//    plans themselves are uncoupled (no coupling in the OCP).
+//  - intersection_reacting (linearized_gaussian, default): inverse_plausibility crosses the
+//    pedestrian's crossing line (x = -9 m) at 8.7 m/s in degraded steps 16-19, then brakes for
+//    cyclist TP1's right-turn candidate (no fail-safe plan at steps 19-22: least severe contact)
+//    and stands at x = -4.96 m, 4.0 m past the crossing; the pedestrian walking across at
+//    x = -9 m passes behind the standing EV inside its ellipse (a0 4.24 m): h 0.963 and 0.957 at
+//    steps 25-26, then the EV drives on. Braking at once stops at x = -40.5 m. The approach that
+//    decides it (steps 14-16, 9 m/s with a lateral swerve) is partly made of optimal steps.
 bool known_defect(const BatteryCase& c) {
-  if (c.file == "degraded_pedestrian") return true;  // both rules, see above
-  if (c.collision_outcome) return false;
-  const bool lg = c.law == SizeLaw::linearized_gaussian;
-  return (c.file == "cut_in_both_adjacent_lanes_occupied" && lg) ||
-         (c.file == "degraded_start_inside_pedestrian" && !lg) || (c.file == "intersection_reacting" && lg);
+  if (c.file == "degraded_pedestrian") return c.collision_outcome;
+  return c.file == "intersection_reacting" && !c.collision_outcome && c.law == SizeLaw::linearized_gaussian;
 }
 
 std::vector<BatteryCase> all_cases() {
