@@ -54,6 +54,13 @@ bftsmpc_gtest(test_planner_degraded
 gtest_discover_tests(test_planner_degraded TEST_PREFIX "mumps." DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 ENVIRONMENT "BFTSMPC_TEST_LINEAR_SOLVER=mumps")
 
+# The fail-safe choice's internals (src/failsafe.hpp) on hand-made inputs: no solver involved.
+bftsmpc_gtest(test_planner_failsafe
+  SOURCES tests/test_failsafe.cpp
+  LIBS bftsmpc_planner
+  TIMEOUT 60)
+target_include_directories(test_planner_failsafe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
 # The KKT solver the production executables get (linked like them: bftsmpc_planner only), and a
 # foreign libpardiso.so shadowing ours through LD_LIBRARY_PATH (tests/test_foreign_pardiso.cpp).
 add_library(bftsmpc_fake_pardiso SHARED tests/fake_pardiso.c)

@@ -46,7 +46,9 @@ const char* to_string(Formulation formulation);
 ///    when its own trajectory, or its first step followed by a fail-safe continuation (full
 ///    braking; full braking with a swerve to each adjacent lane), keeps out of every active
 ///    candidate's collision rectangle (grown by failsafe_margin_m + failsafe_sigma std devs) over
-///    the whole horizon; the safe plan with the lowest soft cost wins. With no safe plan, the one
+///    the whole horizon. Among safe plans: those that do not slide sideways (|v_y| above
+///    v_x + 0.2 m/s; the braking swerves keep to that), then the least ellipse violation, then
+///    the lowest soft cost. With no safe plan, the one
 ///    with the lowest contact risk (sum over the candidates it touches of beta x impact speed),
 ///    then the fewest TPs touched, the latest first contact, the most distance gained in step 1.
 ///  - soft_optimum: the Ipopt plan with the lowest cost (10) + slack_penalty * violation. Known
