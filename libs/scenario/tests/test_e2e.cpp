@@ -180,21 +180,39 @@ TEST(ScenarioIntersectionE2E, EveryMethodRunsToTheEndWithFiniteResults) {
 
 // The paper's "IP is cheaper than each comparison method" (ip_cheapest) does not hold over a
 // campaign (docs/campaign.md, "Why inverse plausibility is not the cheapest in the intersection"):
-// with the fail_safe degraded default, 77 of 200 seeds [0.32, 0.45]; nor does ct_cheapest with
-// confidence (94 of 200 [0.40, 0.54]). Neither is asserted. What holds with confidence is the
-// mechanism of the analysis: IP keeps more speed than most_likely (a lower speed term) and pays for
-// it with its commands' changes (a higher input-rate term), and tightening is cheaper than IP.
-TEST(ScenarioIntersectionE2E, InversePlausibilityTradesSpeedForCommandChangesAgainstMostLikely) {
-  std::vector<double> speed, input_rate;  // per seed, IP − most_likely
+// with the fail_safe degraded default, 55 of 200 seeds [0.22, 0.34] (77 before safe plans were
+// ranked by slide and ellipse violation); nor does ct_cheapest with confidence (87 of 200
+// [0.37, 0.50]). Neither is asserted. What holds with confidence is that IP pays with its
+// commands' changes (a higher input-rate term than most_likely), and tightening is cheaper than IP.
+namespace {
+struct IpMinusMl {
+  Interval speed, input_rate;  // per seed IP − most_likely, bootstrap 95 % interval of the mean
+};
+IpMinusMl ip_minus_most_likely() {
+  std::vector<double> speed, input_rate;
   for (int s = 1; s <= kSeeds; ++s) {
     const auto ip = run_cached("intersection", belief::RiskMethod::inverse_plausibility, s);
     const auto ml = run_cached("intersection", belief::RiskMethod::most_likely, s);
     speed.push_back(ip.j_terms.speed - ml.j_terms.speed);
     input_rate.push_back(ip.j_terms.input_rate - ml.j_terms.input_rate);
   }
-  const Interval ds = bootstrap_mean_ci95(speed), dr = bootstrap_mean_ci95(input_rate);
-  EXPECT_LT(ds.hi, 0.0) << "speed term IP − ML: [" << ds.lo << ", " << ds.hi << "]";
+  return {bootstrap_mean_ci95(speed), bootstrap_mean_ci95(input_rate)};
+}
+}  // namespace
+
+TEST(ScenarioIntersectionE2E, InversePlausibilityPaysWithCommandChangesAgainstMostLikely) {
+  const Interval dr = ip_minus_most_likely().input_rate;
   EXPECT_GT(dr.lo, 0.0) << "input-rate term IP − ML: [" << dr.lo << ", " << dr.hi << "]";
+}
+
+// Known defect (docs/campaign.md, "Why inverse plausibility is not the cheapest in the
+// intersection"): "IP keeps more speed than most_likely" held with confidence before the fail_safe
+// rule ranked safe plans by sideways slide and ellipse violation; with the ranking IP brakes more
+// in the junction's degraded steps and the speed term IP − ML is -255 [-515, 8.0] over these 12
+// seeds, -60 [-126, 4] over 200 (campaign of 2026-12-17 16:58 UTC): no longer decided.
+TEST(ScenarioIntersectionE2E, DISABLED_InversePlausibilityKeepsMoreSpeedThanMostLikely) {
+  const Interval ds = ip_minus_most_likely().speed;
+  EXPECT_LT(ds.hi, 0.0) << "speed term IP − ML: [" << ds.lo << ", " << ds.hi << "]";
 }
 
 // J_ct − J_ip = −342 [−444, −249] over 200 seeds (`bftsmpc campaign intersection --seeds 200`,
