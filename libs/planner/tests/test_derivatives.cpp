@@ -4,6 +4,7 @@
 #include <random>
 
 #include "ocp.hpp"
+#include "ocp_test_data.hpp"
 
 using namespace bftsmpc::planner;
 using namespace bftsmpc::planner::internal;
@@ -11,18 +12,7 @@ using namespace bftsmpc::planner::internal;
 namespace {
 
 OcpData make_data(SizeLaw law, int n) {
-  OcpData d;
-  d.n = n;
-  d.t = 0.2;
-  d.xi0 = Eigen::Vector4d(0.0, 27.0, 2.0, 0.3);
-  d.u_prev = Eigen::Vector2d(0.4, -0.2);
-  d.ref = Eigen::Vector4d(0.0, 30.0, 1.75, 0.0);
-  d.q = Eigen::Vector4d(0.0, 1.0, 1.0, 1.0);
-  d.p = Eigen::Vector4d(0.5, 2.0, 1.5, 1.0);  // different from Q to exercise the terminal term
-  d.r = Eigen::Vector2d(0.1, 0.2);
-  d.s = Eigen::Vector2d(0.1, 10.0);
-  d.u_lo = Eigen::Vector2d(-9, -4);
-  d.u_hi = Eigen::Vector2d(5, 4);
+  OcpData d = test::highway_like_ocp(n);
   d.state_lo.assign(static_cast<size_t>(n), Eigen::Vector3d(0, 1, -3));
   d.state_hi.assign(static_cast<size_t>(n), Eigen::Vector3d(40, 9.5, 3));
   d.slack_penalty = 100.0;

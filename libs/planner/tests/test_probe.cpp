@@ -10,6 +10,7 @@
 #include <string>
 
 #include "ocp.hpp"
+#include "ocp_test_data.hpp"
 #include "probe.hpp"
 
 using namespace bftsmpc::planner;
@@ -20,18 +21,7 @@ namespace {
 // A highway-like problem: the EV at 27 m/s, rows of three TPs' candidates around its path (some
 // violated by the rolled-out inputs), tight lateral-speed bounds so that some are violated too.
 OcpData make_data(int n, unsigned seed) {
-  OcpData d;
-  d.n = n;
-  d.t = 0.2;
-  d.xi0 = Eigen::Vector4d(0.0, 27.0, 2.0, 0.3);
-  d.u_prev = Eigen::Vector2d(0.4, -0.2);
-  d.ref = Eigen::Vector4d(0.0, 30.0, 1.75, 0.0);
-  d.q = Eigen::Vector4d(0.0, 1.0, 1.0, 1.0);
-  d.p = Eigen::Vector4d(0.5, 2.0, 1.5, 1.0);
-  d.r = Eigen::Vector2d(0.1, 0.2);
-  d.s = Eigen::Vector2d(0.1, 10.0);
-  d.u_lo = Eigen::Vector2d(-9, -4);
-  d.u_hi = Eigen::Vector2d(5, 4);
+  OcpData d = test::highway_like_ocp(n);
   d.state_lo.assign(static_cast<size_t>(n), Eigen::Vector3d(20, 1, -0.5));
   d.state_hi.assign(static_cast<size_t>(n), Eigen::Vector3d(30, 9.5, 0.5));
   std::mt19937 rng(seed);
