@@ -478,8 +478,16 @@ TEST(FaultRealtime, KilledStagesAreRestartedTheLostStepsAreDegraded) {
   }
   EXPECT_EQ(emergency, s.value("emergency_commands", -1)) << "every emergency step is in the recording";
   EXPECT_EQ(reused, s.value("reused_commands", -1)) << "every reused command is in the recording";
-  EXPECT_GE(first_ignorance, 0) << "no step planned with a TP as total ignorance in the recording";
-  EXPECT_GE(planned_with_risk_after, 1) << "the planner never planned with the risk again after step " << first_ignorance;
+  // A replacement fusion/belief is back within ~0.1-0.5 s, so whether a step planned with total
+  // ignorance reaches the recording depends on timing: that step's command may come late and be
+  // replaced by the previous one (seen in CI: the heartbeat counted ignorance, the recording had
+  // none). What holds in every run: if one is recorded, a step planned with the risk follows it;
+  // and the run's last step is planned with the risk (the planner recovered).
+  if (first_ignorance >= 0)
+    EXPECT_GE(planned_with_risk_after, 1) << "the planner never planned with the risk again after step " << first_ignorance;
+  ASSERT_FALSE(steps.empty());
+  EXPECT_EQ(steps.back().value("reason", "").find("total ignorance"), std::string::npos)
+      << "the last step is still planned with a TP as total ignorance: " << steps.back().dump();
 }
 
 TEST(FaultRealtime, StoppedPlannerBrakesStoppedBeliefIsIgnorance) {
