@@ -43,6 +43,7 @@
 #include "bftsmpc/scenario/scenario.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/paths.hpp"
+#include "bftsmpc/service/reader_match.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/service/shard.hpp"
 #include "bftsmpc/transport/topics.hpp"
@@ -197,6 +198,22 @@ Result<Trial> run_trial(const Args& a, const scenario::RunSpec& spec, const std:
       lk.unlock();
       stop_all();
       return make_error("the shards were not ready within 60 s (logs in " + dir + ")");
+    }
+    // The player's start condition (reader_match.hpp): "ready" comes before a stage's run
+    // endpoints are matched, and a step played earlier can lose its opinions.
+    std::vector<std::string> left;
+    in.cv.wait_for(lk, seconds(20), [&] {
+      std::vector<service::WriterMatches> stages;
+      for (const auto& [pid, h] : in.heartbeats)
+        if (h.run_id == run_id)
+          if (auto w = service::writer_matches_of(h, h.service_name + " (pid " + std::to_string(pid) + ")"))
+            stages.push_back(std::move(*w));
+      return (left = service::unmatched_readers_on_domain(part, "bench_shards", std::move(stages))).empty();
+    });
+    if (!left.empty()) {
+      lk.unlock();
+      stop_all();
+      return make_error("readers still unmatched after 20 s: " + left.front() + " (logs in " + dir + ")");
     }
   }
   const std::size_t n_tps = spec.tps.size();

@@ -333,10 +333,7 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
 }
 
 std::vector<std::string> DdsPipeline::unmatched_readers_now() const {
-  auto graph = part_->discovered();
-  if (!graph) return {};  // no discovery data: nothing to wait for
-  const auto own = part_->endpoints();
-  std::vector<service::WriterMatches> writers{{"scenario", service::matched_readers_by_topic(own)}};
+  std::vector<service::WriterMatches> stages;
   {
     std::lock_guard<std::mutex> lk(mutex_);
     const auto now = steady_clock::now();
@@ -345,10 +342,10 @@ std::vector<std::string> DdsPipeline::unmatched_readers_now() const {
       if (now - heartbeat_rx_.at(key) > kLiveHeartbeat) continue;
       const std::string who = service::shard_name(key.first, service::shard_of_heartbeat(h)) + " (pid " +
                               std::to_string(key.second) + ")";
-      if (auto w = service::writer_matches_of(h, who)) writers.push_back(std::move(*w));
+      if (auto w = service::writer_matches_of(h, who)) stages.push_back(std::move(*w));
     }
   }
-  return service::unmatched_readers(service::readers_by_topic(*graph, own), writers);
+  return service::unmatched_readers_on_domain(*part_, "scenario", std::move(stages));
 }
 
 void DdsPipeline::clear() {

@@ -473,6 +473,28 @@ TEST(ReaderMatch, AParticipantWithSeveralWritersOfATopicCountsItsFewest) {
   EXPECT_EQ(m, (std::map<std::string, int64_t>{{"bftsmpc/evidence", 1}}));
 }
 
+// The same check on a real domain, as the scenario player and the load benches make it before
+// their first step: a process's own writers and the matches other processes announce, against
+// the readers it has discovered. DDS domain 37 (Fast DDS), shared with the RunGate test below: it
+// has no opinion endpoint, the only topic checked here.
+TEST(ReaderMatch, OnTheDomainNamesEachAnnouncedWriterShortOfTheDiscoveredReaders) {
+  auto stage = transport::make_participant("fastdds", 37, {.name = "test_reader_match_stage"});
+  auto player = transport::make_participant("fastdds", 37, {.name = "test_reader_match_player"});
+  ASSERT_TRUE(stage) << stage.error().message;
+  ASSERT_TRUE(player) << player.error().message;
+  auto reader = (*stage)->create_subscriber(topics::opinion, [](const msg::Opinion&, const transport::SampleInfo&) {});
+  auto writer = (*player)->create_publisher(topics::opinion);
+  ASSERT_TRUE(reader && writer);
+  ASSERT_TRUE((*writer)->wait_for_matched(1, std::chrono::seconds(20)));
+  // The player's writer has matched the one reader: nothing missing.
+  EXPECT_TRUE(unmatched_readers_on_domain(**player, "player", {}).empty());
+  // A stage that announces 0 matched readers of that topic (a fusion whose opinion writer has not
+  // matched the belief yet) is named; one that has matched it is not.
+  EXPECT_EQ(unmatched_readers_on_domain(**player, "player",
+                                        {{"fusion", {{"bftsmpc/opinion", 0}}}, {"fusion-2", {{"bftsmpc/opinion", 1}}}}),
+            (std::vector<std::string>{"fusion: bftsmpc/opinion 0 of 1 readers"}));
+}
+
 // RunGate holds a sample that comes before its run's spec (a stage restarted mid-run) and hands
 // it over, in order, when that run starts. DDS domain 37 (the heartbeat publisher of the
 // HealthReporter; nothing is exchanged).

@@ -16,8 +16,11 @@ foreach(_t fastdds cyclonedds)
                    --transport ${_t})
   set_tests_properties(LoadStage.${_t}_200TpsEveryStepCompletes PROPERTIES TIMEOUT 120 RESOURCE_LOCK dds_domain_32)
 endforeach()
-# Known defect: with the burst-sized transports, one clean-clone CI run of three (suite at -j2,
-# 2026-12-17 18:56 UTC) lost one step's 200 opinions between fusion and belief (49 of 50 steps;
-# all 30 000 evidence samples arrived), so the Fast DDS case is disabled until that loss is
-# understood (docs/BENCHMARKS.md, "Load"). The Cyclone DDS case passed in every run.
-set_tests_properties(LoadStage.fastdds_200TpsEveryStepCompletes PROPERTIES DISABLED TRUE)
+# One clean-clone CI run of three (suite at -j2, 2026-12-17 18:56 UTC) lost one step's 200
+# opinions (49 of 50 steps; which step was not recorded: the bench now names incomplete steps).
+# The likely cause, a race in the bench, not reproduced as a loss: it started playing when both
+# stages reported "ready", which a stage does on receiving the run spec, before its run endpoints
+# are matched. Under load the fusion's opinion writer had 0 of 1 readers at that moment (2 of 8
+# runs with six CPU hogs), and a step written before the match loses its opinions once the next
+# step's replace them (keyed_latest). The bench now waits, as the scenario player does, until
+# every writer has matched every reader.

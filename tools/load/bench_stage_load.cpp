@@ -40,6 +40,7 @@
 
 #include "bftsmpc/scenario/run_spec.hpp"
 #include "bftsmpc/service/codec.hpp"
+#include "bftsmpc/service/reader_match.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/transport/topics.hpp"
 #include "bftsmpc/transport/transport.hpp"
@@ -208,14 +209,19 @@ class Receptions {
   struct Result {
     std::vector<double> sample_ms, step_ms;
     std::size_t complete_steps = 0, total = 0;
+    std::string incomplete;  // "step 12: 0 of 200, ..." (the first few)
   };
   Result result(std::size_t per_step) {
     std::lock_guard<std::mutex> lk(m_);
-    Result r{sample_latency_ms_, {}, 0, total_};
+    Result r{sample_latency_ms_, {}, 0, total_, {}};
+    std::size_t listed = 0;
     for (std::size_t k = 0; k < count_.size(); ++k)
       if (count_[k] >= per_step) {
         ++r.complete_steps;
         r.step_ms.push_back(static_cast<double>(last_ns_[k] - send_ns_[k]) * 1e-6);
+      } else if (++listed <= 10) {
+        r.incomplete += (r.incomplete.empty() ? "" : ", ") + std::string("step ") + std::to_string(k) + ": " +
+                        std::to_string(count_[k]) + " of " + std::to_string(per_step);
       }
     return r;
   }
@@ -286,8 +292,34 @@ int run(const Options& o) {
       return 4;
     }
   }
-  (*ev_pub)->wait_for_matched(1, std::chrono::seconds(20));
-  (*step_pub)->wait_for_matched(1, std::chrono::seconds(20));
+  // The scenario player's start condition (reader_match.hpp): every writer of the run, the
+  // services' and this one's, has matched every reader on the domain. A stage reports "ready" as
+  // soon as it has the run spec, before it has created (let alone matched) the endpoints of the
+  // run; a step played before the fusion's opinion writer has matched the belief's reader loses
+  // that step's opinions once the next step's replace them (keyed_latest keeps one per TP).
+  const auto unmatched = [&] {  // call with hb_m held
+    std::vector<service::WriterMatches> stages;
+    for (const auto& [name, h] : hb)
+      if (h.run_id == run_id)
+        if (auto w = service::writer_matches_of(h, name)) stages.push_back(std::move(*w));
+    return service::unmatched_readers_on_domain(**part, "bench_stage_load", std::move(stages));
+  };
+  {
+    std::unique_lock<std::mutex> lk(hb_m);
+    const auto waited_from = BenchClock::now();
+    const auto first = unmatched();
+    std::vector<std::string> left;
+    hb_cv.wait_for(lk, service::kReaderMatchWait * 4, [&] { return (left = unmatched()).empty(); });
+    const double waited_s = std::chrono::duration<double>(BenchClock::now() - waited_from).count();
+    if (!left.empty()) {
+      std::fprintf(stderr, "bench_stage_load: readers still unmatched after %.1f s: %s (logs in %s)\n", waited_s,
+                   left.front().c_str(), dir.c_str());
+      return 4;
+    }
+    if (!first.empty())
+      std::fprintf(stderr, "bench_stage_load: waited %.2f s after ready for the readers to be matched (first: %s)\n",
+                   waited_s, first.front().c_str());
+  }
   std::mt19937_64 rng(o.seed);
   const auto period = std::chrono::duration_cast<BenchClock::duration>(std::chrono::duration<double>(1.0 / o.hz));
   const ProcSample f0 = sample_proc(fusion), b0 = sample_proc(belief);
@@ -378,8 +410,8 @@ int run(const Options& o) {
   std::fputs(buf, stdout);
   if (!o.json.empty()) std::ofstream(o.json) << buf;
   if (r.complete_steps != steps) {
-    std::fprintf(stderr, "bench_stage_load: %zu of %zu steps complete; service logs kept in %s\n", r.complete_steps,
-                 steps, dir.c_str());
+    std::fprintf(stderr, "bench_stage_load: %zu of %zu steps complete (%s); service logs kept in %s\n",
+                 r.complete_steps, steps, r.incomplete.c_str(), dir.c_str());
     return 1;
   }
   std::filesystem::remove_all(dir);

@@ -47,4 +47,13 @@ std::vector<std::string> unmatched_readers(const std::map<std::string, int64_t>&
   return out;
 }
 
+std::vector<std::string> unmatched_readers_on_domain(const transport::Participant& self, std::string self_name,
+                                                     std::vector<WriterMatches> others) {
+  auto graph = self.discovered();
+  if (!graph) return {};
+  const auto own = self.endpoints();
+  others.insert(others.begin(), WriterMatches{std::move(self_name), matched_readers_by_topic(own)});
+  return unmatched_readers(readers_by_topic(*graph, own), others);
+}
+
 }  // namespace bftsmpc::service

@@ -53,4 +53,10 @@ std::optional<WriterMatches> writer_matches_of(const msg::Heartbeat& heartbeat, 
 std::vector<std::string> unmatched_readers(const std::map<std::string, int64_t>& readers,
                                            const std::vector<WriterMatches>& writers);
 
+/// The same, as `self` sees the domain now: its own writers (named `self_name`) and `others` (the
+/// writer matches announced in the heartbeats of the run's processes) against every reader it
+/// has discovered. Empty when there is no discovery data (nothing to wait for).
+std::vector<std::string> unmatched_readers_on_domain(const transport::Participant& self, std::string self_name,
+                                                     std::vector<WriterMatches> others);
+
 }  // namespace bftsmpc::service
