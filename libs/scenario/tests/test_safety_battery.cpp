@@ -42,10 +42,12 @@ struct BatteryCase {
   SizeLaw law;
   bool degraded_by_construction;
   bool collision_outcome;  // false: the file's degraded_choice
+  int horizon = 0;         // planner.horizon_steps; 0: the file's (the paper's N = 8)
 };
 
 std::string case_name(const BatteryCase& c) {
-  return c.file + "_" + to_string(c.law) + (c.collision_outcome ? "_collision_outcome" : "_default");
+  return c.file + "_" + to_string(c.law) + (c.collision_outcome ? "_collision_outcome" : "_default") +
+         (c.horizon > 0 ? "_N" + std::to_string(c.horizon) : "");
 }
 
 // gtest prints a failing case by its name instead of its bytes.
@@ -72,10 +74,16 @@ void PrintTo(const BatteryCase& c, std::ostream* os) { *os << case_name(c); }
 //    x = -9 m passes behind the standing EV inside its ellipse (a0 4.24 m): h 0.963 and 0.957 at
 //    steps 25-26, then the EV drives on. Braking at once stops at x = -40.5 m. The approach that
 //    decides it (steps 14-16, 9 m/s with a lateral swerve) is partly made of optimal steps.
+//    At the 5 s horizon (N = 25) this case passes: the plan that commits to passing in front of the
+//    pedestrian at steps 14-15 is made with 1.6 s of look-ahead, 14 m at 9 m/s.
 bool known_defect(const BatteryCase& c) {
   if (c.file == "degraded_pedestrian") return c.collision_outcome;
-  return c.file == "intersection_reacting" && !c.collision_outcome && c.law == SizeLaw::linearized_gaussian;
+  return c.file == "intersection_reacting" && !c.collision_outcome && c.law == SizeLaw::linearized_gaussian &&
+         c.horizon == 0;
 }
+
+/// The horizon that issue 11 asks the planner to plan in real time: 5 s (N = 25 at T = 0.2 s).
+constexpr int kLongHorizon = 25;
 
 std::vector<BatteryCase> all_cases() {
   const std::vector<std::pair<std::string, bool>> files = {{"cut_in_adjacent_lane_occupied", false},
@@ -94,8 +102,12 @@ std::vector<BatteryCase> all_cases() {
     // others under the file's law (linearized_gaussian, as the paper's scenarios).
     std::vector<SizeLaw> laws = {SizeLaw::linearized_gaussian};
     if (degraded) laws.push_back(SizeLaw::confidence_region);
-    for (SizeLaw law : laws)
+    for (SizeLaw law : laws) {
       for (bool outcome : {false, true}) out.push_back({file, law, degraded, outcome});
+      // The same file at the 5 s horizon, with the default degraded choice only (collision_outcome
+      // is the A/B rule of docs/planner.md, measured at the paper's N).
+      out.push_back({file, law, degraded, false, kLongHorizon});
+    }
   }
   return out;
 }
@@ -113,6 +125,7 @@ Scenario load(const BatteryCase& c) {
   Scenario sc = r.value();
   sc.planner.size_law = c.law;
   if (c.collision_outcome) sc.planner.degraded_choice = planner::DegradedChoice::collision_outcome;
+  if (c.horizon > 0) sc.planner.horizon_steps = c.horizon;
   return sc;
 }
 
@@ -162,7 +175,8 @@ std::string row(const BatteryCase& c, const Scenario& sc, const std::string& met
   const auto& m = r.summary.metrics;
   std::ostringstream o;
   o << std::fixed << std::setprecision(2) << "| " << c.file << " | " << to_string(c.law) << " | "
-    << planner::to_string(sc.planner.degraded_choice) << " | " << method << " | " << m.collisions_ev_moving
+    << planner::to_string(sc.planner.degraded_choice) << " | " << sc.planner.horizon_steps << " | " << method
+    << " | " << m.collisions_ev_moving
     << " | " << m.collisions_ev_standing << " | " << m.safety_violations << " | " << r.summary.degraded_steps
     << " | " << m.min_distance_m << " | " << m.min_safety_value << " |";
   return o.str();
@@ -213,7 +227,8 @@ TEST_P(SafetyBattery, NoCollisionAndNoAvoidableViolation) {
   fs::create_directories(dir);
   std::ofstream(dir / (case_name(c) + ".md"))
       << "| " << c.file << " | " << to_string(c.law) << " | "
-      << planner::to_string(sc.planner.degraded_choice) << " |" << cells.str() << "\n";
+      << planner::to_string(sc.planner.degraded_choice) << " | " << sc.planner.horizon_steps << " |" << cells.str()
+      << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Battery, SafetyBattery, ::testing::ValuesIn(battery(false)),
