@@ -380,10 +380,12 @@ def gen_fastdds(p, idl_base):
     hpp.append("/// Per-type operations, indexed by msg::TypeId.\n"
                "/// make_type(): a new TopicDataType (a TypeSupport takes ownership).\n"
                "/// write(): converts the msg struct and writes it.\n"
+               "/// unregister(): converts the msg struct and unregisters the instance of its key.\n"
                "/// fetch(): read or take (any sample/view/instance state, with loans) up to max samples\n"
                "///   (LENGTH_UNLIMITED = all), converting each valid one into sink(ctx, info); *count = valid ones.\n")
     hpp.append("struct TypeOps {\n  const char* type_name;\n  eprosima::fastdds::dds::TopicDataType* (*make_type)();\n"
                "  ReturnCode (*write)(eprosima::fastdds::dds::DataWriter* writer, const void* msg);\n"
+               "  ReturnCode (*unregister)(eprosima::fastdds::dds::DataWriter* writer, const void* msg);\n"
                "  ReturnCode (*fetch)(eprosima::fastdds::dds::DataReader* reader, bool take, int32_t max, SinkFn sink,\n"
                "                      void* ctx, std::size_t* count);\n};\n\n")
     hpp.append("const TypeOps& type_ops(msg::TypeId id);\n\n}  // namespace bftsmpc::wire_fastdds\n")
@@ -427,11 +429,15 @@ def gen_fastdds(p, idl_base):
              "  return r->return_loan(data, infos);\n}\n\n")
     c.append("template <typename V, typename M>\nReturnCode write_t(eprosima::fastdds::dds::DataWriter* w, const void* m) {\n"
              "  V v;\n  to_v(*static_cast<const M*>(m), v);\n  return w->write(&v, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);\n}\n\n")
+    c.append("template <typename V, typename M>\nReturnCode unregister_t(eprosima::fastdds::dds::DataWriter* w, const void* m) {\n"
+             "  V v;\n  to_v(*static_cast<const M*>(m), v);\n"
+             "  return w->unregister_instance(&v, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);\n}\n\n")
     c.append("}  // namespace\n\nconst TypeOps& type_ops(msg::TypeId id) {\n  static const TypeOps ops[] = {\n")
     for s in topics:
         c.append("      {\"%s\", []() -> eprosima::fastdds::dds::TopicDataType* { return new %s::%sPubSubType(); },\n"
                  % (ns_wire[2:] + "::" + s.name, ns_wire, s.name))
-        c.append("       &write_t<%s::%s, msg::%s>, &fetch_t<%s::%s, msg::%s>},\n" % (ns_wire, s.name, s.name, ns_wire, s.name, s.name))
+        c.append("       &write_t<%s::%s, msg::%s>, &unregister_t<%s::%s, msg::%s>, &fetch_t<%s::%s, msg::%s>},\n"
+                 % (ns_wire, s.name, s.name, ns_wire, s.name, s.name, ns_wire, s.name, s.name))
     c.append("  };\n  const auto i = static_cast<std::size_t>(id);\n  if (i >= msg::kNumTypes) std::abort();  // unreachable: TypeId is closed\n  return ops[i];\n}\n\n}  // namespace bftsmpc::wire_fastdds\n")
     return "".join(hpp), "".join(c)
 
@@ -444,10 +450,12 @@ def gen_cyclone(p, idl_base):
     hpp.append("#include \"bftsmpc/msg/messages.hpp\"\n#include \"dds/dds.h\"\n\n")
     hpp.append("namespace bftsmpc::wire_cyclone {\n\n")
     hpp.append("/// Per-type operations, indexed by msg::TypeId. write() converts a msg struct to the C struct\n"
-               "/// (borrowing its strings and buffers) and calls dds_write; from_c() copies a C sample into a\n"
+               "/// (borrowing its strings and buffers) and calls dds_write; unregister() the same with\n"
+               "/// dds_unregister_instance; from_c() copies a C sample into a\n"
                "/// msg struct (null strings become \"\").\n")
     hpp.append("struct TypeOps {\n  const char* type_name;\n  const dds_topic_descriptor_t* descriptor;\n"
-               "  dds_return_t (*write)(dds_entity_t writer, const void* msg);\n  void (*from_c)(const void* c_sample, void* msg);\n};\n\n")
+               "  dds_return_t (*write)(dds_entity_t writer, const void* msg);\n"
+               "  dds_return_t (*unregister)(dds_entity_t writer, const void* msg);\n  void (*from_c)(const void* c_sample, void* msg);\n};\n\n")
     hpp.append("const TypeOps& type_ops(msg::TypeId id);\n\n}  // namespace bftsmpc::wire_cyclone\n")
 
     c = []
@@ -522,6 +530,9 @@ def gen_cyclone(p, idl_base):
         c.append("       [](dds_entity_t w, const void* m) -> dds_return_t {\n"
                  "         Arena a;\n         %s c{};\n         to_c(*static_cast<const msg::%s*>(m), c, a);\n"
                  "         return dds_write(w, &c);\n       },\n" % (cs, s.name))
+        c.append("       [](dds_entity_t w, const void* m) -> dds_return_t {\n"
+                 "         Arena a;\n         %s c{};\n         to_c(*static_cast<const msg::%s*>(m), c, a);\n"
+                 "         return dds_unregister_instance(w, &c);\n       },\n" % (cs, s.name))
         c.append("       [](const void* cs, void* m) { from_c(*static_cast<const %s*>(cs), *static_cast<msg::%s*>(m)); }},\n"
                  % (cs, s.name))
     c.append("  };\n  const auto i = static_cast<std::size_t>(id);\n  if (i >= msg::kNumTypes) std::abort();  // unreachable: TypeId is closed\n  return ops[i];\n}\n\n}  // namespace bftsmpc::wire_cyclone\n")

@@ -68,7 +68,7 @@ class BeliefService {
     return Ok{};
   }
 
-  void unload() {}
+  void unload() { retire_outputs(pub_, health_); }
 
   void on_opinion(const msg::Opinion& o) {
     health_.add_counter("opinions_in");
@@ -102,7 +102,7 @@ class BeliefService {
     }
     msg::RiskAssessment r = encode_risk(risk.value(), method_, spec_.run_id, o.step, o.tp_id);
     r.source_timestamp_ns = wall_now_ns();
-    if (auto st = pub_->write(r); !st) health_.report_error("risk write: " + st.error().message, o.step);
+    if (auto st = pub_.write(r); !st) health_.report_error("risk write: " + st.error().message, o.step);
     health_.add_counter("risk_out");
     health_.set_state("running", o.step);
   }
@@ -110,7 +110,7 @@ class BeliefService {
  private:
   const BeliefConfig& cfg_;
   HealthReporter& health_;
-  std::unique_ptr<transport::Publisher<msg::RiskAssessment>> pub_;
+  RunPublisher<msg::RiskAssessment> pub_;
   RunGate& gate_;
   Shard shard_;
   belief::RiskMethod method_ = belief::RiskMethod::inverse_plausibility;

@@ -90,6 +90,7 @@ class FusionService {
     stage_.reset();
     steps_.reset();
     newest_tick_ = -1;
+    retire_outputs(pub_, health_);
   }
 
   void on_step(const msg::ScenarioStep& s) {
@@ -186,7 +187,7 @@ class FusionService {
       for (std::size_t i = 0; i < fused->size(); ++i) {
         msg::Opinion o = encode_opinion((*fused)[i], spec_.run_id, k, static_cast<int>(tps[i]));
         o.source_timestamp_ns = wall_now_ns();
-        if (auto st = pub_->write(o); !st) health_.report_error("opinion write: " + st.error().message, k);
+        if (auto st = pub_.write(o); !st) health_.report_error("opinion write: " + st.error().message, k);
       }
       health_.add_counter("steps_fused");
       health_.set_state("running", k);
@@ -195,7 +196,7 @@ class FusionService {
 
   const FusionConfig& cfg_;
   HealthReporter& health_;
-  std::unique_ptr<transport::Publisher<msg::Opinion>> pub_;
+  RunPublisher<msg::Opinion> pub_;
   RunGate& gate_;
   Shard shard_;
   scenario::RunSpec spec_;

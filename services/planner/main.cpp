@@ -171,6 +171,7 @@ class PlannerService {
   }
 
   void unload() {
+    retire_outputs(pub_, health_);
     health_.set_counter(kShardIndexCounter, 1);
     health_.set_counter(kShardCountCounter, 1);
     local_tp_.clear();
@@ -294,7 +295,7 @@ class PlannerService {
                                            spec_.step_s, ev_);
     c.plan_uncertainty = plan_uncertainty_ ? scenario::stated_plan_uncertainty(pr.status, *plan_uncertainty_) : 1.0;
     c.source_timestamp_ns = wall_now_ns();
-    if (auto st = pub_->write(c); !st) health_.report_error("command write: " + st.error().message, k);
+    if (auto st = pub_.write(c); !st) health_.report_error("command write: " + st.error().message, k);
     health_.add_counter("commands_out");
     if (pr.status != planner::PlanStatus::optimal)
       health_.add_counter(std::string("status_") + planner::to_string(pr.status));
@@ -334,7 +335,7 @@ class PlannerService {
 
   const PlannerServiceConfig& cfg_;
   HealthReporter& health_;
-  std::unique_ptr<transport::Publisher<msg::ControlCommand>> pub_;
+  RunPublisher<msg::ControlCommand> pub_;
   RunGate& gate_;
   scenario::RunSpec spec_;
   std::unique_ptr<scenario::PlanningStage> stage_;

@@ -128,6 +128,42 @@ TEST(FusionService, MalformedEvidenceGetsADiagnosticAndTheServiceKeepsRunning) {
   EXPECT_EQ(f.proc->terminate(), 0);
 }
 
+// A long-lived fusion serves run after run: a stopped run's opinions are unregistered
+// (RunPublisher), so a reader that joins later receives only the live run's, and the writer does
+// not collect every run's instances (domain 52: the config test below never reaches DDS).
+TEST(FusionService, AStoppedRunsOpinionsAreNotHandedToLateJoiners) {
+  FusionFixture f(52);
+  auto sc = scenario::load_scenario(kTwoSources);
+  ASSERT_TRUE(sc.ok()) << sc.error().message;
+  auto rc_pub = std::move(f.part->create_publisher(topics::run_control).value());
+  for (uint32_t run : {21u, 22u}) {
+    f.start(run);
+    scenario::World world(sc.value(), 1, scenario::cost_weights(sc.value()));
+    for (const auto& e : world.observe().evidence) ASSERT_TRUE(f.ev_pub->write(service::encode_evidence(e, run, 0)).ok());
+    f.tick(0, run);
+    ASSERT_TRUE(f.opinions->wait_count([run](const msg::Opinion& o) { return o.run_id == run; }, 2, 10s))
+        << "run " << run << ": no opinions; log: " << f.dir << "/fusion.log";
+    if (run == 22u) break;
+    msg::RunControl stop;
+    stop.run_id = run;
+    stop.command = "stop";
+    ASSERT_TRUE(rc_pub->write(stop).ok());
+    msg::Heartbeat h;
+    ASSERT_TRUE(f.hb->wait(
+        "perception_fusion",
+        [](const msg::Heartbeat& x) { return test::HeartbeatWatch::counter(x, "instances_retired") >= 2; }, 10s, &h))
+        << "instances_retired " << test::HeartbeatWatch::counter(h, "instances_retired");
+  }
+  auto late = std::move(transport::make_participant("fastdds", 52).value());
+  test::Collector<msg::Opinion> joiner(*late, topics::opinion);
+  ASSERT_TRUE(joiner.ok());
+  EXPECT_TRUE(joiner.wait_count([](const msg::Opinion& o) { return o.run_id == 22u; }, 2, 10s)) << "the live run's";
+  // A deadline, not a sleep: run 21's would come in the same history as run 22's.
+  EXPECT_FALSE(joiner.wait_count([](const msg::Opinion& o) { return o.run_id == 21u; }, 1, 1s))
+      << "a stopped run's opinions were handed to a late joiner";
+  EXPECT_EQ(f.proc->terminate(), 0);
+}
+
 TEST(FusionService, RejectsAConfigWithUnknownAndMissingKeys) {
   const std::string dir = test::temp_dir("fusion-config");
   test::write_file(dir + "/bad.yaml", test::service_block(52, "fastdds") + "fusion:\n  max_pending_stepz: 3\n");

@@ -182,6 +182,12 @@ class CycWriter final : public WriterImpl {
     return Ok{};
   }
 
+  Status unregister_instance(const void* sample) override {
+    dds_return_t rc = wire_cyclone::type_ops(type_).unregister(writer_, sample);
+    if (rc != DDS_RETCODE_OK) return fail(topic_, "dds_unregister_instance", rc);
+    return Ok{};
+  }
+
   std::shared_ptr<EndpointState> state() const override { return state_; }
 
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {

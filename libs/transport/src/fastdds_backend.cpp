@@ -352,6 +352,12 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
     return Ok{};
   }
 
+  Status unregister_instance(const void* sample) override {
+    ReturnCode rc = wire_fastdds::type_ops(type_).unregister(writer_, sample);
+    if (rc != ReturnCode::RETCODE_OK) return fail(topic_, "unregister_instance failed: " + rc_text(rc));
+    return Ok{};
+  }
+
   std::shared_ptr<EndpointState> state() const override { return state_; }
 
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {

@@ -289,6 +289,65 @@ TEST(TransportLatchedCommand, LateJoinerGetsTheLastCommandOnEveryRoute) {
   }
 }
 
+// A finished run's instances, unregistered by the writer (a long-lived stage between runs), are
+// no longer handed to late joiners; the live run's are (domain 34, every route).
+TEST(TransportUnregister, LateJoinerGetsOnlyTheInstancesStillRegistered) {
+  const int domain = 34;
+  for (auto [wb, rb] : {std::pair{Backend::fastdds, Backend::fastdds}, std::pair{Backend::cyclonedds, Backend::cyclonedds},
+                        std::pair{Backend::fastdds, Backend::cyclonedds}, std::pair{Backend::cyclonedds, Backend::fastdds}}) {
+    const std::string topic = unique_topic("unreg/" + std::string(to_string(wb)) + "_" + std::string(to_string(rb)));
+    SCOPED_TRACE(topic);
+    auto wp = participant(wb, domain, "w");
+    auto pub = publisher<msg::Opinion>(*wp, topic, qos_of(QosProfile::keyed_latest));
+    for (uint32_t run : {1u, 2u})
+      for (int32_t tp = 0; tp < 3; ++tp) {
+        auto o = random_sample<msg::Opinion>(static_cast<uint64_t>(10 * run + static_cast<uint32_t>(tp)), 4);
+        o.run_id = run;
+        o.tp_id = tp;
+        ASSERT_TRUE(pub->write(o).ok());
+      }
+    for (int32_t tp = 0; tp < 3; ++tp) {
+      msg::Opinion key;
+      key.run_id = 1;
+      key.tp_id = tp;
+      auto st = pub->unregister_instance(key);
+      ASSERT_TRUE(st.ok()) << st.error().message;
+    }
+    auto rp = participant(rb, domain, "r");  // joins after the writes
+    auto sub = subscriber<msg::Opinion>(*rp, topic, qos_of(QosProfile::keyed_latest));
+    std::vector<Sample<msg::Opinion>> got;
+    ASSERT_TRUE(sub->wait_for_samples(got, 3, kDelivery)) << "late joiner got " << got.size() << " of run 2's 3";
+    // Nothing more comes (a deadline, not a sleep: run 1's history would arrive with run 2's).
+    EXPECT_FALSE(sub->wait_for_samples(got, 4, 1s));
+    for (const auto& g : got) EXPECT_EQ(g.data.run_id, 2u) << "tp " << g.data.tp_id;
+  }
+}
+
+// Fast DDS keeps at most kMaxInstances (4096) instances per writer: the 4097th key's write fails
+// while the earlier ones are registered, and succeeds once they are unregistered (domain 35).
+TEST(TransportUnregister, FastddsInstanceSlotsAreFreedByUnregistering) {
+  auto wp = participant(Backend::fastdds, 35, "w");
+  auto pub = publisher<msg::Opinion>(*wp, unique_topic("unreg/slots"), qos_of(QosProfile::keyed_latest));
+  constexpr int kSlots = 4096;
+  msg::Opinion o;
+  o.run_id = 1;
+  for (int32_t tp = 0; tp < kSlots; ++tp) {
+    o.tp_id = tp;
+    ASSERT_TRUE(pub->write(o).ok()) << "tp " << tp;
+  }
+  o.tp_id = kSlots;
+  EXPECT_FALSE(pub->write(o).ok()) << "a writer with every slot registered took one more key";
+  for (int32_t tp = 0; tp < kSlots; ++tp) {
+    o.tp_id = tp;
+    ASSERT_TRUE(pub->unregister_instance(o).ok()) << "tp " << tp;
+  }
+  o.run_id = 2;
+  for (int32_t tp = 0; tp < kSlots; ++tp) {
+    o.tp_id = tp;
+    ASSERT_TRUE(pub->write(o).ok()) << "run 2 tp " << tp << ": the unregistered slots were not freed";
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Callback mode: runs on a backend thread, exceptions are contained and counted.
 

@@ -43,6 +43,7 @@
 #include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/codec.hpp"
 #include "bftsmpc/service/run_gate.hpp"
+#include "bftsmpc/service/run_publisher.hpp"
 #include "bftsmpc/service/runtime.hpp"
 #include "bftsmpc/service/shard.hpp"
 #include "bftsmpc/transport/topics.hpp"
@@ -71,6 +72,15 @@ struct StageSpec {
   const char* description;
   StageDispatch dispatch = StageDispatch::queued;
 };
+
+/// Unregisters the output instances of the runs since the last call (run_publisher.hpp), for a
+/// Service::unload(); counted in "instances_retired", a refusal reported.
+template <typename T>
+void retire_outputs(RunPublisher<T>& pub, HealthReporter& health) {
+  auto n = pub.retire();
+  if (!n) return health.report_error("retiring the run's output instances: " + n.error().message);
+  health.add_counter("instances_retired", static_cast<int64_t>(n.value()));
+}
 
 /// Reports that run `run_id` could not be set up and sets the service state to "failed".
 inline void fail_run(HealthReporter& health, uint32_t run_id, const std::string& message) {

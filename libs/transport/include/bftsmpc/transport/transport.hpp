@@ -286,6 +286,8 @@ class WriterImpl {
   virtual ~WriterImpl() = default;
   /// sample points to the plain msg type the writer was created for.
   virtual Status write(const void* sample) = 0;
+  /// Unregisters the instance of the sample's key (the other fields are ignored).
+  virtual Status unregister_instance(const void* sample) = 0;
   virtual std::shared_ptr<EndpointState> state() const = 0;
   /// Waits until every matched reliable reader has acknowledged every sample written; false at the deadline.
   virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
@@ -338,6 +340,13 @@ class Publisher {
   /// Error: the backend refused it (e.g. a reliable write timed out with a
   /// full history); the message names topic and cause. Never throws for DDS failures.
   Status write(const T& sample) { return impl_->write(&sample); }
+
+  /// Unregisters the instance of `key_sample`'s key fields (the rest is ignored): the writer stops
+  /// keeping it for late-joining transient-local readers and frees its slot (Fast DDS: 4 096
+  /// instances per writer). Readers receive an unregister notification, which Subscriber drops.
+  /// For the instances of a finished run (service/run_instances.hpp). Error: the backend refused
+  /// (e.g. an instance never written); the message names topic and cause.
+  Status unregister_instance(const T& key_sample) { return impl_->unregister_instance(&key_sample); }
 
   /// Currently matched readers.
   int32_t matched_count() const { return status().matched; }
