@@ -16,7 +16,8 @@
 # any report file there fails the run and is printed.
 # Not run by `asan` (ASAN_EXCLUDE below): the container tests (deploy.*: they build and run their
 # own images), the Slurm tests (*Slurm*: a cluster of uninstrumented daemons) and MultiHost.*
-# (network namespaces of their own). The ctest arguments given come after that -E (a -E of
+# (network namespaces of their own). The strace-based Standalone test runs in a second pass
+# without LeakSanitizer (ASAN_PTRACED below). The ctest arguments given come after that -E (a -E of
 # their own replaces it).
 # Exit status: 0 when every selected suite passed, 1 otherwise. Slow: on 2 busy cores the ASan
 # build alone took well over an hour (docs/testing.md "Sanitizers": what has run so far).
@@ -80,7 +81,16 @@ if [ "$which" = asan ] || [ "$which" = all ]; then
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0:$log"
   export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp:$log"
   ASAN_EXCLUDE='^(deploy|MultiHost)\.|Slurm'
-  run_suite build-asan -E "$ASAN_EXCLUDE" "$@" || status=1
+  # Standalone.StageServicesOpenNoScenarioFile runs the launcher under strace (ptrace) to record
+  # the files each process opens. LeakSanitizer cannot work in a traced process (it suspends the
+  # threads with ptrace itself): the traced processes hang at exit and the test times out (2026-12-17).
+  # It runs alone afterwards with detect_leaks=0, AddressSanitizer and UBSan still on; with ctest
+  # arguments of your own only when they select it.
+  ASAN_PTRACED='Standalone\.StageServicesOpenNoScenarioFile'
+  run_suite build-asan -E "$ASAN_EXCLUDE|$ASAN_PTRACED" "$@" || status=1
+  if [ $# -eq 0 ] || [ "$(ctest --test-dir build-asan -N "$@" | grep -c "$ASAN_PTRACED")" -gt 0 ]; then
+    ASAN_OPTIONS=${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0} run_suite build-asan -R "$ASAN_PTRACED" || status=1
+  fi
   unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
 fi
 if [ "$which" = tsan ] || [ "$which" = all ]; then
