@@ -1272,7 +1272,7 @@ void add_common(CLI::App* cmd, Options& o) {
 int launcher_main(int argc, char** argv) {
   // First, before any thread or DDS participant: SIGINT/SIGTERM go to the watcher thread only.
   service::ShutdownWatcher shutdown;
-  shutdown.on_signal([](int) { on_shutdown_signal(); });
+  const auto signal_scope = shutdown.on_signal([](int) { on_shutdown_signal(); });
   CLI::App app{"bftsmpc: run the belief-function SMPC scenarios as four DDS services"};
   app.require_subcommand(1);
   Options run_o, cmp_o;

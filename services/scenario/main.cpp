@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     return kExitTransport;
   }
   auto& pl = *pipeline.value();
-  shutdown.on_signal([&pl](int sig) {
+  const auto signal_scope = shutdown.on_signal([&pl](int sig) {
     spdlog::info("signal {}: stopping the run", sig);
     pl.wake();
   });

@@ -34,13 +34,12 @@ ShutdownWatcher::ShutdownWatcher() {
       if (sig < 0) continue;  // timeout or EINTR
       if (requested_.exchange(true)) continue;
       signal_ = sig;
-      std::function<void(int)> cb;
       {
         std::lock_guard<std::mutex> lk(mutex_);
-        cb = callback_;
       }
       cv_.notify_all();
-      if (cb) cb(sig);
+      std::lock_guard<std::mutex> lk(callback_mutex_);  // set_callback() waits for this call
+      if (callback_) callback_(sig);
     }
   });
 }
@@ -61,8 +60,13 @@ bool ShutdownWatcher::wait_for(std::chrono::milliseconds timeout) {
   return cv_.wait_for(lk, timeout, [&] { return requested_.load(); });
 }
 
-void ShutdownWatcher::on_signal(std::function<void(int)> callback) {
-  std::lock_guard<std::mutex> lk(mutex_);
+ShutdownWatcher::CallbackScope ShutdownWatcher::on_signal(std::function<void(int)> callback) {
+  set_callback(std::move(callback));
+  return CallbackScope(*this);
+}
+
+void ShutdownWatcher::set_callback(std::function<void(int)> callback) {
+  std::lock_guard<std::mutex> lk(callback_mutex_);
   callback_ = std::move(callback);
 }
 

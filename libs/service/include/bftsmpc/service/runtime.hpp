@@ -41,14 +41,36 @@ class ShutdownWatcher {
   void request();
   /// Waits until shutdown is requested or the timeout passes; true if requested.
   bool wait_for(std::chrono::milliseconds timeout);
-  /// Called (on the watcher thread) when a signal arrives, after requested() became true.
-  void on_signal(std::function<void(int)> callback);
+  /// Clears the signal callback when it goes out of scope, after a call in progress has
+  /// returned: declare it after everything the callback uses, so that it goes first (the watcher
+  /// thread must not call into a destroyed object while main unwinds; TSan, 2026-12-17).
+  class CallbackScope {
+   public:
+    explicit CallbackScope(ShutdownWatcher& w) : w_(&w) {}
+    CallbackScope(CallbackScope&& o) noexcept : w_(o.w_) { o.w_ = nullptr; }
+    CallbackScope(const CallbackScope&) = delete;
+    CallbackScope& operator=(const CallbackScope&) = delete;
+    CallbackScope& operator=(CallbackScope&&) = delete;
+    ~CallbackScope() {
+      if (w_) w_->set_callback({});
+    }
+
+   private:
+    ShutdownWatcher* w_;
+  };
+  /// Called (on the watcher thread) when a signal arrives, after requested() became true, until
+  /// the returned scope ends.
+  [[nodiscard]] CallbackScope on_signal(std::function<void(int)> callback);
 
  private:
   std::atomic<bool> requested_{false};
   std::atomic<int> signal_{0};
+  /// Replaces the callback; waits for a call in progress (callback_mutex_ is held during calls).
+  void set_callback(std::function<void(int)> callback);
+
   std::mutex mutex_;
   std::condition_variable cv_;
+  std::mutex callback_mutex_;
   std::function<void(int)> callback_;
   std::thread thread_;
 };

@@ -292,7 +292,7 @@ int run_stage_service(int argc, char** argv, const StageSpec& spec, Load load,
   }
   StageRuns<Service> runs(svc, gate, *health.value(), shutdown);
   EventQueue queue;
-  shutdown.on_signal([&](int sig) {
+  const auto signal_scope = shutdown.on_signal([&](int sig) {
     spdlog::info("signal {}: shutting down", sig);
     queue.wake();
   });
