@@ -35,6 +35,8 @@ ShutdownWatcher::ShutdownWatcher() {
       if (requested_.exchange(true)) continue;
       signal_ = sig;
       {
+        // Empty on purpose: a wait_for() that checked requested_ just before the exchange
+        // above is now inside cv_.wait, so the notify below cannot be missed.
         std::lock_guard<std::mutex> lk(mutex_);
       }
       cv_.notify_all();

@@ -52,12 +52,6 @@ class RunPublisher {
     return st;
   }
 
-  /// Instances written and not yet unregistered.
-  std::size_t live_instances() const {
-    std::lock_guard<std::mutex> lk(mutex_);
-    return written_.size();
-  }
-
   /// Unregisters every instance written since the last retire(), after waiting up to
   /// kRetireAckWait for the readers' acknowledgements. Returns how many were unregistered, or the
   /// first refusal (the others are still tried; none is kept for another attempt).
@@ -84,7 +78,7 @@ class RunPublisher {
 
  private:
   std::unique_ptr<transport::Publisher<T>> pub_;
-  mutable std::mutex mutex_;
+  std::mutex mutex_;
   std::map<std::string, T> written_;
 };
 

@@ -344,7 +344,7 @@ class Publisher {
   /// Unregisters the instance of `key_sample`'s key fields (the rest is ignored): the writer stops
   /// keeping it for late-joining transient-local readers and frees its slot (Fast DDS: 4 096
   /// instances per writer). Readers receive an unregister notification, which Subscriber drops.
-  /// For the instances of a finished run (service/run_instances.hpp). Error: the backend refused
+  /// For the instances of a finished run (service/run_publisher.hpp). Error: the backend refused
   /// (e.g. an instance never written); the message names topic and cause.
   Status unregister_instance(const T& key_sample) { return impl_->unregister_instance(&key_sample); }
 
