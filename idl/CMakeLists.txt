@@ -38,7 +38,10 @@ add_custom_command(
   OUTPUT ${FGEN_OUT}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FGEN}
   COMMAND ${FASTDDSGEN} -replace -d ${FGEN} ${BFTSMPC_IDL}
-  DEPENDS ${BFTSMPC_IDL}
+  # The generated getKey() shares one key buffer between threads: made reentrant in place.
+  COMMAND ${BFTSMPC_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/patch_fastddsgen.py
+          ${FGEN}/bftsmpc_wirePubSubTypes.cxx
+  DEPENDS ${BFTSMPC_IDL} ${CMAKE_CURRENT_SOURCE_DIR}/patch_fastddsgen.py
   COMMENT "fastddsgen bftsmpc_wire.idl"
   VERBATIM)
 # One target runs the generator, once, before anything of bftsmpc_wire_fastdds compiles: with the

@@ -14,3 +14,6 @@ foreach(case
   set_tests_properties(gen_msg.rejects_${name} PROPERTIES
                        PASS_REGULAR_EXPRESSION "${name}\\.idl:[0-9]+: .*${expected}" TIMEOUT 30)
 endforeach()
+
+# The generated Fast DDS getKey() after idl/patch_fastddsgen.py: reentrant, same handles.
+bftsmpc_gtest(test_fastdds_getkey SOURCES test_fastdds_getkey.cpp LIBS bftsmpc_wire_fastdds TIMEOUT 60)
