@@ -245,7 +245,7 @@ int64_t DdsPipeline::foreign_samples() const {
   return foreign_;
 }
 
-Status DdsPipeline::wait_ready(milliseconds timeout) {
+std::optional<DdsPipeline::NotReady> DdsPipeline::wait_ready(milliseconds timeout, steady_clock::time_point waiting_since) {
   const auto deadline = steady_clock::now() + timeout;
   const uint32_t run_id = spec_->run_id;
   // With several EVs each planner announces its EV as shard K/N (K: the EV's place): named by EV.
@@ -255,16 +255,20 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
         return "planner --ev " + ev_ids_[i];
     return shard;
   };
+  bool refused = false;  // set by missing(): a stage failed to configure the run, or a shard is served twice
   auto missing = [&]() -> std::string {
     std::string m;
+    refused = false;
     {
       std::lock_guard<std::mutex> lk(mutex_);
       for (const char* name : kStages) {
         // Every shard of the stage (an unsharded stage is shard 1/1), each served exactly once.
         const service::ShardSet shards = live_shards_locked(name, false);
         std::string failed;
-        for (const auto& c : live_shards_locked(name, true).conflicts())
+        for (const auto& c : live_shards_locked(name, true).conflicts()) {
           m += (m.empty() ? "" : ", ") + std::string("DUPLICATED: ") + c;
+          refused = true;
+        }
         std::vector<std::string> missing_shards;
         if (shards.conflicts().empty()) missing_shards = shards.missing();
         for (const auto& missing_shard : missing_shards) m += (m.empty() ? "" : ", ") + planner_of(missing_shard);
@@ -283,8 +287,10 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
         }
         if (shards.empty() && std::string(name) == "planner" && ev_ids_.size() > 1)
           for (std::size_t i = 0; i < ev_ids_.size(); ++i) m += (m.empty() ? "" : ", ") + std::string("planner --ev ") + ev_ids_[i];
-        if (!failed.empty())
+        if (!failed.empty()) {
           m += (m.empty() ? "" : ", ") + failed;
+          refused = true;
+        }
         else if (shards.empty() && !(std::string(name) == "planner" && ev_ids_.size() > 1))
           m += (m.empty() ? "" : ", ") + std::string(name);
       }
@@ -308,7 +314,7 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
       // reader it does not know of is not waited for.
       const auto now = steady_clock::now();
       const auto unmatched = unmatched_readers_now();
-      if (unmatched.empty() && now >= created_ + 3 * transport::kObserverAnnouncePeriod) return Ok{};
+      if (unmatched.empty() && now >= created_ + 3 * transport::kObserverAnnouncePeriod) return std::nullopt;
       if (!stages_ready_at) stages_ready_at = now;
       if (!unmatched.empty() && (now - *stages_ready_at >= service::kReaderMatchWait || now >= deadline)) {
         std::string list;
@@ -316,20 +322,22 @@ Status DdsPipeline::wait_ready(milliseconds timeout) {
         spdlog::warn("run {}: starting although not every reader on the DDS domain is matched after {} ms ({}); "
                      "such a reader (a recorder or monitor) may miss the first samples of the run",
                      run_id, std::chrono::duration_cast<milliseconds>(now - *stages_ready_at).count(), list);
-        return Ok{};
+        return std::nullopt;
       }
     }
-    if (m.find("FAILED") != std::string::npos || m.find("DUPLICATED") != std::string::npos) break;
-    if (shutdown_->requested()) return make_error("interrupted while waiting for the services");
+    if (refused) break;
+    if (shutdown_->requested())
+      return NotReady{NotReady::Kind::interrupted, "interrupted while waiting for the services"};
     if (!m.empty() && steady_clock::now() >= deadline) break;
     std::unique_lock<std::mutex> lk(mutex_);
     cv_.wait_for(lk, milliseconds(20));
   }
+  const auto waited = std::chrono::duration_cast<milliseconds>(steady_clock::now() - waiting_since);
   std::string msg = "services not ready for run " + std::to_string(run_id) + " after " +
-                    std::to_string(timeout.count()) + " ms; missing: " + m;
+                    std::to_string(waited.count()) + " ms; missing: " + m;
   if (auto others = other_runs(); !others.empty())
     msg += "; other runs on this DDS domain: " + others + " (a stage serves one run at a time: use another --domain)";
-  return make_error(msg);
+  return NotReady{refused ? NotReady::Kind::refused : NotReady::Kind::silent, msg};
 }
 
 std::vector<std::string> DdsPipeline::unmatched_readers_now() const {

@@ -61,11 +61,24 @@ class DdsPipeline final : public scenario::DecisionPipeline, public scenario::Mu
 
   /// Publishes the run spec (latched: stages that start later receive it too).
   Status publish_spec();
+  /// Why wait_ready gave up.
+  struct NotReady {
+    enum class Kind {
+      silent,       ///< some stage (or a reader/writer of the run) was never heard from; none refused
+      refused,      ///< a stage could not configure the run, or a shard is served twice
+      interrupted,  ///< a shutdown was requested
+    };
+    Kind kind = Kind::silent;
+    std::string message;  ///< names what is missing, and any other run seen on the domain
+  };
   /// Waits until the stage services report "ready" for this run (heartbeats), the volatile
   /// topics are matched, and (for at most service::kReaderMatchWait more, then with a warning)
-  /// every reader on the domain is matched by the run's writers (reader_match.hpp). Error: timeout (names what is missing, and any other run seen on the
-  /// domain) or shutdown.
-  Status wait_ready(std::chrono::milliseconds timeout);
+  /// every reader on the domain is matched by the run's writers (reader_match.hpp), for at most
+  /// `timeout`. nullopt when ready; otherwise why not (timeout: silent or refused; shutdown:
+  /// interrupted). The message gives the time since `waiting_since` (the start of the player's
+  /// wait, which may have begun on an earlier pipeline).
+  std::optional<NotReady> wait_ready(std::chrono::milliseconds timeout,
+                                     std::chrono::steady_clock::time_point waiting_since);
   /// Forgets everything received so far (stale transient-local samples of earlier runs).
   void clear();
   /// Wakes a waiting decide()/wait_ready() (call from the signal handler thread).

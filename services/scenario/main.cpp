@@ -39,6 +39,9 @@ struct ScenarioServiceConfig {
   double startup_timeout_s = 30.0;
   /// Real time: no control_command for this long -> emergency braking (optional key).
   double emergency_after_s = 0.5;
+  /// Under DDS Security: a start-up on which some stage stays silent this long re-creates the
+  /// player's participant (every handshake starts again; 0: never). Optional key.
+  double secure_rejoin_after_s = 10.0;
   bool record = true;
   bool plots = true;
 };
@@ -59,11 +62,48 @@ Result<ScenarioServiceConfig> load_config(const std::string& path) {
   c.step_timeout_s = r.number("step_timeout_s", 0.01, 3600.0);
   c.startup_timeout_s = r.number("startup_timeout_s", 0.1, 3600.0);
   if (auto t = r.optional_number("emergency_after_s", 0.01, 3600.0)) c.emergency_after_s = *t;
+  if (auto t = r.optional_number("secure_rejoin_after_s", 0.0, 3600.0)) c.secure_rejoin_after_s = *t;
   c.record = r.boolean("record");
   c.plots = r.boolean("plots");
   r.pop();
   if (auto st = r.finish(); !st) return make_error(st.error().message);
   return c;
+}
+
+/// The player on the DDS domain for one run: its participant, heartbeat, run_control and
+/// run_summary writers and the run's pipeline (members destroyed in reverse: the participant last).
+struct PlayerLink {
+  Connection conn;
+  std::unique_ptr<HealthReporter> health;
+  std::unique_ptr<transport::Publisher<msg::RunControl>> rc_pub;
+  std::unique_ptr<transport::Publisher<msg::RunSummary>> sum_pub;
+  std::unique_ptr<scenario_service::DdsPipeline> pipeline;
+};
+
+/// Joins the domain and creates what the player writes and reads for `spec`, then publishes the
+/// run spec. Errors: the participant or an endpoint could not be created, the spec not written.
+Result<PlayerLink> open_link(const ScenarioServiceConfig& cfg, const ServiceArgs& args, const scenario::RunSpec& spec,
+                             const scenario_service::DdsPipeline::Options& popt, ShutdownWatcher& shutdown) {
+  PlayerLink link;
+  auto conn = connect(cfg.service, args.transport, args.domain, "scenario");
+  if (!conn) return make_error(conn.error().message);
+  link.conn = std::move(conn.value());
+  auto& part = *link.conn.participant;
+  const std::string transport_name(transport::to_string(link.conn.backend));
+  auto health = HealthReporter::create(part, "scenario", transport_name, cfg.service.heartbeat_period_s);
+  auto rc_pub = part.create_publisher(topics::run_control);
+  auto sum_pub = part.create_publisher(topics::run_summary);
+  if (!health || !rc_pub || !sum_pub) return make_error("could not create the scenario's publishers");
+  link.health = std::move(health.value());
+  link.rc_pub = std::move(rc_pub.value());
+  link.sum_pub = std::move(sum_pub.value());
+  link.health->set_counter("run_id", spec.run_id);
+  auto pipeline = scenario_service::DdsPipeline::create(part, spec, popt, shutdown, *link.health);
+  if (!pipeline) return make_error(pipeline.error().message);
+  link.pipeline = std::move(pipeline.value());
+  if (auto st = link.pipeline->publish_spec(); !st) return make_error(st.error().message);
+  link.health->set_state("starting");
+  return link;
 }
 
 nlohmann::json ms_stats(const std::vector<double>& xs) {
@@ -146,37 +186,32 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
 
-  auto conn = connect(cfg->service, args.transport, args.domain, "scenario");
-  if (!conn) {
-    spdlog::error("{}", conn.error().message);
-    return kExitTransport;
-  }
-  auto& part = *conn->participant;
-  const std::string transport_name(transport::to_string(conn->backend));
-  auto health = HealthReporter::create(part, "scenario", transport_name, cfg->service.heartbeat_period_s);
-  auto rc_pub = part.create_publisher(topics::run_control);
-  auto sum_pub = part.create_publisher(topics::run_summary);
-  if (!health || !rc_pub || !sum_pub) {
-    spdlog::error("could not create the scenario's publishers");
-    return kExitTransport;
-  }
-  health.value()->set_counter("run_id", run_id);
   scenario_service::DdsPipeline::Options popt;
   popt.realtime = rt;
   popt.step_timeout_s = cfg->step_timeout_s;
   popt.progress = progress;
   popt.method = std::string(belief::to_string(opt.method));
   popt.emergency_after_s = cfg->emergency_after_s;
-  auto pipeline = scenario_service::DdsPipeline::create(part, spec, popt, shutdown, *health.value());
-  if (!pipeline) {
-    spdlog::error("{}", pipeline.error().message);
+  std::optional<PlayerLink> link;
+  // Declared after `link`, so it ends first: the signal watcher never wakes a destroyed pipeline.
+  std::optional<ShutdownWatcher::CallbackScope> signal_scope;
+  auto join = [&]() -> Status {
+    signal_scope.reset();
+    link.reset();
+    auto opened = open_link(cfg.value(), args, spec, popt, shutdown);
+    if (!opened) return make_error(opened.error().message);
+    link.emplace(std::move(opened.value()));
+    signal_scope.emplace(shutdown.on_signal([pl = link->pipeline.get()](int sig) {
+      spdlog::info("signal {}: stopping the run", sig);
+      pl->wake();
+    }));
+    return Ok{};
+  };
+  if (auto st = join(); !st) {
+    spdlog::error("{}", st.error().message);
     return kExitTransport;
   }
-  auto& pl = *pipeline.value();
-  const auto signal_scope = shutdown.on_signal([&pl](int sig) {
-    spdlog::info("signal {}: stopping the run", sig);
-    pl.wake();
-  });
+  const std::string transport_name(transport::to_string(link->conn.backend));
 
   msg::RunControl rc;
   rc.run_id = run_id;
@@ -186,15 +221,36 @@ int main(int argc, char** argv) {
   rc.seed = opt.seed;
   rc.total_steps = sc->simulation.steps;
   rc.step = -1;
-  if (auto st = pl.publish_spec(); !st) {
-    spdlog::error("{}", st.error().message);
-    return kExitTransport;
-  }
   spdlog::info("run {}: {} / {} / seed {} / {} on {} domain {}", run_id, sc->name, rc.method, opt.seed, rc.mode,
-               transport_name, conn->domain_id);
-  health.value()->set_state("starting");
+               transport_name, link->conn.domain_id);
+  // Under DDS Security a pair of participants can stay unauthenticated for good (Fast DDS 2.9
+  // sends the last handshake message once: when it is lost, one side waits for it forever;
+  // docs/security.md, "Lost handshake messages"). A stage still silent after
+  // secure_rejoin_after_s is then rejoined: this participant is re-created (a new GUID: every
+  // handshake starts again) and publishes the same run spec, which a stage already serving the
+  // run ignores. All within startup_timeout_s.
   const auto t_ready0 = std::chrono::steady_clock::now();
-  auto ready = pl.wait_ready(std::chrono::milliseconds(static_cast<int64_t>(cfg->startup_timeout_s * 1000)));
+  const auto startup_timeout = std::chrono::milliseconds(static_cast<int64_t>(cfg->startup_timeout_s * 1000));
+  const auto rejoin_after = std::chrono::milliseconds(static_cast<int64_t>(cfg->secure_rejoin_after_s * 1000));
+  const bool may_rejoin_at_all = cfg->service.security.has_value() && rejoin_after.count() > 0;
+  int rejoins = 0;
+  std::optional<scenario_service::DdsPipeline::NotReady> not_ready;
+  for (;;) {
+    const auto left = startup_timeout - std::chrono::duration_cast<std::chrono::milliseconds>(
+                                            std::chrono::steady_clock::now() - t_ready0);
+    const bool may_rejoin = may_rejoin_at_all && left > rejoin_after;
+    not_ready = link->pipeline->wait_ready(may_rejoin ? rejoin_after : left, t_ready0);
+    if (!not_ready || !may_rejoin || not_ready->kind != scenario_service::DdsPipeline::NotReady::Kind::silent) break;
+    ++rejoins;
+    spdlog::warn("run {}: DDS Security: {}; re-creating this participant so that its authentication handshakes "
+                 "start again (rejoin {})",
+                 run_id, not_ready->message, rejoins);
+    if (auto st = join(); !st) {
+      spdlog::error("{}", st.error().message);
+      return kExitTransport;
+    }
+  }
+  auto& pl = *link->pipeline;
   const double ready_wait_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ready0).count();
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -204,8 +260,8 @@ int main(int argc, char** argv) {
   bool completed = false;
   bool ran = false;  // steps ran (completed or not): metrics, recording and plots of what ran
   std::string reason;
-  if (!ready) {
-    reason = ready.error().message;
+  if (not_ready) {
+    reason = not_ready->message;
   } else {
     spdlog::info("services ready after {:.2f} s", ready_wait_s);
     pl.clear();
@@ -271,7 +327,7 @@ int main(int argc, char** argv) {
   summary["transport"] = transport_name;
   summary["mode"] = rc.mode;
   summary["run_id"] = run_id;
-  summary["domain_id"] = conn->domain_id;
+  summary["domain_id"] = link->conn.domain_id;
   summary["completed"] = completed;
   summary["reason"] = reason;
   summary["step_latency_ms"] = ms_stats(lat);
@@ -284,6 +340,7 @@ int main(int argc, char** argv) {
   summary["reused_commands"] = pl.reused_commands();
   summary["emergency_commands"] = pl.emergency_commands();
   summary["startup_wait_s"] = ready_wait_s;
+  summary["secure_rejoins"] = rejoins;
   summary["loop_wall_s"] = completed ? rs.wall_s : 0.0;
   summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   summary["services"] = pl.services_state();
@@ -316,14 +373,14 @@ int main(int argc, char** argv) {
   m.completed = completed;
   m.reason = reason;
   m.details_json = summary.dump();
-  (void)sum_pub.value()->write(m);
+  (void)link->sum_pub->write(m);
   rc.command = "stop";
   rc.source_timestamp_ns = wall_now_ns();
-  (void)rc_pub.value()->write(rc);
+  (void)link->rc_pub->write(rc);
   // The stop must reach every stage before this process (and its writer) goes: a stage that
   // misses it keeps serving this run and refuses the next one (seen in the 10-minute soak,
   // scripts/soak.py, where the services outlive the player). Bounded: a dead stage cannot hold us.
-  if (!rc_pub.value()->wait_for_acknowledgments(std::chrono::seconds(2)))
+  if (!link->rc_pub->wait_for_acknowledgments(std::chrono::seconds(2)))
     spdlog::warn("run {}: the stop was not acknowledged by every stage within 2 s", run_id);
 
   if ((completed || ran) && !multi && cfg->plots && !no_plots) {
@@ -332,7 +389,6 @@ int main(int argc, char** argv) {
   if (completed)
     spdlog::info("run {} done: J_sim {:.1f}, collisions {}, violations {}, {:.2f} s", run_id, rs.metrics.j_sim,
                  rs.metrics.collisions, rs.metrics.safety_violations, summary["wall_s"].get<double>());
-  health.value()->stop(completed ? "stopped" : "failed");
-  pipeline.value().reset();
+  link->health->stop(completed ? "stopped" : "failed");
   return exit_code;
 }
