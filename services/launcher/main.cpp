@@ -109,6 +109,7 @@ struct Options {
   std::string belief_shards = "1";
   bool restart_on_failure = false;
   std::string secure;  // empty: no DDS Security; else the directory of scripts/make_security.sh
+  std::string secure_rejoin_after;  // empty: the player's default (10 s)
 };
 
 /// Everything validated: what the run will do.
@@ -132,6 +133,7 @@ struct Plan {
   std::string out;
   std::map<std::string, int> shards = {{"fusion", 1}, {"belief", 1}};  // processes of a shardable stage
   std::string secure_dir;  // absolute; empty: no DDS Security
+  std::optional<double> secure_rejoin_after_s;  // the player's secure_rejoin_after_s; nullopt: its default
   std::vector<std::string> evs;  // the scenario's EVs: one planner process each (--ev) when several
 };
 
@@ -249,6 +251,8 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
                      " and LO <= HI");
   }
 
+  if (o.secure.empty() && !o.secure_rejoin_after.empty())
+    errors.push_back("--secure-rejoin-after " + quoted(o.secure_rejoin_after) + ": only with --secure DIR");
   if (!o.secure.empty()) {
     std::error_code ec;
     const std::string dir = fs::absolute(o.secure, ec).lexically_normal().string();
@@ -263,6 +267,16 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
     }
     bool mixed = false;
     for (const auto& [svc, t] : p.transport) mixed = mixed || t != p.transport.begin()->second;
+    if (!o.secure_rejoin_after.empty()) {
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(o.secure_rejoin_after.c_str(), &end);
+      if (*end != '\0' || errno == ERANGE || !std::isfinite(v) || v < 0.0 || v > 3600.0)
+        errors.push_back("--secure-rejoin-after " + quoted(o.secure_rejoin_after) +
+                         ": expected seconds in 0..3600 (0: never rejoin)");
+      else
+        p.secure_rejoin_after_s = v;
+    }
     if (mixed)
       errors.push_back("--secure with --transport-of: a secured run needs one backend for every service (secured "
                        "Fast DDS <-> Cyclone DDS traffic does not get through on these packages; docs/security.md)");
@@ -657,8 +671,11 @@ class Session {
             "scenario:\n  scenario: " + p_.scenario_path + "\n  method: " + method + "\n  seed: " +
                 (p_.seed ? std::to_string(*p_.seed) : std::string("-1")) + "\n  mode: " +
                 (p_.realtime ? "realtime" : "lockstep") + "\n  step_timeout_s: " + std::to_string(p_.step_timeout_s) +
-                "\n  startup_timeout_s: " + std::to_string(p_.startup_timeout_s) + "\n  record: true\n  plots: " +
-                (p_.no_plots ? "false" : "true") + "\n");
+                "\n  startup_timeout_s: " + std::to_string(p_.startup_timeout_s) +
+                (p_.secure_rejoin_after_s
+                     ? "\n  secure_rejoin_after_s: " + std::to_string(*p_.secure_rejoin_after_s)
+                     : std::string()) +
+                "\n  record: true\n  plots: " + (p_.no_plots ? "false" : "true") + "\n");
         !st) {
       failure["reason"] = st.error().message;
       return failure;
@@ -1267,6 +1284,9 @@ void add_common(CLI::App* cmd, Options& o) {
                 "fails naming the service");
   cmd->add_option("--secure", o.secure, "DIR: DDS Security (authenticated, encrypted, access-controlled) with the "
                                         "CA, identities and signed documents that scripts/make_security.sh DIR makes");
+  cmd->add_option("--secure-rejoin-after", o.secure_rejoin_after,
+                  "S: with --secure, a stage still silent S seconds into the start-up makes the player re-create its "
+                  "participant, so every authentication handshake starts again (default 10; 0: never)");
 }
 
 int launcher_main(int argc, char** argv) {

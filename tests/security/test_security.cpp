@@ -1,6 +1,6 @@
 // DDS Security: only participants with an identity from the deployment's CA join, and each
 // writes only what its grant allows (docs/security.md). Certificates are made at test time by
-// scripts/make_security.sh (openssl) into a temp dir. Domain ids 20..23, one per DDS test.
+// scripts/make_security.sh (openssl) into a temp dir. Domain ids 20..23 and 64, one per DDS test.
 //
 // Every "receives nothing / injects nothing" check runs next to a positive control on the same
 // domain: the secured pair exchanges samples (so discovery and the handshake had their chance),
@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bftsmpc/service/app.hpp"
 #include "bftsmpc/service/config.hpp"
 #include "launcher_test_support.hpp"
 #include "service_test_support.hpp"
@@ -128,18 +129,80 @@ TEST(Security, SecuredRunCompletesCyclone) {
   expect_secured_run_completes(dir, "cyclonedds");
 }
 
-// Known defect (docs/security.md, "Known defect"): in 2 of about 8 clean-clone CI runs
-// (2026-12-16 and 2026-12-17 21:28 UTC, the suite at -j2) the secured Fast DDS run never started:
-// one stage service (belief both times) was up on the domain but received no run spec within the
-// 30 s start-up timeout, i.e. its secure discovery with the player never completed. Not
-// reproduced outside the suite: 30 of 30 runs in the previous session, 16 of 16 on 2026-12-17
-// (8 of them beside a compose deployment test). Fast DDS 2.9's handshake retries cannot be
-// configured (the handshake properties came in later releases). Run it with
-// --gtest_also_run_disabled_tests.
-TEST(Security, DISABLED_SecuredRunCompletesFastdds) {
+// Until 2026-12-17 a known defect (2 of about 8 CI runs: a stage never got the run spec): a lost
+// final handshake message left a pair of participants unauthenticated for good. The player now
+// rejoins (SilentStageAtStartupMakesThePlayerRejoinAndTheRunCompletes; docs/security.md).
+TEST(Security, SecuredRunCompletesFastdds) {
   const std::string dir = temp_dir("security-run-fastdds");
   make_security(dir + "/sec", "bftsmpc CA");
   expect_secured_run_completes(dir, "fastdds");
+}
+
+/// The `security:` block of a service config (under `service:`), from make_security.sh's files.
+std::string security_block(const std::string& sec_dir, const std::string& service) {
+  const auto f = transport::security_files_in(sec_dir, service);
+  return "  security:\n    identity_ca: " + f.identity_ca + "\n    identity_certificate: " + f.identity_certificate +
+         "\n    private_key: " + f.private_key + "\n    permissions_ca: " + f.permissions_ca +
+         "\n    governance: " + f.governance + "\n    permissions: " + f.permissions + "\n";
+}
+
+/// A secured start-up with a silent stage rejoins (docs/security.md, "Lost handshake messages"):
+/// the player, with fusion and the planner but no belief, re-creates its participant after
+/// secure_rejoin_after_s (3 s here); belief, started only then, gets the run spec from the new
+/// participant, the run completes, and fusion and the planner keep the run they already serve
+/// (each starts it once). A lost handshake message itself is random (scripts/secure_loss_runs.sh
+/// drops packets to show the rejoin heal one); this checks the rejoin and what survives it.
+TEST(Security, SilentStageAtStartupMakesThePlayerRejoinAndTheRunCompletes) {
+  constexpr int kDomain = 64;
+  const std::string dir = temp_dir("security-rejoin");
+  make_security(dir + "/sec", "bftsmpc CA");
+  const std::string sec = dir + "/sec";
+  auto stage_config = [&](const std::string& svc, const std::string& body) {
+    const std::string path = dir + "/" + svc + ".yaml";
+    write_file(path, service_block(kDomain, "fastdds") + security_block(sec, svc) + body);
+    return path;
+  };
+  std::vector<std::unique_ptr<Process>> stages;
+  stages.push_back(std::make_unique<Process>(
+      std::vector<std::string>{bin("bftsmpc-fusion"), "--config",
+                               stage_config("fusion", "fusion:\n  max_pending_steps: 16\n"), "--run-id", "71"},
+      dir + "/fusion.log"));
+  stages.push_back(std::make_unique<Process>(
+      std::vector<std::string>{bin("bftsmpc-planner"), "--config",
+                               stage_config("planner", "planner:\n  size_law: from_run\n  deadline_s: 0.2\n  "
+                                                       "max_pending_steps: 16\n  solver: {}\n"),
+                               "--run-id", "71"},
+      dir + "/planner.log"));
+  const std::string player_cfg = stage_config(
+      "scenario", "scenario:\n  scenario: " + std::string(BFTSMPC_SCENARIOS_DIR) +
+                      "/highway.yaml\n  method: inverse_plausibility\n  seed: -1\n  mode: lockstep\n  "
+                      "step_timeout_s: 60\n  startup_timeout_s: 90\n  secure_rejoin_after_s: 3\n  record: false\n  "
+                      "plots: false\n");
+  Process player({bin("bftsmpc-scenario"), "--config", player_cfg, "--out", dir + "/out", "--run-id", "71"},
+                 dir + "/player.log");
+  ASSERT_TRUE(transport::wait_until([&] { return read_text(dir + "/player.log").find("(rejoin 1)") != std::string::npos; },
+                                    std::chrono::steady_clock::now() + 60s, nullptr, 50ms))
+      << "no rejoin without belief:\n" << read_text(dir + "/player.log");
+  EXPECT_NE(read_text(dir + "/player.log").find("missing: belief"), std::string::npos) << read_text(dir + "/player.log");
+  stages.push_back(std::make_unique<Process>(
+      std::vector<std::string>{bin("bftsmpc-belief"), "--config",
+                               stage_config("belief", "belief:\n  method: from_run\n"), "--run-id", "71"},
+      dir + "/belief.log"));
+  ASSERT_TRUE(player.wait_exit(170s)) << read_text(dir + "/player.log");
+  EXPECT_EQ(player.exit_code(), service::kExitOk) << read_text(dir + "/player.log");
+  const auto summary = nlohmann::json::parse(read_text(dir + "/out/summary.json"));
+  EXPECT_EQ(summary["status"], "completed") << summary.dump(2);
+  EXPECT_EQ(summary["steps"], 75);
+  EXPECT_GE(summary["secure_rejoins"].get<int>(), 1) << summary.dump(2);
+  for (const std::string svc : {"fusion", "planner"}) {
+    const std::string log = read_text(dir + "/" + svc + ".log");
+    std::size_t starts = 0;
+    for (auto at = log.find("run 71: scenario 'highway'"); at != std::string::npos;
+         at = log.find("run 71: scenario 'highway'", at + 1))
+      ++starts;
+    EXPECT_EQ(starts, 1u) << svc << " started run 71 " << starts << " times:\n" << log;
+  }
+  for (auto& p : stages) EXPECT_EQ(p->terminate(), 0);
 }
 
 TEST(Security, UnauthenticatedParticipantReceivesNothingAndInjectsNothing) {
