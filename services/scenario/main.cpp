@@ -223,12 +223,11 @@ int main(int argc, char** argv) {
   rc.step = -1;
   spdlog::info("run {}: {} / {} / seed {} / {} on {} domain {}", run_id, sc->name, rc.method, opt.seed, rc.mode,
                transport_name, link->conn.domain_id);
-  // Under DDS Security a pair of participants can stay unauthenticated for good (Fast DDS 2.9
-  // sends the last handshake message once: when it is lost, one side waits for it forever;
-  // docs/security.md, "Lost handshake messages"). A stage still silent after
-  // secure_rejoin_after_s is then rejoined: this participant is re-created (a new GUID: every
-  // handshake starts again) and publishes the same run spec, which a stage already serving the
-  // run ignores. All within startup_timeout_s.
+  // Under DDS Security a pair of participants sometimes never matches (every pair authenticates
+  // first; with packets lost, a pair can stay unmatched for good: docs/security.md, "Pairs that
+  // never match"). A stage still silent after secure_rejoin_after_s is then rejoined: this
+  // participant is re-created (a new GUID: every handshake starts again) and publishes the same
+  // run spec, which a stage already serving the run ignores. All within startup_timeout_s.
   const auto t_ready0 = std::chrono::steady_clock::now();
   const auto startup_timeout = std::chrono::milliseconds(static_cast<int64_t>(cfg->startup_timeout_s * 1000));
   const auto rejoin_after = std::chrono::milliseconds(static_cast<int64_t>(cfg->secure_rejoin_after_s * 1000));

@@ -146,7 +146,7 @@ std::string security_block(const std::string& sec_dir, const std::string& servic
          "\n    governance: " + f.governance + "\n    permissions: " + f.permissions + "\n";
 }
 
-/// A secured start-up with a silent stage rejoins (docs/security.md, "Lost handshake messages"):
+/// A secured start-up with a silent stage rejoins (docs/security.md, "Pairs that never match"):
 /// the player, with fusion and the planner but no belief, re-creates its participant after
 /// secure_rejoin_after_s (3 s here); belief, started only then, gets the run spec from the new
 /// participant, the run completes, and fusion and the planner keep the run they already serve
