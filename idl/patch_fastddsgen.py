@@ -52,8 +52,7 @@ def patch_one(match: re.Match) -> str:
 def patch(text: str) -> str:
     if MARKER in text:
         return text
-    count = len(GETKEY.findall(text))
-    if count == 0:
+    if not GETKEY.search(text):
         raise ValueError("no <Type>PubSubType::getKey found")
     text = GETKEY.sub(patch_one, text)
     include = '#include "'

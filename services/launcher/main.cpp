@@ -160,6 +160,16 @@ std::optional<int64_t> parse_integer(const std::string& s, int64_t lo, int64_t h
   return v;
 }
 
+/// A finite decimal number of seconds in [lo, hi]; nullopt otherwise (empty, junk, overflow).
+std::optional<double> parse_seconds(const std::string& s, double lo, double hi) {
+  if (s.empty()) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (*end != '\0' || errno == ERANGE || !std::isfinite(v) || v < lo || v > hi) return std::nullopt;
+  return v;
+}
+
 std::optional<std::pair<int, int>> parse_range(const std::string& s) {
   const auto dots = s.find("..");
   if (dots == std::string::npos) return std::nullopt;
@@ -215,15 +225,10 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
       errors.push_back("--seed " + quoted(o.seed) + ": expected an integer in 0.." +
                        std::to_string(std::numeric_limits<int64_t>::max()) + " (omit it for the scenario's seed)");
   }
-  {
-    char* end = nullptr;
-    errno = 0;
-    const double v = o.step_timeout.empty() ? NAN : std::strtod(o.step_timeout.c_str(), &end);
-    if (o.step_timeout.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < 0.01 || v > 3600.0)
-      errors.push_back("--step-timeout " + quoted(o.step_timeout) + ": expected seconds in 0.01..3600");
-    else
-      p.step_timeout_s = v;
-  }
+  if (auto v = parse_seconds(o.step_timeout, 0.01, 3600.0))
+    p.step_timeout_s = *v;
+  else
+    errors.push_back("--step-timeout " + quoted(o.step_timeout) + ": expected seconds in 0.01..3600");
   if (std::find(kLogLevels.begin(), kLogLevels.end(), o.log_level) == kLogLevels.end())
     errors.push_back("--log-level " + quoted(o.log_level) +
                      ": unknown log level (valid: trace, debug, info, warn, error, critical, off)");
@@ -268,14 +273,11 @@ Result<Plan> validate(const Options& o, const std::vector<std::string>& methods,
     bool mixed = false;
     for (const auto& [svc, t] : p.transport) mixed = mixed || t != p.transport.begin()->second;
     if (!o.secure_rejoin_after.empty()) {
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(o.secure_rejoin_after.c_str(), &end);
-      if (*end != '\0' || errno == ERANGE || !std::isfinite(v) || v < 0.0 || v > 3600.0)
+      if (auto v = parse_seconds(o.secure_rejoin_after, 0.0, 3600.0))
+        p.secure_rejoin_after_s = *v;
+      else
         errors.push_back("--secure-rejoin-after " + quoted(o.secure_rejoin_after) +
                          ": expected seconds in 0..3600 (0: never rejoin)");
-      else
-        p.secure_rejoin_after_s = v;
     }
     if (mixed)
       errors.push_back("--secure with --transport-of: a secured run needs one backend for every service (secured "

@@ -290,8 +290,7 @@ std::optional<DdsPipeline::NotReady> DdsPipeline::wait_ready(milliseconds timeou
         if (!failed.empty()) {
           m += (m.empty() ? "" : ", ") + failed;
           refused = true;
-        }
-        else if (shards.empty() && !(std::string(name) == "planner" && ev_ids_.size() > 1))
+        } else if (shards.empty() && !(std::string(name) == "planner" && ev_ids_.size() > 1))
           m += (m.empty() ? "" : ", ") + std::string(name);
       }
     }

@@ -51,6 +51,14 @@ msg::ControlCommand command(const std::string& from, double ax) {
   return c;
 }
 
+/// The `security:` block of a service config (under `service:`), from make_security.sh's files.
+std::string security_block(const std::string& sec_dir, const std::string& service) {
+  const auto f = transport::security_files_in(sec_dir, service);
+  return "  security:\n    identity_ca: " + f.identity_ca + "\n    identity_certificate: " + f.identity_certificate +
+         "\n    private_key: " + f.private_key + "\n    permissions_ca: " + f.permissions_ca +
+         "\n    governance: " + f.governance + "\n    permissions: " + f.permissions + "\n";
+}
+
 /// The in-process isolation checks run on Fast DDS only: Cyclone DDS shares one domain instance
 /// between the participants of a process, so participants of one process neither authenticate
 /// each other nor keep their own identities there (an unsecured one cannot even be created next
@@ -136,14 +144,6 @@ TEST(Security, SecuredRunCompletesFastdds) {
   const std::string dir = temp_dir("security-run-fastdds");
   make_security(dir + "/sec", "bftsmpc CA");
   expect_secured_run_completes(dir, "fastdds");
-}
-
-/// The `security:` block of a service config (under `service:`), from make_security.sh's files.
-std::string security_block(const std::string& sec_dir, const std::string& service) {
-  const auto f = transport::security_files_in(sec_dir, service);
-  return "  security:\n    identity_ca: " + f.identity_ca + "\n    identity_certificate: " + f.identity_certificate +
-         "\n    private_key: " + f.private_key + "\n    permissions_ca: " + f.permissions_ca +
-         "\n    governance: " + f.governance + "\n    permissions: " + f.permissions + "\n";
 }
 
 /// A secured start-up with a silent stage rejoins (docs/security.md, "Pairs that never match"):
@@ -297,10 +297,7 @@ TEST(Security, ConfigRefusesAMissingSecurityFileNamingIt) {
   EXPECT_NE(st.error().message.find("passphrase"), std::string::npos) << st.error().message;
 
   // The same block with every file present is accepted and carried to the participant options.
-  write_file(path, service_block(20, "fastdds") + "  security:\n    identity_ca: " + f.identity_ca +
-                       "\n    identity_certificate: " + f.identity_certificate + "\n    private_key: " + f.private_key +
-                       "\n    permissions_ca: " + f.permissions_ca + "\n    governance: " + f.governance +
-                       "\n    permissions: " + f.permissions + "\n");
+  write_file(path, service_block(20, "fastdds") + security_block(dir + "/sec", "planner"));
   auto ok_doc = service::load_yaml_file(path);
   ASSERT_TRUE(ok_doc);
   service::ConfigReader ok_reader(path, ok_doc.value());
